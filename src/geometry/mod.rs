@@ -1,0 +1,1 @@
+//! Scenes, shapes, poses and collision.

@@ -1,0 +1,12 @@
+//! imagine-tamp: task and motion planning under partial observability.
+//!
+//! The data flows one way: [`pddl`] (read) → [`task`] (ground) → [`search`] (top-K
+//! skeletons) → evaluate → refine → execute → observe → update belief. Geometry
+//! ([`geometry`], [`robot`], [`render`]) serves the cost and refinement streams.
+
+pub mod geometry;
+pub mod pddl;
+pub mod render;
+pub mod robot;
+pub mod search;
+pub mod task;

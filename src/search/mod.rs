@@ -1,0 +1,1 @@
+//! Top-K skeleton search over a [`crate::task::GroundTask`].
