@@ -311,6 +311,10 @@ pub struct Domain {
     /// Names used as constants in the domain but not declared there: PDDL domains in the
     /// wild rely on the problem declaring them; they are checked when a problem is bound.
     pub undeclared_constants: Vec<Name>,
+    /// Functions used in `(increase (total-cost) (f ...))` but not declared in `:functions`:
+    /// PDDLStream domains leave them to the stream file's `(:function ...)`. Checked when a
+    /// stream file or problem is bound.
+    pub undeclared_functions: Vec<FunctionTerm>,
 }
 
 /// A numeric initial value `(= (f a b) 5)`.

@@ -5,6 +5,12 @@ pub mod ast;
 pub mod diagnostic;
 pub mod sexpr;
 pub mod source;
+pub mod types;
+pub mod load;
+pub mod lower;
 
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub use source::{Location, SourceFile, Span};
+pub use types::{TypeTable, Universe};
+pub use load::{FileKind, LoadError, detect_kind, read_source};
+pub use lower::{check_problem, lower_domain, lower_problem};

@@ -1,1 +1,35 @@
 //! Robot models (URDF), forward and inverse kinematics.
+//!
+//! - [`urdf`]: loading URDF files (primitives, meshes as convex hulls, `package://` paths).
+//! - [`model`]: [`RobotModel`] with typed [`LinkId`]/[`JointId`] handles, limits and
+//!   the configuration layout (active joints in chain order, mimic joints excluded).
+//! - [`fk`], [`chain`], [`jacobian`]: forward kinematics of all links, serial chains and
+//!   geometric Jacobians.
+//! - [`ik`], [`ik_batch`]: damped-least-squares inverse kinematics with limits, seeded
+//!   restarts and a parallel, thread-count-independent batch API.
+//! - [`collision_model`]: the sphere model and self-collision ignore list.
+//! - [`panda`]: the shipped Franka Emika Panda.
+//!
+//! Poses are `nalgebra::Isometry3<f64>`, the project's pose type.
+
+pub mod chain;
+pub mod collision_model;
+pub mod error;
+pub mod fk;
+pub mod ik;
+pub mod ik_batch;
+pub mod jacobian;
+pub mod link_geometry;
+pub mod mesh;
+pub mod model;
+pub mod panda;
+pub mod urdf;
+
+pub use chain::{ChainJoint, ChainJointKind, KinematicChain};
+pub use collision_model::LinkSphere;
+pub use error::{KinematicsError, RobotError};
+pub use ik::{AcceptAll, IkConfig, IkError, IkFilter, IkMode, IkSolution, IkSolver};
+pub use ik_batch::{IkBatchStats, derive_seed};
+pub use link_geometry::{GeometrySource, LinkGeometry, Shape};
+pub use model::{Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
+pub use urdf::{LoadedRobot, MeshPolicy, UrdfLoader};

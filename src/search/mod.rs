@@ -1,1 +1,29 @@
 //! Top-K skeleton search over a [`crate::task::GroundTask`].
+//!
+//! `k = 1`: A* with reopening under an admissible heuristic (LM-cut, or h_max when actions
+//! have conditional effects) returns an optimal plan. `k > 1`: the state graph is explored
+//! up to a cost bound, exact goal distances are computed on it, and loop-free plans are
+//! enumerated best-first over a prefix tree in nondecreasing cost; the bound grows until K
+//! plans are found or none remain.
+
+pub mod error;
+pub mod heuristic;
+pub mod limits;
+pub mod plan;
+pub mod planner;
+mod queue;
+pub mod registry;
+pub mod relaxed;
+mod state_space;
+pub mod successors;
+mod top_k;
+#[cfg(test)]
+mod test_tasks;
+
+pub use error::SearchError;
+pub use heuristic::{Heuristic, HeuristicKind};
+pub use limits::{LimitReached, SearchLimits};
+pub use plan::{Plan, SearchResult, SearchStats, SearchStatus};
+pub use planner::{HeuristicChoice, SearchConfig, plan_cost, search};
+pub use registry::{StateId, StateRegistry};
+pub use successors::{SuccessorGenerator, action_cost};

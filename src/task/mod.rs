@@ -1,9 +1,19 @@
 //! Grounding: from a lifted domain and problem to a [`GroundTask`] over numbered atoms.
 
+mod axioms;
+pub mod error;
+pub mod ground;
 pub mod ground_task;
+mod instantiate;
+mod normalize;
+pub mod plan_file;
+mod reachability;
 pub mod state;
 
 pub use ground_task::{
     ActionId, AtomId, Axiom, CondEffect, Conjunction, GroundAction, GroundAtom, GroundTask,
 };
+pub use error::GroundError;
+pub use ground::ground;
+pub use plan_file::{Plan, PlanFileError, PlanStep, parse_plan};
 pub use state::StateBits;

@@ -45,6 +45,12 @@ impl StateBits {
         &self.words
     }
 
+    /// The raw words, mutable: lets search overwrite a scratch state in place instead of
+    /// allocating one per successor. Bits past the atom count must stay zero.
+    pub fn words_mut(&mut self) -> &mut [u64] {
+        &mut self.words
+    }
+
     /// Indices of the atoms in the set, ascending.
     pub fn iter(&self) -> impl Iterator<Item = usize> + '_ {
         self.words.iter().enumerate().flat_map(|(wi, &w)| {

@@ -1,0 +1,21 @@
+; Move block a from the table into the goal zone. Its current pose p-init and the arm's
+; home configuration q-home are known; every other value is left to the streams.
+(define (problem tamp-pick-place-one-block)
+  (:domain tamp-pick-place)
+  (:objects a table goal-zone p-init q-home)
+  (:init
+    (block a)
+    (region table)
+    (region goal-zone)
+    (placeable a table)
+    (placeable a goal-zone)
+    (pose a p-init)
+    (contained a p-init table)
+    (at-pose a p-init)
+    (conf q-home)
+    (at-conf q-home)
+    (hand-empty)
+    (can-move)
+    (= (total-cost) 0))
+  (:goal (in-region a goal-zone))
+  (:metric minimize (total-cost)))

@@ -1,0 +1,257 @@
+//! `imagine-tamp check FILE...`: reads domain, problem and stream files (told apart by their
+//! content), checks each, and checks problems and stream files against their domain.
+//!
+//! Diagnostics go to stderr, one summary line per file to stdout. Exit status 0 when no
+//! file has an error (warnings allowed), 2 otherwise.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+use imagine_tamp::pddl::ast::{Domain, Problem, StreamFile};
+use imagine_tamp::pddl::{
+    Diagnostic, Diagnostics, FileKind, Severity, SourceFile, check_problem,
+    check_streams_with_problem, detect_kind, lower_domain, lower_problem, lower_stream,
+    read_source,
+};
+
+use super::{EXIT_BAD_INPUT, EXIT_OK};
+
+/// Arguments of `check`.
+#[derive(Debug, clap::Args)]
+pub struct CheckArgs {
+    /// PDDL files: domains, problems and stream files, in any mix and order.
+    #[arg(required = true, value_name = "FILE")]
+    files: Vec<PathBuf>,
+}
+
+/// What became of one file.
+enum Lowered {
+    Unreadable(String),
+    Malformed(Vec<Diagnostic>),
+    Domain(Box<Domain>, Vec<Diagnostic>),
+    Problem(Box<Problem>, Vec<Diagnostic>),
+    Stream(Box<StreamFile>, Vec<Diagnostic>),
+}
+
+/// The outcome printed for one file.
+struct Report {
+    path: String,
+    diagnostics: Vec<Diagnostic>,
+    /// `None` for a file that could not even be lowered; else the summary's parenthesis.
+    summary: Result<String, String>,
+}
+
+/// Runs `check`.
+pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
+    let lowered: Vec<(String, Lowered)> = args
+        .files
+        .iter()
+        .map(|path| (path.display().to_string(), lower_file(path)))
+        .collect();
+    let domains: Vec<&Domain> = lowered
+        .iter()
+        .filter_map(|(_, l)| match l {
+            Lowered::Domain(d, _) => Some(d.as_ref()),
+            _ => None,
+        })
+        .collect();
+    let domain_files = lowered
+        .iter()
+        .filter(|(_, l)| matches!(l, Lowered::Domain(..)))
+        .count();
+    let problems: Vec<&Problem> = lowered
+        .iter()
+        .filter_map(|(_, l)| match l {
+            Lowered::Problem(p, _) => Some(p.as_ref()),
+            _ => None,
+        })
+        .collect();
+    let mut failed = false;
+    for (path, file) in &lowered {
+        let report = report(path, file, &domains, domain_files, &problems);
+        for d in &report.diagnostics {
+            eprintln!("{d}\n");
+        }
+        match &report.summary {
+            Ok(summary) => println!("ok    {} ({summary})", report.path),
+            Err(summary) => {
+                failed = true;
+                println!("error {} ({summary})", report.path);
+            }
+        }
+    }
+    Ok(ExitCode::from(if failed { EXIT_BAD_INPUT } else { EXIT_OK }))
+}
+
+fn lower_file(path: &std::path::Path) -> Lowered {
+    let file: Arc<SourceFile> = match read_source(path) {
+        Ok(f) => f,
+        Err(e) => return Lowered::Unreadable(e.to_string()),
+    };
+    let kind = match detect_kind(&file) {
+        Ok(k) => k,
+        Err(d) => return Lowered::Malformed(vec![d]),
+    };
+    let fail = |e: Diagnostics| Lowered::Malformed(e.0);
+    match kind {
+        FileKind::Domain => match lower_domain(&file) {
+            Ok((d, w)) => Lowered::Domain(Box::new(d), w),
+            Err(e) => fail(e),
+        },
+        FileKind::Problem => match lower_problem(&file) {
+            Ok((p, w)) => Lowered::Problem(Box::new(p), w),
+            Err(e) => fail(e),
+        },
+        FileKind::Stream => match lower_stream(&file) {
+            Ok((s, w)) => Lowered::Stream(Box::new(s), w),
+            Err(e) => fail(e),
+        },
+    }
+}
+
+/// The domain a problem or stream file named `name` belongs to: the one with that name, or
+/// the only domain given (with a note saying the names differ).
+fn find_domain<'a>(name: &str, domains: &[&'a Domain], domain_files: usize) -> Option<(&'a Domain, bool)> {
+    if let Some(d) = domains.iter().find(|d| d.name.text == name) {
+        return Some((d, true));
+    }
+    match (domains, domain_files) {
+        ([only], 1) => Some((only, false)),
+        _ => None,
+    }
+}
+
+fn count(diagnostics: &[Diagnostic], severity: Severity) -> usize {
+    diagnostics.iter().filter(|d| d.severity == severity).count()
+}
+
+fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("1 {word}")
+    } else {
+        format!("{n} {word}s")
+    }
+}
+
+fn with_warnings(summary: String, diagnostics: &[Diagnostic]) -> String {
+    match count(diagnostics, Severity::Warning) {
+        0 => summary,
+        n => format!("{summary}; {}", plural(n, "warning")),
+    }
+}
+
+fn failure(diagnostics: Vec<Diagnostic>, path: &str) -> Report {
+    let errors = count(&diagnostics, Severity::Error);
+    Report {
+        path: path.to_string(),
+        summary: Err(with_warnings(plural(errors, "error"), &diagnostics)),
+        diagnostics,
+    }
+}
+
+fn report(
+    path: &str,
+    file: &Lowered,
+    domains: &[&Domain],
+    domain_files: usize,
+    problems: &[&Problem],
+) -> Report {
+    match file {
+        Lowered::Unreadable(message) => Report {
+            path: path.to_string(),
+            diagnostics: Vec::new(),
+            summary: Err(message.clone()),
+        },
+        Lowered::Malformed(diagnostics) => failure(diagnostics.clone(), path),
+        Lowered::Domain(d, warnings) => {
+            let mut summary = format!(
+                "domain {}: {}, {}",
+                d.name.text,
+                plural(d.actions.len(), "action"),
+                plural(d.predicates.len(), "predicate")
+            );
+            if !d.derived.is_empty() {
+                summary.push_str(&format!(", {}", plural(d.derived.len(), "derived rule")));
+            }
+            Report {
+                path: path.to_string(),
+                summary: Ok(with_warnings(summary, warnings)),
+                diagnostics: warnings.clone(),
+            }
+        }
+        Lowered::Problem(p, warnings) => {
+            let mut diagnostics = warnings.clone();
+            let bound = match find_domain(&p.domain_name.text, domains, domain_files) {
+                Some((domain, same_name)) => {
+                    if !same_name {
+                        diagnostics.push(Diagnostic::warning(
+                            &p.file,
+                            p.domain_name.span,
+                            format!(
+                                "no domain named `{}` was given; checking against the only domain, `{}`",
+                                p.domain_name.text, domain.name.text
+                            ),
+                        ));
+                    }
+                    match check_problem(domain, p) {
+                        Ok(w) => {
+                            diagnostics.extend(w);
+                            format!("for domain {}", domain.name.text)
+                        }
+                        Err(e) => {
+                            diagnostics.extend(e.0);
+                            return failure(diagnostics, path);
+                        }
+                    }
+                }
+                None => format!("domain {} not given: checked alone", p.domain_name.text),
+            };
+            let summary = format!(
+                "problem {} {bound}: {}, {}",
+                p.name.text,
+                plural(p.objects.len(), "object"),
+                plural(p.init.len() + p.init_values.len(), "initial fact")
+            );
+            Report {
+                path: path.to_string(),
+                summary: Ok(with_warnings(summary, &diagnostics)),
+                diagnostics,
+            }
+        }
+        Lowered::Stream(s, warnings) => {
+            let mut diagnostics = warnings.clone();
+            let bound = match find_domain(&s.name.text, domains, domain_files) {
+                Some((domain, _)) => {
+                    let problem = problems
+                        .iter()
+                        .find(|p| p.domain_name.text == domain.name.text)
+                        .copied();
+                    match check_streams_with_problem(domain, problem, s) {
+                        Ok(w) => {
+                            diagnostics.extend(w);
+                            format!("for domain {}", domain.name.text)
+                        }
+                        Err(e) => {
+                            diagnostics.extend(e.0);
+                            return failure(diagnostics, path);
+                        }
+                    }
+                }
+                None => "no domain given: checked alone".to_string(),
+            };
+            let summary = format!(
+                "stream {} {bound}: {}, {}, {}",
+                s.name.text,
+                plural(s.streams.len(), "stream"),
+                plural(s.functions.len(), "function"),
+                plural(s.predicates.len(), "test predicate")
+            );
+            Report {
+                path: path.to_string(),
+                summary: Ok(with_warnings(summary, &diagnostics)),
+                diagnostics,
+            }
+        }
+    }
+}

@@ -1,0 +1,130 @@
+//! Whole-robot collision checks of a configuration: arm spheres vs scene, self-collision and
+//! held objects.
+
+use super::attached::AttachedObject;
+use super::self_collision::{SelfCollisionPairs, SelfContact};
+use super::sphere::{WorldSphere, spheres_in_world};
+use super::world::{CollisionWorld, SphereContact};
+use crate::geometry::object::ObjectId;
+use crate::geometry::pose::Pose;
+use crate::robot::{KinematicsError, RobotModel};
+
+/// Everything in collision at one configuration.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CollisionReport {
+    /// Robot spheres touching scene bodies.
+    pub scene: Vec<SphereContact>,
+    /// Robot sphere pairs touching each other.
+    pub self_contacts: Vec<SelfContact>,
+    /// Scene bodies hit by held objects, per held object (same order as attached).
+    pub attached_scene: Vec<Vec<ObjectId>>,
+    /// Whether a held object hits the arm.
+    pub attached_robot: bool,
+}
+
+impl CollisionReport {
+    /// Whether nothing collides.
+    pub fn is_free(&self) -> bool {
+        self.scene.is_empty()
+            && self.self_contacts.is_empty()
+            && self.attached_scene.iter().all(Vec::is_empty)
+            && !self.attached_robot
+    }
+}
+
+/// Checks configurations of one robot standing in one collision world. `Send + Sync`.
+#[derive(Clone, Debug)]
+pub struct RobotCollisionChecker<'a> {
+    model: &'a RobotModel,
+    world: &'a CollisionWorld,
+    base: Pose,
+    self_pairs: SelfCollisionPairs,
+    self_margin: f64,
+    attached: Vec<AttachedObject>,
+    ignore_objects: Vec<ObjectId>,
+}
+
+impl<'a> RobotCollisionChecker<'a> {
+    /// The robot's root at `base` (usually `Scene::robot_base`) in `world`.
+    pub fn new(model: &'a RobotModel, world: &'a CollisionWorld, base: Pose) -> Self {
+        Self {
+            model,
+            world,
+            base,
+            self_pairs: SelfCollisionPairs::for_model(model),
+            self_margin: 0.0,
+            attached: Vec::new(),
+            ignore_objects: Vec::new(),
+        }
+    }
+
+    /// Adds a held object.
+    pub fn with_attached(mut self, attached: AttachedObject) -> Self {
+        self.attached.push(attached);
+        self
+    }
+
+    /// Scene bodies the arm may touch (e.g. the object being grasped).
+    pub fn ignoring_objects(mut self, objects: impl IntoIterator<Item = ObjectId>) -> Self {
+        self.ignore_objects.extend(objects);
+        self
+    }
+
+    /// Sphere pairs closer than this count as self-collision (default 0).
+    pub fn with_self_margin(mut self, margin: f64) -> Self {
+        self.self_margin = margin;
+        self
+    }
+
+    /// The sphere pairs tested for self-collision.
+    pub fn self_pairs(&self) -> &SelfCollisionPairs {
+        &self.self_pairs
+    }
+
+    /// World spheres and link poses at `q`.
+    pub fn spheres_at(&self, q: &[f64]) -> Result<(Vec<WorldSphere>, Vec<Pose>), KinematicsError> {
+        let poses = self.model.link_poses(q)?;
+        let mut spheres = Vec::new();
+        spheres_in_world(&self.base, &poses, self.model.collision_spheres(), &mut spheres);
+        Ok((spheres, poses))
+    }
+
+    /// Whether `q` is free of scene, self and held-object collisions (`false` for a
+    /// configuration the model rejects).
+    pub fn is_free(&self, q: &[f64]) -> bool {
+        let Ok((spheres, poses)) = self.spheres_at(q) else {
+            return false;
+        };
+        if self.world.any_collision(&spheres, &self.ignore_objects)
+            || self.self_pairs.collides(&spheres, self.self_margin)
+        {
+            return false;
+        }
+        self.attached.iter().all(|a| {
+            let Some(link_pose) = poses.get(a.link().0).map(|p| self.base * p) else {
+                return false;
+            };
+            !a.collides_with_scene(self.world, &link_pose)
+                && !a.collides_with_robot(&spheres, &link_pose)
+        })
+    }
+
+    /// Everything in collision at `q`.
+    pub fn report(&self, q: &[f64]) -> Result<CollisionReport, KinematicsError> {
+        let (spheres, poses) = self.spheres_at(q)?;
+        let mut report = CollisionReport::default();
+        self.world
+            .colliding_pairs(&spheres, &self.ignore_objects, &mut report.scene);
+        self.self_pairs
+            .contacts(&spheres, self.self_margin, &mut report.self_contacts);
+        for a in &self.attached {
+            let link_pose = poses
+                .get(a.link().0)
+                .map(|p| self.base * p)
+                .ok_or_else(|| KinematicsError::UnknownLink(format!("#{}", a.link().0)))?;
+            report.attached_scene.push(a.scene_contacts(self.world, &link_pose));
+            report.attached_robot |= a.collides_with_robot(&spheres, &link_pose);
+        }
+        Ok(report)
+    }
+}

@@ -1,0 +1,48 @@
+//! Robot collision spheres placed in the world.
+
+use nalgebra::Point3;
+
+use crate::geometry::pose::Pose;
+use crate::robot::{LinkId, LinkSphere};
+
+/// A collision sphere in world coordinates, tagged with the link carrying it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WorldSphere {
+    /// Centre in the world frame.
+    pub center: Point3<f64>,
+    /// Radius in metres.
+    pub radius: f64,
+    /// The link it belongs to.
+    pub link: LinkId,
+}
+
+impl WorldSphere {
+    /// A sphere on `link`.
+    pub fn new(center: Point3<f64>, radius: f64, link: LinkId) -> Self {
+        Self {
+            center,
+            radius,
+            link,
+        }
+    }
+}
+
+/// Places link-frame spheres in the world: `base * link_poses[link] * center`.
+///
+/// `link_poses` are in the robot's root frame (as `RobotModel::link_poses` returns them) and
+/// `base` is where the root stands (`Scene::robot_base`). Spheres on links without a pose are
+/// skipped. `out` is cleared and reused, so a caller in a loop does not allocate.
+pub fn spheres_in_world(
+    base: &Pose,
+    link_poses: &[Pose],
+    spheres: &[LinkSphere],
+    out: &mut Vec<WorldSphere>,
+) {
+    out.clear();
+    out.reserve(spheres.len());
+    for s in spheres {
+        if let Some(link_pose) = link_poses.get(s.link.0) {
+            out.push(WorldSphere::new(base * (link_pose * s.center), s.radius, s.link));
+        }
+    }
+}

@@ -1,0 +1,70 @@
+//! Target-pixel counting: `n_vis`, the number of pixels that show the target, without
+//! rendering the rest of the image.
+//!
+//! Only pixels inside the target's projected rectangle are traced. Each one first intersects
+//! the target; only if it is hit are the potential occluders tested (those whose rectangle
+//! overlaps and whose depth range starts before the target's ends, front to back), and the
+//! first one that is closer ends the pixel. The nearest-hit rule is the segmentation's, so
+//! the count equals `segment(camera).count(target)` exactly.
+
+use super::camera::Camera;
+use super::tracer::{CameraView, ObjectView, PreparedScene, closer, intersect};
+use crate::geometry::ObjectId;
+
+impl PreparedScene {
+    /// Number of pixels of `camera`'s image that show the scene's target; 0 when the scene
+    /// has no target or the target is not rendered.
+    pub fn count_target_pixels(&self, camera: &Camera) -> usize {
+        match self.target {
+            Some(target) => self.count_object_pixels(target, camera),
+            None => 0,
+        }
+    }
+
+    /// Number of pixels of `camera`'s image that show object `id` (0 when it is not rendered).
+    pub fn count_object_pixels(&self, id: ObjectId, camera: &Camera) -> usize {
+        let Some(slot) = self.slot_of(id) else {
+            return 0;
+        };
+        let view = self.view(camera);
+        let Some(target) = view.objects.iter().find(|o| o.slot as usize == slot) else {
+            return 0;
+        };
+        // Occluders keep the view's front-to-back order, so a loop over them can stop at the
+        // first whose depth range starts beyond the target's hit.
+        let occluders: Vec<&ObjectView> = view
+            .objects
+            .iter()
+            .filter(|o| {
+                o.slot != target.slot && o.rect.overlaps(&target.rect) && o.z_min <= target.z_max
+            })
+            .collect();
+        count_visible(&view, target, &occluders)
+    }
+}
+
+fn count_visible(view: &CameraView<'_>, target: &ObjectView, occluders: &[&ObjectView]) -> usize {
+    let rect = target.rect;
+    let mut count = 0;
+    for v in rect.v0..rect.v1 {
+        for u in rect.u0..rect.u1 {
+            let t = view.hit_depth(target, u, v);
+            if !t.is_finite() {
+                continue;
+            }
+            let hidden = occluders
+                .iter()
+                .take_while(|o| o.z_min <= t)
+                .filter(|o| o.rect.contains(u, v))
+                .any(|o| {
+                    let d = o.direction(u, v);
+                    let t_o = view.clip(intersect(&o.primitive, view.scene, &o.origin, &d));
+                    closer(t_o, o.slot, t, target.slot)
+                });
+            if !hidden {
+                count += 1;
+            }
+        }
+    }
+    count
+}

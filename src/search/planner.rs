@@ -1,0 +1,257 @@
+//! The search entry point: optimal A* for one plan, bounded-graph enumeration for the K
+//! cheapest loop-free plans.
+
+use std::collections::HashMap;
+
+use super::error::SearchError;
+use super::heuristic::{Heuristic, HeuristicKind};
+use super::limits::{Budget, SearchLimits};
+use super::plan::{Plan, SearchResult, SearchStats, SearchStatus};
+use super::state_space::{ExploreStop, StateSpace};
+use super::top_k::{enumerate, goal_distances};
+use crate::task::{ActionId, Conjunction, GroundTask};
+
+/// The heuristic to use.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum HeuristicChoice {
+    /// [`HeuristicKind::automatic`]: LM-cut, or h_max with conditional effects.
+    #[default]
+    Auto,
+    /// A fixed choice (LM-cut is refused, falling back to h_max, on conditional effects).
+    Fixed(HeuristicKind),
+}
+
+/// What to search for.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SearchConfig {
+    /// Number of plans wanted (1: one optimal plan).
+    pub k: usize,
+    /// Budgets.
+    pub limits: SearchLimits,
+    /// The heuristic.
+    pub heuristic: HeuristicChoice,
+}
+
+impl Default for SearchConfig {
+    fn default() -> Self {
+        SearchConfig {
+            k: 1,
+            limits: SearchLimits::default(),
+            heuristic: HeuristicChoice::Auto,
+        }
+    }
+}
+
+impl SearchConfig {
+    /// A configuration asking for the `k` cheapest plans.
+    pub fn top_k(k: usize) -> Self {
+        SearchConfig {
+            k,
+            ..SearchConfig::default()
+        }
+    }
+}
+
+/// Finds the `config.k` cheapest distinct loop-free plans of `task`, in nondecreasing cost
+/// (length in unit-cost tasks). With `k = 1` the plan is optimal.
+pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, SearchError> {
+    validate(task)?;
+    if config.k == 0 {
+        return Err(SearchError::ZeroPlansRequested(0));
+    }
+    let budget = Budget::new(config.limits.clone());
+    let kind = match config.heuristic {
+        HeuristicChoice::Auto => HeuristicKind::automatic(task),
+        HeuristicChoice::Fixed(HeuristicKind::LmCut)
+            if HeuristicKind::automatic(task) != HeuristicKind::LmCut =>
+        {
+            HeuristicKind::HMax
+        }
+        HeuristicChoice::Fixed(k) => k,
+    };
+    let heuristic = Heuristic::new(task, kind);
+    let labels = duplicate_labels(task);
+    let top_k = config.k > 1;
+    let mut space = StateSpace::new(task, heuristic, top_k, labels.clone());
+    let mut stats = SearchStats {
+        ground_actions: task.actions.len(),
+        heuristic: Some(kind),
+        initial_h: space.initial_h,
+        ..SearchStats::default()
+    };
+    let finish = |space: &StateSpace<'_>, mut stats: SearchStats, plans, status| {
+        stats.expanded = space.expanded;
+        stats.generated = space.generated;
+        stats.reopened = space.reopened;
+        stats.states = space.num_states();
+        stats.time = budget.elapsed();
+        Ok(SearchResult {
+            plans,
+            status,
+            stats,
+        })
+    };
+
+    // Phase 1: A* to the cheapest goal.
+    let goal = match space.explore(f64::INFINITY, true, &budget) {
+        Err(cut) => return finish(&space, stats, Vec::new(), SearchStatus::Cut(cut)),
+        Ok(ExploreStop::Goal(s)) => s,
+        Ok(_) => return finish(&space, stats, Vec::new(), SearchStatus::NoPlan),
+    };
+    let optimal = space.g(goal);
+    stats.bound = optimal;
+    if !top_k {
+        let plan = Plan {
+            actions: space.path_to(goal),
+            cost: optimal,
+        };
+        return finish(&space, stats, vec![plan], SearchStatus::Found);
+    }
+
+    // Phase 2: grow the bound until the bounded graph holds k loop-free plans.
+    let mut bound = optimal;
+    let mut best: Vec<Plan> = Vec::new();
+    loop {
+        stats.rounds += 1;
+        stats.bound = bound;
+        let explored = match space.explore(bound, false, &budget) {
+            Ok(stop) => stop,
+            Err(cut) => return finish(&space, stats, best, SearchStatus::Cut(cut)),
+        };
+        let dist = goal_distances(&space);
+        let round = enumerate(
+            &space,
+            &dist,
+            bound,
+            config.k,
+            labels.as_deref(),
+            &budget,
+        );
+        stats.prefixes = round.prefixes;
+        if round.plans.len() >= best.len() {
+            best = round
+                .plans
+                .into_iter()
+                .map(|(actions, cost)| Plan { actions, cost })
+                .collect();
+        }
+        if let Some(cut) = round.cut {
+            return finish(&space, stats, best, SearchStatus::Cut(cut));
+        }
+        if best.len() >= config.k {
+            return finish(&space, stats, best, SearchStatus::Found);
+        }
+        let open_f = match explored {
+            ExploreStop::Bounded(f) => f,
+            _ => f64::INFINITY,
+        };
+        let candidate = open_f.min(round.next_bound);
+        if !candidate.is_finite() {
+            // The graph is complete and no pruned extension remains.
+            return finish(&space, stats, best, SearchStatus::AllPlansFound);
+        }
+        // The first rounds step to the next candidate exactly; afterwards the gap to the
+        // optimum doubles, so many distinct cost values cost few rounds.
+        bound = if stats.rounds < 4 {
+            candidate
+        } else {
+            candidate.max(optimal + 2.0 * (bound - optimal))
+        };
+        if let Err(cut) = budget.check_time() {
+            return finish(&space, stats, best, SearchStatus::Cut(cut));
+        }
+    }
+}
+
+/// When some actions print identically, a label per action naming the first such action.
+fn duplicate_labels(task: &GroundTask) -> Option<Vec<u32>> {
+    let mut first: HashMap<String, u32> = HashMap::with_capacity(task.actions.len());
+    let mut labels = Vec::with_capacity(task.actions.len());
+    let mut any = false;
+    for (i, a) in task.actions.iter().enumerate() {
+        let l = *first.entry(a.pddl()).or_insert(i as u32);
+        any |= l != i as u32;
+        labels.push(l);
+    }
+    any.then_some(labels)
+}
+
+/// Rejects tasks search cannot run on safely (grounding never produces them, but a task
+/// may be built by hand).
+fn validate(task: &GroundTask) -> Result<(), SearchError> {
+    let n = task.atoms.len();
+    let expected = n.div_ceil(64);
+    if task.init.words().len() != expected {
+        return Err(SearchError::InitialStateSize {
+            words: task.init.words().len(),
+            expected,
+            atoms: n,
+        });
+    }
+    let check = |c: &Conjunction, context: &dyn Fn() -> String| {
+        match c.pos.iter().chain(&c.neg).find(|a| a.index() >= n) {
+            Some(a) => Err(SearchError::AtomOutOfRange {
+                context: context(),
+                atom: a.0,
+                atoms: n,
+            }),
+            None => Ok(()),
+        }
+    };
+    check(&task.goal, &|| "the goal".to_string())?;
+    for a in &task.actions {
+        let ctx = || format!("action `{}`", a.pddl());
+        check(&a.precondition, &ctx)?;
+        for e in &a.effects {
+            check(&e.condition, &ctx)?;
+            let ids = Conjunction {
+                pos: e.add.clone(),
+                neg: e.del.clone(),
+            };
+            check(&ids, &ctx)?;
+        }
+        if !(a.cost.is_finite() && a.cost >= 0.0) && task.has_costs {
+            return Err(SearchError::InvalidActionCost {
+                action: a.pddl(),
+                cost: a.cost,
+            });
+        }
+    }
+    for ax in task.axiom_layers.iter().flatten() {
+        let ctx = || format!("the axiom for atom #{}", ax.head.0);
+        check(&ax.body, &ctx)?;
+        let head = Conjunction {
+            pos: vec![ax.head],
+            neg: Vec::new(),
+        };
+        check(&head, &ctx)?;
+    }
+    Ok(())
+}
+
+/// Checks that `actions` is applicable from the initial state and reaches the goal,
+/// returning its cost, or the index of the first inapplicable action (`Err(len)` when the
+/// goal fails at the end).
+pub fn plan_cost(task: &GroundTask, actions: &[ActionId]) -> Result<f64, usize> {
+    let mut state = task.initial_state();
+    let mut cost = 0.0;
+    for (i, a) in actions.iter().enumerate() {
+        let Some(action) = task.actions.get(a.index()) else {
+            return Err(i);
+        };
+        if !task.applicable(action, &state) {
+            return Err(i);
+        }
+        state = task.apply(action, &state);
+        cost += super::successors::action_cost(task, action);
+    }
+    if task.is_goal(&state) {
+        Ok(cost)
+    } else {
+        Err(actions.len())
+    }
+}
+
+#[cfg(test)]
+#[path = "planner_tests.rs"]
+mod tests;

@@ -1,0 +1,374 @@
+//! Search on hand-built and seeded random tasks, checked against brute force.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::search::test_tasks::{TaskBuilder, pos};
+use crate::search::*;
+use crate::search::heuristic::Heuristic;
+use crate::task::{CondEffect, Conjunction, GroundTask, StateBits};
+
+fn solve(task: &GroundTask, k: usize) -> SearchResult {
+    search(task, &SearchConfig::top_k(k)).expect("valid task")
+}
+
+fn with_heuristic(task: &GroundTask, k: usize, kind: HeuristicKind) -> SearchResult {
+    let config = SearchConfig {
+        heuristic: HeuristicChoice::Fixed(kind),
+        ..SearchConfig::top_k(k)
+    };
+    search(task, &config).expect("valid task")
+}
+
+/// Costs of every loop-free plan with cost ≤ `bound`, sorted, by depth-first search.
+fn brute_force_costs(task: &GroundTask, bound: f64) -> Vec<f64> {
+    fn dfs(
+        task: &GroundTask,
+        state: &StateBits,
+        g: f64,
+        bound: f64,
+        path: &mut Vec<StateBits>,
+        out: &mut Vec<f64>,
+    ) {
+        if task.is_goal(state) {
+            out.push(g);
+        }
+        for a in &task.actions {
+            if !task.applicable(a, state) {
+                continue;
+            }
+            let g2 = g + action_cost(task, a);
+            if g2 > bound + 1e-9 {
+                continue;
+            }
+            let next = task.apply(a, state);
+            if path.contains(&next) {
+                continue;
+            }
+            path.push(next.clone());
+            dfs(task, &next, g2, bound, path, out);
+            path.pop();
+        }
+    }
+    let init = task.initial_state();
+    let mut out = Vec::new();
+    dfs(task, &init, 0.0, bound, &mut vec![init.clone()], &mut out);
+    out.sort_by(f64::total_cmp);
+    out
+}
+
+/// Asserts every plan is valid, loop-free, distinct, correctly costed and in order.
+fn check_plans(task: &GroundTask, plans: &[Plan]) {
+    let mut seen = std::collections::HashSet::new();
+    for w in plans.windows(2) {
+        assert!(w[0].cost <= w[1].cost + 1e-9, "costs out of order");
+    }
+    for p in plans {
+        assert!(seen.insert(p.pddl(task)), "duplicate plan {:?}", p.pddl(task));
+        let cost = plan_cost(task, &p.actions).expect("plan must be valid");
+        assert!((cost - p.cost).abs() < 1e-9, "reported cost {} != {}", p.cost, cost);
+        let mut state = task.initial_state();
+        let mut visited = vec![state.clone()];
+        for a in &p.actions {
+            state = task.apply(&task.actions[a.index()], &state);
+            assert!(!visited.contains(&state), "plan repeats a state");
+            visited.push(state.clone());
+        }
+    }
+}
+
+/// A task where the cheapest plan is the longest: a→b→c→g at 1 each, or a→g at 5.
+fn detour_task(costs: bool) -> GroundTask {
+    let mut b = TaskBuilder::new();
+    let [a, bb, c, g] = ["a", "b", "c", "g"].map(|n| b.atom(n));
+    b.action("ab", &[a], &[bb], &[a], 1.0);
+    b.action("bc", &[bb], &[c], &[bb], 1.0);
+    b.action("cg", &[c], &[g], &[c], 1.0);
+    b.action("ag", &[a], &[g], &[a], 5.0);
+    b.init(&[a]).goal(pos(&[g]));
+    if costs {
+        b.costs();
+    }
+    b.build()
+}
+
+#[test]
+fn cheapest_plan_is_found_with_costs_and_shortest_without() {
+    for kind in [HeuristicKind::Blind, HeuristicKind::HMax, HeuristicKind::LmCut] {
+        let r = with_heuristic(&detour_task(true), 1, kind);
+        assert_eq!(r.status, SearchStatus::Found);
+        assert_eq!(r.plans[0].cost, 3.0, "{kind}");
+        assert_eq!(r.plans[0].len(), 3);
+        let r = with_heuristic(&detour_task(false), 1, kind);
+        assert_eq!(r.plans[0].cost, 1.0, "{kind}");
+        assert_eq!(r.plans[0].pddl(&detour_task(false)), vec!["(ag)"]);
+    }
+}
+
+#[test]
+fn zero_cost_cycles_terminate_and_stay_optimal() {
+    let mut b = TaskBuilder::new();
+    let [x, y, z, g] = ["x", "y", "z", "g"].map(|n| b.atom(n));
+    b.action("xy", &[x], &[y], &[x], 0.0);
+    b.action("yx", &[y], &[x], &[y], 0.0);
+    b.action("yz", &[y], &[z], &[y], 0.0);
+    b.action("zx", &[z], &[x], &[z], 0.0);
+    b.action("zg", &[z], &[g], &[], 2.0);
+    b.action("xg", &[x], &[g], &[], 3.0);
+    b.init(&[x]).goal(pos(&[g])).costs();
+    let task = b.build();
+    let r = solve(&task, 1);
+    assert_eq!(r.plans[0].cost, 2.0);
+    check_plans(&task, &r.plans);
+    let r = solve(&task, 10);
+    check_plans(&task, &r.plans);
+    let expected = brute_force_costs(&task, 100.0);
+    let got: Vec<f64> = r.plans.iter().map(|p| p.cost).collect();
+    assert_eq!(got, expected[..got.len()].to_vec());
+    assert_eq!(r.status, SearchStatus::AllPlansFound);
+    assert_eq!(got.len(), expected.len());
+}
+
+#[test]
+fn conditional_effects_are_applied_and_use_hmax() {
+    // `press` adds `done` only when the light is on.
+    let mut b = TaskBuilder::new();
+    let [light, done, hand] = ["light", "done", "hand"].map(|n| b.atom(n));
+    b.action("switch", &[hand], &[light], &[], 1.0);
+    b.action_with(
+        "press",
+        pos(&[hand]),
+        vec![CondEffect {
+            condition: pos(&[light]),
+            add: vec![done],
+            del: vec![],
+        }],
+        1.0,
+    );
+    b.init(&[hand]).goal(pos(&[done]));
+    let task = b.build();
+    assert_eq!(HeuristicKind::automatic(&task), HeuristicKind::HMax);
+    let r = solve(&task, 1);
+    assert_eq!(r.stats.heuristic, Some(HeuristicKind::HMax));
+    assert_eq!(r.plans[0].pddl(&task), vec!["(switch)", "(press)"]);
+    // Asking for LM-cut falls back to h_max here.
+    let r = with_heuristic(&task, 1, HeuristicKind::LmCut);
+    assert_eq!(r.stats.heuristic, Some(HeuristicKind::HMax));
+}
+
+#[test]
+fn derived_goals_and_negation_as_failure() {
+    // ready <- p ∧ q (layer 0); blocked <- ¬ready (layer 1); goal: ready ∧ ¬blocked ∧ r.
+    let mut b = TaskBuilder::new();
+    let [p, q, r] = ["p", "q", "r"].map(|n| b.atom(n));
+    let ready = b.derived("ready");
+    let blocked = b.derived("blocked");
+    b.axiom(0, ready, pos(&[p, q]));
+    b.axiom(
+        1,
+        blocked,
+        Conjunction {
+            pos: vec![],
+            neg: vec![ready],
+        },
+    );
+    b.action("make-p", &[], &[p], &[], 1.0);
+    b.action("make-q", &[], &[q], &[], 1.0);
+    // `finish` needs the derived atom.
+    b.action("finish", &[ready], &[r], &[], 1.0);
+    b.init(&[]).goal(Conjunction {
+        pos: vec![ready, r],
+        neg: vec![blocked],
+    });
+    let task = b.build();
+    for kind in [HeuristicKind::Blind, HeuristicKind::HMax, HeuristicKind::LmCut] {
+        let res = with_heuristic(&task, 1, kind);
+        assert_eq!(res.plans[0].len(), 3, "{kind}");
+        check_plans(&task, &res.plans);
+    }
+}
+
+#[test]
+fn dead_ends_are_pruned_without_losing_the_plan() {
+    // `trap` looks cheap but deletes the only way on.
+    let mut b = TaskBuilder::new();
+    let [s, key, g, t] = ["s", "key", "g", "t"].map(|n| b.atom(n));
+    b.action("trap", &[s], &[t], &[s, key], 1.0);
+    b.action("walk", &[s], &[g], &[], 2.0);
+    b.action("open", &[key, g], &[t], &[], 1.0);
+    b.init(&[s, key]).goal(pos(&[t, g])).costs();
+    let task = b.build();
+    let mut h = Heuristic::new(&task, HeuristicKind::LmCut);
+    let mut dead = StateBits::new(task.atoms.len());
+    dead.insert(t.index());
+    assert_eq!(h.evaluate(&dead), f64::INFINITY);
+    let r = solve(&task, 1);
+    assert_eq!(r.plans[0].cost, 3.0);
+    assert_eq!(r.plans[0].pddl(&task), vec!["(walk)", "(open)"]);
+}
+
+#[test]
+fn empty_goal_gives_the_empty_plan_first() {
+    let mut b = TaskBuilder::new();
+    let [x, y] = ["x", "y"].map(|n| b.atom(n));
+    b.action("xy", &[x], &[y], &[x], 1.0);
+    b.init(&[x]);
+    let task = b.build();
+    let r = solve(&task, 1);
+    assert_eq!(r.plans[0].cost, 0.0);
+    assert!(r.plans[0].is_empty());
+    let r = solve(&task, 5);
+    assert_eq!(r.plans.len(), 2);
+    assert_eq!(r.status, SearchStatus::AllPlansFound);
+    assert!(r.plans[0].is_empty());
+    assert_eq!(r.plans[1].pddl(&task), vec!["(xy)"]);
+}
+
+#[test]
+fn unreachable_goal_reports_no_plan() {
+    let mut b = TaskBuilder::new();
+    let [x, y, g] = ["x", "y", "g"].map(|n| b.atom(n));
+    b.action("xy", &[x], &[y], &[x], 1.0);
+    b.action("yx", &[y], &[x], &[y], 1.0);
+    b.init(&[x]).goal(pos(&[g]));
+    let task = b.build();
+    for k in [1, 3] {
+        let r = solve(&task, k);
+        assert_eq!(r.status, SearchStatus::NoPlan);
+        assert!(r.plans.is_empty());
+    }
+    // With blind search the space is actually explored before giving up.
+    let r = with_heuristic(&task, 1, HeuristicKind::Blind);
+    assert_eq!(r.status, SearchStatus::NoPlan);
+    assert_eq!(r.stats.states, 2);
+}
+
+#[test]
+fn state_limit_cuts_instead_of_claiming_no_plan() {
+    let task = detour_task(true);
+    let config = SearchConfig {
+        limits: SearchLimits {
+            max_states: Some(1),
+            ..SearchLimits::default()
+        },
+        heuristic: HeuristicChoice::Fixed(HeuristicKind::Blind),
+        ..SearchConfig::default()
+    };
+    let r = search(&task, &config).expect("valid task");
+    assert!(matches!(r.status, SearchStatus::Cut(LimitReached::States(1))));
+    assert!(r.plans.is_empty());
+}
+
+#[test]
+fn zero_plans_and_broken_tasks_are_errors() {
+    let task = detour_task(true);
+    assert_eq!(
+        search(&task, &SearchConfig::top_k(0)).err(),
+        Some(SearchError::ZeroPlansRequested(0))
+    );
+    let mut bad = task.clone();
+    bad.actions[0].cost = -1.0;
+    assert!(matches!(
+        search(&bad, &SearchConfig::default()),
+        Err(SearchError::InvalidActionCost { .. })
+    ));
+    let mut bad = task;
+    bad.goal.pos.push(crate::task::AtomId(99));
+    assert!(matches!(
+        search(&bad, &SearchConfig::default()),
+        Err(SearchError::AtomOutOfRange { atom: 99, .. })
+    ));
+}
+
+#[test]
+fn actions_printing_alike_give_one_plan() {
+    let mut b = TaskBuilder::new();
+    let [x, g] = ["x", "g"].map(|n| b.atom(n));
+    b.action("go", &[x], &[g], &[x], 1.0);
+    b.action("go", &[x], &[g], &[x], 1.0);
+    b.init(&[x]).goal(pos(&[g]));
+    let task = b.build();
+    let r = solve(&task, 5);
+    assert_eq!(r.plans.len(), 1);
+    assert_eq!(r.status, SearchStatus::AllPlansFound);
+}
+
+/// A seeded random STRIPS task over `n` atoms (some negative preconditions, costs 0..3).
+fn random_task(rng: &mut ChaCha8Rng, n: usize, actions: usize, costs: bool) -> GroundTask {
+    let mut b = TaskBuilder::new();
+    let atoms: Vec<_> = (0..n).map(|i| b.atom(&format!("p{i}"))).collect();
+    let pick = |rng: &mut ChaCha8Rng, m: usize| -> Vec<_> {
+        let mut v: Vec<_> = (0..m).map(|_| atoms[rng.random_range(0..n)]).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    for i in 0..actions {
+        let pre = { let m = rng.random_range(0..3); pick(rng, m) };
+        let neg = if rng.random_bool(0.2) { pick(rng, 1) } else { vec![] };
+        let add = { let m = rng.random_range(1..3); pick(rng, m) };
+        let del = { let m = rng.random_range(0..3); pick(rng, m) };
+        let cost = if costs { rng.random_range(0..4) as f64 } else { 1.0 };
+        b.action_with(
+            &format!("a{i}"),
+            Conjunction { pos: pre, neg },
+            vec![CondEffect {
+                condition: Conjunction::default(),
+                add,
+                del,
+            }],
+            cost,
+        );
+    }
+    let init = pick(rng, 2);
+    let goal = { let m = rng.random_range(1..4); pick(rng, m) };
+    b.init(&init).goal(pos(&goal));
+    if costs {
+        b.costs();
+    }
+    b.build()
+}
+
+#[test]
+fn random_tasks_match_brute_force_for_every_heuristic() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut solved = 0;
+    for round in 0..150 {
+        let task = random_task(&mut rng, 6, 9, round % 2 == 0);
+        let all = brute_force_costs(&task, 12.0);
+        let blind = with_heuristic(&task, 1, HeuristicKind::Blind);
+        for kind in [HeuristicKind::HMax, HeuristicKind::LmCut] {
+            let r = with_heuristic(&task, 1, kind);
+            assert_eq!(r.status, blind.status, "round {round} {kind}");
+            if let (Some(p), Some(q)) = (r.plans.first(), blind.plans.first()) {
+                assert_eq!(p.cost, q.cost, "round {round} {kind}");
+            }
+        }
+        if let Some(p) = blind.plans.first() {
+            solved += 1;
+            check_plans(&task, &blind.plans);
+            if p.cost <= 12.0 {
+                assert_eq!(all.first(), Some(&p.cost), "round {round}");
+            }
+            let k = 25;
+            let r = solve(&task, k);
+            check_plans(&task, &r.plans);
+            let got: Vec<f64> = r.plans.iter().map(|p| p.cost).collect();
+            let within: Vec<f64> = got.iter().copied().filter(|&c| c <= 12.0).collect();
+            assert_eq!(within, all[..within.len()].to_vec(), "round {round}");
+            if r.status == SearchStatus::AllPlansFound {
+                assert!(got.len() < k);
+                assert_eq!(within.len(), all.len(), "round {round}");
+            } else {
+                assert_eq!(got.len(), k, "round {round}");
+                if got.last().is_some_and(|&c| c < 12.0) {
+                    // Brute force must agree on how many plans are at most this cheap.
+                    let last = got[k - 1];
+                    let cheaper = all.iter().filter(|&&c| c < last).count();
+                    assert!(cheaper < k, "round {round}");
+                }
+            }
+        }
+    }
+    assert!(solved > 30, "too few solvable random tasks ({solved})");
+}

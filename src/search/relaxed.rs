@@ -1,0 +1,190 @@
+//! The delete relaxation of a ground task: negative literals and deletes dropped, each
+//! conditional effect its own operator (precondition ∪ condition), each axiom a zero-cost
+//! operator. Any real plan stays a relaxed plan of no greater cost, so heuristics computed
+//! on it are admissible.
+
+use super::successors::action_cost;
+use crate::task::GroundTask;
+
+/// Whether an operator came from an action's effect, an axiom or the goal.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RelaxedOrigin {
+    /// From the effects of this action (conditional effects give one operator each).
+    Action(u32),
+    /// From an axiom.
+    Axiom,
+    /// The artificial goal operator.
+    Goal,
+}
+
+/// One relaxed operator.
+#[derive(Clone, Debug)]
+pub struct RelaxedOperator {
+    /// Facts that must be reached (never empty: [`RelaxedTask::TRUE`] stands in).
+    pub pre: Vec<u32>,
+    /// Facts reached.
+    pub add: Vec<u32>,
+    /// Cost.
+    pub cost: f64,
+    /// Where it came from.
+    pub origin: RelaxedOrigin,
+}
+
+/// The relaxed task over facts `0..atoms` plus the artificial `TRUE` and `GOAL` facts.
+#[derive(Clone, Debug)]
+pub struct RelaxedTask {
+    /// Number of facts, artificial ones included.
+    pub num_facts: usize,
+    /// The operators.
+    pub ops: Vec<RelaxedOperator>,
+    /// `pre_start[f]..pre_start[f + 1]` indexes `pre_ops`: operators with `f` in `pre`.
+    pub pre_start: Vec<u32>,
+    /// Operators by precondition fact.
+    pub pre_ops: Vec<u32>,
+    /// `add_start[f]..add_start[f + 1]` indexes `add_ops`: operators adding `f`.
+    pub add_start: Vec<u32>,
+    /// Operators by added fact.
+    pub add_ops: Vec<u32>,
+    /// True when some action effect is conditional (one action may then fire several
+    /// relaxed operators, which LM-cut would charge twice).
+    pub has_conditional_effects: bool,
+}
+
+impl RelaxedTask {
+    /// The fact that always holds.
+    pub fn true_fact(&self) -> u32 {
+        (self.num_facts - 2) as u32
+    }
+
+    /// The fact reached when the goal is.
+    pub fn goal_fact(&self) -> u32 {
+        (self.num_facts - 1) as u32
+    }
+
+    /// Builds the relaxation of `task`.
+    pub fn new(task: &GroundTask) -> Self {
+        let atoms = task.atoms.len();
+        let true_fact = atoms as u32;
+        let goal_fact = atoms as u32 + 1;
+        let num_facts = atoms + 2;
+        let norm = |v: &mut Vec<u32>| {
+            v.sort_unstable();
+            v.dedup();
+            if v.is_empty() {
+                v.push(true_fact);
+            }
+        };
+        let mut ops = Vec::new();
+        let mut has_conditional_effects = false;
+        for (i, action) in task.actions.iter().enumerate() {
+            let cost = action_cost(task, action);
+            let base: Vec<u32> = action.precondition.pos.iter().map(|a| a.0).collect();
+            let mut unconditional_add = Vec::new();
+            for e in &action.effects {
+                if e.condition.is_empty() {
+                    unconditional_add.extend(e.add.iter().map(|a| a.0));
+                    continue;
+                }
+                has_conditional_effects = true;
+                if e.add.is_empty() {
+                    continue;
+                }
+                let mut pre = base.clone();
+                pre.extend(e.condition.pos.iter().map(|a| a.0));
+                norm(&mut pre);
+                let mut add: Vec<u32> = e.add.iter().map(|a| a.0).collect();
+                add.sort_unstable();
+                add.dedup();
+                ops.push(RelaxedOperator {
+                    pre,
+                    add,
+                    cost,
+                    origin: RelaxedOrigin::Action(i as u32),
+                });
+            }
+            if !unconditional_add.is_empty() {
+                let mut pre = base;
+                norm(&mut pre);
+                unconditional_add.sort_unstable();
+                unconditional_add.dedup();
+                ops.push(RelaxedOperator {
+                    pre,
+                    add: unconditional_add,
+                    cost,
+                    origin: RelaxedOrigin::Action(i as u32),
+                });
+            }
+        }
+        for layer in &task.axiom_layers {
+            for ax in layer {
+                let mut pre: Vec<u32> = ax.body.pos.iter().map(|a| a.0).collect();
+                norm(&mut pre);
+                ops.push(RelaxedOperator {
+                    pre,
+                    add: vec![ax.head.0],
+                    cost: 0.0,
+                    origin: RelaxedOrigin::Axiom,
+                });
+            }
+        }
+        let mut goal_pre: Vec<u32> = task.goal.pos.iter().map(|a| a.0).collect();
+        norm(&mut goal_pre);
+        ops.push(RelaxedOperator {
+            pre: goal_pre,
+            add: vec![goal_fact],
+            cost: 0.0,
+            origin: RelaxedOrigin::Goal,
+        });
+        let (pre_start, pre_ops) = index(num_facts, &ops, |op| &op.pre);
+        let (add_start, add_ops) = index(num_facts, &ops, |op| &op.add);
+        RelaxedTask {
+            num_facts,
+            ops,
+            pre_start,
+            pre_ops,
+            add_start,
+            add_ops,
+            has_conditional_effects,
+        }
+    }
+
+    /// Operators with `fact` in their precondition.
+    #[inline]
+    pub fn ops_with_pre(&self, fact: u32) -> &[u32] {
+        let f = fact as usize;
+        &self.pre_ops[self.pre_start[f] as usize..self.pre_start[f + 1] as usize]
+    }
+
+    /// Operators adding `fact`.
+    #[inline]
+    pub fn ops_adding(&self, fact: u32) -> &[u32] {
+        let f = fact as usize;
+        &self.add_ops[self.add_start[f] as usize..self.add_start[f + 1] as usize]
+    }
+}
+
+/// A compressed fact → operator index over the lists `field` selects.
+fn index(
+    num_facts: usize,
+    ops: &[RelaxedOperator],
+    field: impl Fn(&RelaxedOperator) -> &Vec<u32>,
+) -> (Vec<u32>, Vec<u32>) {
+    let mut start = vec![0u32; num_facts + 1];
+    for op in ops {
+        for &f in field(op) {
+            start[f as usize + 1] += 1;
+        }
+    }
+    for f in 0..num_facts {
+        start[f + 1] += start[f];
+    }
+    let mut fill = start.clone();
+    let mut list = vec![0u32; start[num_facts] as usize];
+    for (i, op) in ops.iter().enumerate() {
+        for &f in field(op) {
+            list[fill[f as usize] as usize] = i as u32;
+            fill[f as usize] += 1;
+        }
+    }
+    (start, list)
+}

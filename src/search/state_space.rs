@@ -1,0 +1,287 @@
+//! Best-first exploration of the state space: A* with reopening (optimal under an
+//! admissible, possibly inconsistent heuristic), optionally recording every transition of
+//! the states it expands so that top-K enumeration can run on the explicit graph.
+
+use std::collections::BinaryHeap;
+
+use super::heuristic::Heuristic;
+use super::limits::{Budget, LimitReached};
+use super::queue::{NodeEntry, within};
+use super::registry::{StateId, StateRegistry};
+use super::successors::{SuccessorGenerator, action_cost, apply_into};
+use crate::task::{ActionId, GroundTask, StateBits};
+
+const NONE: u32 = u32::MAX;
+
+/// Why [`StateSpace::explore`] returned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum ExploreStop {
+    /// A goal state was popped (only when asked to stop at goals); its `g` is optimal.
+    Goal(StateId),
+    /// Every open node has `f` above the bound; the smallest such `f` is given.
+    Bounded(f64),
+    /// The open list ran empty: every reachable non-dead-end state was expanded.
+    Exhausted,
+}
+
+/// One recorded transition.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Transition {
+    pub action: ActionId,
+    pub target: StateId,
+    pub cost: f64,
+}
+
+/// The explored part of the state space.
+pub(crate) struct StateSpace<'t> {
+    task: &'t GroundTask,
+    successors: SuccessorGenerator,
+    heuristic: Heuristic,
+    registry: StateRegistry,
+    record_transitions: bool,
+    /// Deduplicate transitions whose actions print alike (grounding duplicates).
+    action_label: Option<Vec<u32>>,
+    g: Vec<f64>,
+    h: Vec<f64>,
+    goal: Vec<bool>,
+    parent: Vec<u32>,
+    parent_action: Vec<u32>,
+    expanded_g: Vec<f64>,
+    first_transition: Vec<u32>,
+    transition_count: Vec<u32>,
+    transitions: Vec<Transition>,
+    open: BinaryHeap<NodeEntry>,
+    current: StateBits,
+    next: StateBits,
+    applicable: Vec<ActionId>,
+    /// Expansions, counting re-expansions.
+    pub expanded: usize,
+    /// Successors generated.
+    pub generated: usize,
+    /// Expansions of already expanded states whose `g` improved.
+    pub reopened: usize,
+    /// Heuristic value of the initial state.
+    pub initial_h: f64,
+}
+
+impl<'t> StateSpace<'t> {
+    /// Registers the initial state. `action_label[a]` (when given) names equal-printing
+    /// actions alike so that only the first of them becomes a transition.
+    pub(crate) fn new(
+        task: &'t GroundTask,
+        heuristic: Heuristic,
+        record_transitions: bool,
+        action_label: Option<Vec<u32>>,
+    ) -> Self {
+        let width = task.atoms.len();
+        let mut space = StateSpace {
+            task,
+            successors: SuccessorGenerator::new(task),
+            heuristic,
+            registry: StateRegistry::new(width.div_ceil(64)),
+            record_transitions,
+            action_label,
+            g: Vec::new(),
+            h: Vec::new(),
+            goal: Vec::new(),
+            parent: Vec::new(),
+            parent_action: Vec::new(),
+            expanded_g: Vec::new(),
+            first_transition: Vec::new(),
+            transition_count: Vec::new(),
+            transitions: Vec::new(),
+            open: BinaryHeap::new(),
+            current: StateBits::new(width),
+            next: StateBits::new(width),
+            applicable: Vec::new(),
+            expanded: 0,
+            generated: 0,
+            reopened: 0,
+            initial_h: 0.0,
+        };
+        let init = task.initial_state();
+        space.next.words_mut().copy_from_slice(init.words());
+        let id = space.register_next();
+        space.g[id.index()] = 0.0;
+        let h = space.h[id.index()];
+        space.initial_h = h;
+        if h.is_finite() {
+            space.open.push(NodeEntry { f: h, g: 0.0, id: id.0 });
+        }
+        space
+    }
+
+    /// Number of distinct states seen.
+    pub(crate) fn num_states(&self) -> usize {
+        self.registry.len()
+    }
+
+    /// The initial state.
+    pub(crate) fn initial(&self) -> StateId {
+        StateId(0)
+    }
+
+    /// True when `s` satisfies the goal.
+    pub(crate) fn is_goal(&self, s: StateId) -> bool {
+        self.goal[s.index()]
+    }
+
+    /// Best known cost from the initial state.
+    pub(crate) fn g(&self, s: StateId) -> f64 {
+        self.g[s.index()]
+    }
+
+    /// The recorded transitions out of `s` (empty unless `s` was expanded).
+    pub(crate) fn transitions(&self, s: StateId) -> &[Transition] {
+        let i = s.index();
+        let start = self.first_transition[i];
+        if start == NONE {
+            return &[];
+        }
+        &self.transitions[start as usize..(start + self.transition_count[i]) as usize]
+    }
+
+    /// The smallest `f` on the open list (stale entries dropped), if any.
+    pub(crate) fn open_min_f(&mut self) -> Option<f64> {
+        while let Some(top) = self.open.peek() {
+            if self.is_stale(top) {
+                self.open.pop();
+            } else {
+                return Some(top.f);
+            }
+        }
+        None
+    }
+
+    fn is_stale(&self, e: &NodeEntry) -> bool {
+        let i = e.id as usize;
+        e.g > self.g[i] || self.expanded_g[i] <= e.g
+    }
+
+    /// Interns `self.next`, computing its heuristic value and goal flag when new.
+    fn register_next(&mut self) -> StateId {
+        let (id, new) = self.registry.insert(self.next.words());
+        if new {
+            let h = self.heuristic.evaluate(&self.next);
+            self.g.push(f64::INFINITY);
+            self.h.push(h);
+            self.goal.push(self.task.is_goal(&self.next));
+            self.parent.push(NONE);
+            self.parent_action.push(NONE);
+            self.expanded_g.push(f64::INFINITY);
+            self.first_transition.push(NONE);
+            self.transition_count.push(0);
+        }
+        id
+    }
+
+    /// Expands open states in order of `f` (ties: deeper first) while `f ≤ bound`. With
+    /// `stop_at_goal`, returns at the first goal popped, leaving it open.
+    pub(crate) fn explore(
+        &mut self,
+        bound: f64,
+        stop_at_goal: bool,
+        budget: &Budget,
+    ) -> Result<ExploreStop, LimitReached> {
+        loop {
+            let Some(f) = self.open_min_f() else {
+                return Ok(ExploreStop::Exhausted);
+            };
+            if !within(f, bound) {
+                return Ok(ExploreStop::Bounded(f));
+            }
+            let Some(entry) = self.open.pop() else {
+                return Ok(ExploreStop::Exhausted);
+            };
+            let s = StateId(entry.id);
+            if stop_at_goal && self.goal[s.index()] {
+                self.open.push(entry);
+                return Ok(ExploreStop::Goal(s));
+            }
+            if self.expanded % 1024 == 0 {
+                budget.check_time()?;
+            }
+            self.expand(s, entry.g);
+            budget.check_states(self.registry.len())?;
+        }
+    }
+
+    fn expand(&mut self, s: StateId, g: f64) {
+        let i = s.index();
+        if self.expanded_g[i].is_finite() {
+            self.reopened += 1;
+        }
+        self.expanded_g[i] = g;
+        self.expanded += 1;
+        let first_time = self.first_transition[i] == NONE;
+        let record = self.record_transitions && first_time;
+        if record {
+            self.first_transition[i] = self.transitions.len() as u32;
+        }
+        self.current
+            .words_mut()
+            .copy_from_slice(self.registry.words(s));
+        self.applicable.clear();
+        let mut applicable = std::mem::take(&mut self.applicable);
+        self.successors
+            .applicable(self.task, &self.current, &mut applicable);
+        let task = self.task;
+        for &a in &applicable {
+            let action = &task.actions[a.index()];
+            apply_into(task, action, &self.current, &mut self.next);
+            self.generated += 1;
+            let t = self.register_next();
+            let cost = action_cost(task, action);
+            if record && !self.duplicate_transition(i, a, t) {
+                self.transitions.push(Transition {
+                    action: a,
+                    target: t,
+                    cost,
+                });
+                self.transition_count[i] += 1;
+            }
+            let g2 = g + cost;
+            let ti = t.index();
+            if g2 < self.g[ti] {
+                self.g[ti] = g2;
+                self.parent[ti] = s.0;
+                self.parent_action[ti] = a.0;
+                let h = self.h[ti];
+                if h.is_finite() {
+                    self.open.push(NodeEntry {
+                        f: g2 + h,
+                        g: g2,
+                        id: t.0,
+                    });
+                }
+            }
+        }
+        self.applicable = applicable;
+    }
+
+    /// True when `s` already has a transition to `t` by an action printing like `a`.
+    fn duplicate_transition(&self, s: usize, a: ActionId, t: StateId) -> bool {
+        let Some(labels) = &self.action_label else {
+            return false;
+        };
+        let start = self.first_transition[s] as usize;
+        let label = labels[a.index()];
+        self.transitions[start..]
+            .iter()
+            .any(|tr| labels[tr.action.index()] == label && tr.target == t)
+    }
+
+    /// The actions from the initial state to `s` along best-`g` parents.
+    pub(crate) fn path_to(&self, s: StateId) -> Vec<ActionId> {
+        let mut actions = Vec::new();
+        let mut cur = s.index();
+        // Parent links follow strictly improving g-values, so they cannot cycle; the cap
+        // only guards against a broken invariant.
+        while self.parent[cur] != NONE && actions.len() <= self.registry.len() {
+            actions.push(ActionId(self.parent_action[cur]));
+            cur = self.parent[cur] as usize;
+        }
+        actions.reverse();
+        actions
+    }
+}

@@ -1,0 +1,116 @@
+//! Successor generation: actions indexed by one positive precondition atom, so a state only
+//! looks at actions whose index atom it contains.
+
+use crate::task::{ActionId, GroundAction, GroundTask, StateBits};
+
+/// Finds the actions applicable in a state without scanning every action.
+#[derive(Debug, Clone)]
+pub struct SuccessorGenerator {
+    /// `bucket_start[a]..bucket_start[a + 1]` indexes `bucket_actions` for atom `a`.
+    bucket_start: Vec<u32>,
+    bucket_actions: Vec<ActionId>,
+    /// Actions without a positive precondition: checked in every state.
+    unconditional: Vec<ActionId>,
+}
+
+impl SuccessorGenerator {
+    /// Indexes the actions of `task` (atoms must be in range; see `validate`).
+    pub fn new(task: &GroundTask) -> Self {
+        let n = task.atoms.len();
+        // Index each action under its precondition atom that occurs in the fewest
+        // preconditions: specific atoms (`on a b`) are rarely true, shared ones
+        // (`handempty`) usually are.
+        let mut occurrences = vec![0u32; n];
+        for action in &task.actions {
+            for a in &action.precondition.pos {
+                occurrences[a.index()] += 1;
+            }
+        }
+        let mut key: Vec<Option<usize>> = Vec::with_capacity(task.actions.len());
+        let mut counts = vec![0u32; n + 1];
+        let mut unconditional = Vec::new();
+        for (i, action) in task.actions.iter().enumerate() {
+            let k = action
+                .precondition
+                .pos
+                .iter()
+                .map(|a| a.index())
+                .min_by_key(|&a| (occurrences[a], a));
+            match k {
+                Some(a) => counts[a + 1] += 1,
+                None => unconditional.push(ActionId(i as u32)),
+            }
+            key.push(k);
+        }
+        for a in 0..n {
+            counts[a + 1] += counts[a];
+        }
+        let bucket_start = counts.clone();
+        let mut fill = counts;
+        let mut bucket_actions = vec![ActionId(0); bucket_start[n] as usize];
+        for (i, k) in key.iter().enumerate() {
+            if let Some(a) = *k {
+                bucket_actions[fill[a] as usize] = ActionId(i as u32);
+                fill[a] += 1;
+            }
+        }
+        SuccessorGenerator {
+            bucket_start,
+            bucket_actions,
+            unconditional,
+        }
+    }
+
+    /// Appends the actions applicable in `state` (derived atoms completed) to `out`, in
+    /// ascending action order.
+    pub fn applicable(&self, task: &GroundTask, state: &StateBits, out: &mut Vec<ActionId>) {
+        let start = out.len();
+        for atom in state.iter() {
+            let (Some(&lo), Some(&hi)) = (
+                self.bucket_start.get(atom),
+                self.bucket_start.get(atom + 1),
+            ) else {
+                continue;
+            };
+            for &id in &self.bucket_actions[lo as usize..hi as usize] {
+                if task.actions[id.index()].precondition.holds(state) {
+                    out.push(id);
+                }
+            }
+        }
+        for &id in &self.unconditional {
+            if task.actions[id.index()].precondition.holds(state) {
+                out.push(id);
+            }
+        }
+        out[start..].sort_unstable();
+    }
+}
+
+/// Writes the successor of `state` under `action` into `next` (same width), derived atoms
+/// completed. Equivalent to [`GroundTask::apply`] without allocating.
+pub fn apply_into(task: &GroundTask, action: &GroundAction, state: &StateBits, next: &mut StateBits) {
+    next.words_mut().copy_from_slice(state.words());
+    // Conditions are read in the old state; every delete happens before any add.
+    for e in &action.effects {
+        if e.condition.holds(state) {
+            for a in &e.del {
+                next.remove(a.index());
+            }
+        }
+    }
+    for e in &action.effects {
+        if e.condition.holds(state) {
+            for a in &e.add {
+                next.insert(a.index());
+            }
+        }
+    }
+    task.complete_derived(next);
+}
+
+/// The cost search charges for `action`: its cost in a task with costs, 1 otherwise.
+#[inline]
+pub fn action_cost(task: &GroundTask, action: &GroundAction) -> f64 {
+    if task.has_costs { action.cost } else { 1.0 }
+}

@@ -1,0 +1,417 @@
+//! Relaxed reachability: which facts, ground actions and axioms can ever matter.
+//!
+//! Deletes are ignored and negative conditions are assumed satisfiable, so the reachable
+//! facts grow monotonically to a fixpoint. The rules (one per action, one per conditional
+//! effect, one per axiom) are evaluated semi-naively from a queue of new facts, like a
+//! Datalog engine: a fact taken from the queue is matched against every body atom of its
+//! predicate and the rest of the body is joined against the facts processed so far (indexed
+//! by predicate and by argument), so each combination is found once, when its last fact
+//! arrives. Variables no body atom binds are enumerated over their typed objects.
+
+use std::collections::{HashMap, HashSet, VecDeque};
+use std::sync::Arc;
+
+use super::normalize::{Arg, LiftedAtom, ObjectSet};
+
+/// Marks a rule variable without a value yet.
+pub(crate) const UNBOUND: u32 = u32::MAX;
+
+/// The most facts or recorded instances an exploration may produce.
+pub(crate) const FACT_LIMIT: usize = 20_000_000;
+
+/// A Datalog rule: when the body holds for a binding of `vars`, the heads are reachable.
+#[derive(Clone, Debug)]
+pub(crate) struct Rule {
+    /// The objects each variable ranges over.
+    pub vars: Vec<Arc<ObjectSet>>,
+    /// Positive body atoms.
+    pub body: Vec<LiftedAtom>,
+    /// Equalities.
+    pub eq: Vec<(Arg, Arg)>,
+    /// Inequalities.
+    pub neq: Vec<(Arg, Arg)>,
+    /// Atoms made reachable.
+    pub heads: Vec<LiftedAtom>,
+    /// When set, the bindings of the first `n` variables are recorded (ground actions,
+    /// ground axioms).
+    pub record: Option<usize>,
+}
+
+/// Facts as `[predicate, args...]` keys, with indexes over the processed ones.
+#[derive(Debug, Default)]
+pub(crate) struct FactTable {
+    keys: Vec<Box<[u32]>>,
+    ids: HashMap<Box<[u32]>, u32>,
+    by_pred: Vec<Vec<u32>>,
+    by_arg: HashMap<(u32, u32, u32), Vec<u32>>,
+}
+
+impl FactTable {
+    /// True if `(pred, args)` is a known fact.
+    pub fn contains(&self, pred: u32, args: &[u32]) -> bool {
+        let mut key = Vec::with_capacity(args.len() + 1);
+        key.push(pred);
+        key.extend_from_slice(args);
+        self.ids.contains_key(key.as_slice())
+    }
+
+    /// True if the key `[pred, args...]` is a known fact.
+    pub fn contains_key(&self, key: &[u32]) -> bool {
+        self.ids.contains_key(key)
+    }
+
+    /// Every known fact as `[pred, args...]`.
+    pub fn keys(&self) -> &[Box<[u32]>] {
+        &self.keys
+    }
+
+    /// Number of processed facts of `pred`.
+    pub fn count_of(&self, pred: u32) -> usize {
+        self.by_pred.get(pred as usize).map_or(0, Vec::len)
+    }
+
+    /// Adds a fact; returns its id if it is new.
+    fn insert(&mut self, key: &[u32]) -> Option<u32> {
+        if self.ids.contains_key(key) {
+            return None;
+        }
+        let id = self.keys.len() as u32;
+        let boxed: Box<[u32]> = key.into();
+        self.keys.push(boxed.clone());
+        self.ids.insert(boxed, id);
+        Some(id)
+    }
+
+    /// Makes fact `id` visible to joins.
+    fn process(&mut self, id: u32) {
+        let Some(key) = self.keys.get(id as usize) else {
+            return;
+        };
+        let Some((&pred, args)) = key.split_first() else {
+            return;
+        };
+        let p = pred as usize;
+        if self.by_pred.len() <= p {
+            self.by_pred.resize_with(p + 1, Vec::new);
+        }
+        if let Some(list) = self.by_pred.get_mut(p) {
+            list.push(id);
+        }
+        for (pos, &o) in args.iter().enumerate() {
+            self.by_arg.entry((pred, pos as u32, o)).or_default().push(id);
+        }
+    }
+
+    fn args_of(&self, id: u32) -> &[u32] {
+        self.keys
+            .get(id as usize)
+            .and_then(|k| k.get(1..))
+            .unwrap_or(&[])
+    }
+}
+
+/// The result of exploring: the reachable facts and the recorded rule instances.
+#[derive(Debug)]
+pub(crate) struct Exploration {
+    /// Every reachable fact (all processed).
+    pub facts: FactTable,
+    /// For each rule, the recorded bindings (sorted; empty for rules without `record`).
+    pub records: Vec<Vec<Box<[u32]>>>,
+}
+
+/// Why exploration stopped early.
+#[derive(Debug)]
+pub(crate) struct LimitExceeded;
+
+/// Runs the rules from `init` (keys `[pred, args...]`) to the fixpoint.
+pub(crate) fn explore(
+    rules: &[Rule],
+    init: impl IntoIterator<Item = Vec<u32>>,
+) -> Result<Exploration, LimitExceeded> {
+    let mut facts = FactTable::default();
+    let mut queue = VecDeque::new();
+    for key in init {
+        if let Some(id) = facts.insert(&key) {
+            queue.push_back(id);
+        }
+    }
+    let mut triggers: HashMap<u32, Vec<(usize, usize)>> = HashMap::new();
+    for (r, rule) in rules.iter().enumerate() {
+        for (i, atom) in rule.body.iter().enumerate() {
+            triggers.entry(atom.pred).or_default().push((r, i));
+        }
+    }
+    let mut recorded: Vec<HashSet<Box<[u32]>>> = vec![HashSet::new(); rules.len()];
+    let mut n_records = 0usize;
+    let mut fired: Vec<(usize, Vec<u32>)> = Vec::new();
+
+    let mut fire = |facts: &mut FactTable,
+                    queue: &mut VecDeque<u32>,
+                    recorded: &mut Vec<HashSet<Box<[u32]>>>,
+                    fired: &mut Vec<(usize, Vec<u32>)>|
+     -> Result<(), LimitExceeded> {
+        for (r, binding) in fired.drain(..) {
+            let Some(rule) = rules.get(r) else { continue };
+            if let (Some(n), Some(set)) = (rule.record, recorded.get_mut(r)) {
+                let key: Box<[u32]> = binding.get(..n).unwrap_or(&binding).into();
+                if set.insert(key) {
+                    n_records += 1;
+                }
+            }
+            for head in &rule.heads {
+                let key = ground_key(head, &binding);
+                if let Some(id) = facts.insert(&key) {
+                    queue.push_back(id);
+                }
+            }
+        }
+        if facts.keys.len() > FACT_LIMIT || n_records > FACT_LIMIT {
+            return Err(LimitExceeded);
+        }
+        Ok(())
+    };
+
+    for (r, rule) in rules.iter().enumerate() {
+        if rule.body.is_empty() {
+            let mut binding = vec![UNBOUND; rule.vars.len()];
+            let mut remaining = Vec::new();
+            join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
+                fired.push((r, b.to_vec()))
+            });
+            fire(&mut facts, &mut queue, &mut recorded, &mut fired)?;
+        }
+    }
+
+    while let Some(id) = queue.pop_front() {
+        facts.process(id);
+        let Some(&pred) = facts.keys.get(id as usize).and_then(|k| k.first()) else {
+            continue;
+        };
+        let Some(list) = triggers.get(&pred) else {
+            continue;
+        };
+        for &(r, i) in list {
+            let Some(rule) = rules.get(r) else { continue };
+            let Some(atom) = rule.body.get(i) else {
+                continue;
+            };
+            let mut binding = vec![UNBOUND; rule.vars.len()];
+            let mut undo = Vec::new();
+            if !unify(rule, atom, facts.args_of(id), &mut binding, &mut undo)
+                || !constraints_ok(rule, &binding)
+            {
+                continue;
+            }
+            let mut remaining: Vec<usize> = (0..rule.body.len()).filter(|&j| j != i).collect();
+            join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
+                fired.push((r, b.to_vec()))
+            });
+            fire(&mut facts, &mut queue, &mut recorded, &mut fired)?;
+        }
+    }
+
+    let records = recorded
+        .into_iter()
+        .map(|set| {
+            let mut v: Vec<Box<[u32]>> = set.into_iter().collect();
+            v.sort_unstable();
+            v
+        })
+        .collect();
+    Ok(Exploration { facts, records })
+}
+
+/// `[pred, args...]` of `atom` under a complete binding.
+pub(crate) fn ground_key(atom: &LiftedAtom, binding: &[u32]) -> Vec<u32> {
+    let mut key = Vec::with_capacity(atom.args.len() + 1);
+    key.push(atom.pred);
+    key.extend(atom.args.iter().map(|a| resolve(*a, binding)));
+    key
+}
+
+/// The object an argument stands for under `binding` ([`UNBOUND`] if not yet bound).
+#[inline]
+pub(crate) fn resolve(a: Arg, binding: &[u32]) -> u32 {
+    match a {
+        Arg::Obj(o) => o,
+        Arg::Var(v) => binding.get(v as usize).copied().unwrap_or(UNBOUND),
+    }
+}
+
+/// Binds the variables of `atom` to `args`; false (with the binding restored) on a clash.
+fn unify(
+    rule: &Rule,
+    atom: &LiftedAtom,
+    args: &[u32],
+    binding: &mut [u32],
+    undo: &mut Vec<u32>,
+) -> bool {
+    let start = undo.len();
+    if atom.args.len() != args.len() {
+        return false;
+    }
+    for (a, &o) in atom.args.iter().zip(args) {
+        let ok = match *a {
+            Arg::Obj(c) => c == o,
+            Arg::Var(v) => match binding.get(v as usize).copied() {
+                Some(UNBOUND) => {
+                    let allowed = rule
+                        .vars
+                        .get(v as usize)
+                        .is_some_and(|set| set.contains(o));
+                    if allowed {
+                        if let Some(slot) = binding.get_mut(v as usize) {
+                            *slot = o;
+                        }
+                        undo.push(v);
+                    }
+                    allowed
+                }
+                Some(b) => b == o,
+                None => false,
+            },
+        };
+        if !ok {
+            for v in undo.drain(start..) {
+                if let Some(slot) = binding.get_mut(v as usize) {
+                    *slot = UNBOUND;
+                }
+            }
+            return false;
+        }
+    }
+    true
+}
+
+/// False if some (in)equality with both sides bound is violated.
+fn constraints_ok(rule: &Rule, binding: &[u32]) -> bool {
+    let check = |pairs: &[(Arg, Arg)], want_equal: bool| {
+        pairs.iter().all(|&(a, b)| {
+            let (x, y) = (resolve(a, binding), resolve(b, binding));
+            x == UNBOUND || y == UNBOUND || (x == y) == want_equal
+        })
+    };
+    check(&rule.eq, true) && check(&rule.neq, false)
+}
+
+/// Calls `emit` with every complete binding extending `binding` that satisfies the body
+/// atoms listed in `remaining` (against processed facts), the constraints and the types.
+pub(crate) fn join(
+    facts: &FactTable,
+    rule: &Rule,
+    binding: &mut [u32],
+    remaining: &mut Vec<usize>,
+    emit: &mut dyn FnMut(&[u32]),
+) {
+    if remaining.is_empty() {
+        enumerate_free(rule, binding, 0, emit);
+        return;
+    }
+    // The most constrained atom next: most bound arguments, then fewest candidates.
+    let mut best: Option<(usize, usize, Option<(u32, u32)>)> = None;
+    let mut best_bound = 0usize;
+    for (slot, &i) in remaining.iter().enumerate() {
+        let Some(atom) = rule.body.get(i) else {
+            continue;
+        };
+        let mut bound = 0;
+        let mut smallest: Option<(usize, (u32, u32))> = None;
+        for (pos, a) in atom.args.iter().enumerate() {
+            let o = resolve(*a, binding);
+            if o != UNBOUND {
+                bound += 1;
+                let len = facts
+                    .by_arg
+                    .get(&(atom.pred, pos as u32, o))
+                    .map_or(0, Vec::len);
+                if smallest.is_none_or(|(l, _)| len < l) {
+                    smallest = Some((len, (pos as u32, o)));
+                }
+            }
+        }
+        let candidates = smallest.map_or_else(|| facts.count_of(atom.pred), |(l, _)| l);
+        if candidates == 0 {
+            return;
+        }
+        let better = match best {
+            None => true,
+            Some((_, c, _)) => {
+                bound == atom.args.len() || (bound > best_bound) || (bound == best_bound && candidates < c)
+            }
+        };
+        if better {
+            best = Some((slot, candidates, smallest.map(|(_, k)| k)));
+            best_bound = bound;
+            if bound == atom.args.len() {
+                break;
+            }
+        }
+    }
+    let Some((slot, _, key)) = best else {
+        return;
+    };
+    let i = remaining.swap_remove(slot);
+    if let Some(atom) = rule.body.get(i) {
+        let all_bound = atom.args.iter().all(|a| resolve(*a, binding) != UNBOUND);
+        if all_bound {
+            let key = ground_key(atom, binding);
+            if facts.contains_key(&key) {
+                join(facts, rule, binding, remaining, emit);
+            }
+        } else {
+            let list: &[u32] = match key {
+                Some((pos, o)) => facts
+                    .by_arg
+                    .get(&(atom.pred, pos, o))
+                    .map_or(&[], Vec::as_slice),
+                None => facts
+                    .by_pred
+                    .get(atom.pred as usize)
+                    .map_or(&[], Vec::as_slice),
+            };
+            let mut undo = Vec::new();
+            for &id in list {
+                undo.clear();
+                if unify(rule, atom, facts.args_of(id), binding, &mut undo) {
+                    if constraints_ok(rule, binding) {
+                        join(facts, rule, binding, remaining, emit);
+                    }
+                    for &v in &undo {
+                        if let Some(slot) = binding.get_mut(v as usize) {
+                            *slot = UNBOUND;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    // Restore the order-insensitive list for the caller's next candidate.
+    remaining.push(i);
+    let last = remaining.len() - 1;
+    remaining.swap(slot, last);
+}
+
+/// Enumerates the still-unbound variables from index `from` over their objects.
+fn enumerate_free(rule: &Rule, binding: &mut [u32], from: usize, emit: &mut dyn FnMut(&[u32])) {
+    let next = (from..binding.len()).find(|&v| binding.get(v) == Some(&UNBOUND));
+    let Some(v) = next else {
+        if constraints_ok(rule, binding) {
+            emit(binding);
+        }
+        return;
+    };
+    let Some(domain) = rule.vars.get(v) else {
+        return;
+    };
+    for &o in &domain.list {
+        if let Some(slot) = binding.get_mut(v) {
+            *slot = o;
+        }
+        if constraints_ok(rule, binding) {
+            enumerate_free(rule, binding, v + 1, emit);
+        }
+    }
+    if let Some(slot) = binding.get_mut(v) {
+        *slot = UNBOUND;
+    }
+}

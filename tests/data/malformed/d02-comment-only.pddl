@@ -1,0 +1,1 @@
+; a domain will go here

@@ -1,0 +1,2 @@
+(domain blocks
+  (:predicates (clear ?x)))

@@ -1,0 +1,2 @@
+(define (domain)
+  (:predicates (clear ?x)))

@@ -1,0 +1,3 @@
+(define (problem p1)
+  (:domain blocks)
+  (:goal (and)))

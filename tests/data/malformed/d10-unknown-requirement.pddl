@@ -1,0 +1,3 @@
+(define (domain blocks)
+  (:requirements :strips :negated-preconditions)
+  (:predicates (clear ?x)))

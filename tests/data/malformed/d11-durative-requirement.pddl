@@ -1,0 +1,3 @@
+(define (domain t)
+  (:requirements :typing :durative-actions)
+  (:predicates (clear ?x)))

@@ -1,0 +1,5 @@
+(define (domain fuel)
+  (:requirements :action-costs)
+  (:predicates (ready ?a))
+  (:functions (total-cost) (fuel ?a))
+  (:action refuel :parameters (?a) :effect (and (ready ?a) (increase (fuel ?a) 10))))

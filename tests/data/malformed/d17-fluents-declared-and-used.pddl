@@ -1,0 +1,8 @@
+(define (domain fuel)
+  (:requirements :typing :fluents)
+  (:types plane)
+  (:predicates (ready ?a - plane))
+  (:functions (fuel ?a - plane))
+  (:action fly :parameters (?a - plane)
+    :precondition (>= (fuel ?a) 1)
+    :effect (not (ready ?a))))

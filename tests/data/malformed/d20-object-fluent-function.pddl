@@ -1,0 +1,5 @@
+(define (domain f)
+  (:requirements :typing)
+  (:types truck place)
+  (:predicates (moved ?t - truck))
+  (:functions (location ?t - truck) - place))

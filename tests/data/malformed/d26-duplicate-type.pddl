@@ -1,0 +1,3 @@
+(define (domain t)
+  (:requirements :typing)
+  (:types truck place - object truck - place))

@@ -1,0 +1,5 @@
+(define (domain c)
+  (:requirements :action-costs)
+  (:predicates (done))
+  (:functions (total-cost) - number)
+  (:action finish :effect (and (done) (increase (total-cost) -3))))

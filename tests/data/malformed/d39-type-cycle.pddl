@@ -1,0 +1,3 @@
+(define (domain t)
+  (:requirements :typing)
+  (:types a - b b - a))

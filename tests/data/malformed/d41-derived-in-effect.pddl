@@ -1,0 +1,5 @@
+(define (domain d)
+  (:requirements :strips :derived-predicates)
+  (:predicates (on ?x ?y) (above ?x ?y))
+  (:derived (above ?x ?y) (on ?x ?y))
+  (:action lift :parameters (?x ?y) :effect (above ?x ?y)))

@@ -1,0 +1,3 @@
+(define (domain d)
+  (:predicates (on ?x ?y))
+  (:predicates (clear ?x)))

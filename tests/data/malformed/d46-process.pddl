@@ -1,0 +1,3 @@
+(define (domain d)
+  (:predicates (on ?x ?y))
+  (:process heat :parameters () :precondition (and) :effect (and)))

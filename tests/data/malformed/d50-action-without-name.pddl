@@ -1,0 +1,3 @@
+(define (domain d)
+  (:predicates (on ?x ?y))
+  (:action :parameters (?x) :effect (on ?x ?x)))

@@ -1,0 +1,4 @@
+(define (problem p1)
+  (:objects a b)
+  (:init (clear a))
+  (:goal (on a b)))

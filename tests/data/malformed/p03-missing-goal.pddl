@@ -1,0 +1,4 @@
+(define (problem p1)
+  (:domain blocks)
+  (:objects a b)
+  (:init (clear a)))

@@ -1,0 +1,5 @@
+(define (problem p1)
+  (:domain blocks)
+  (:objects a b)
+  (:init (= (dist a b) 1.5.2))
+  (:goal (on a b)))

@@ -1,0 +1,5 @@
+(define (problem p1)
+  (:domain blocks)
+  (:objects a b)
+  (:init (clear a))
+  (:goal (on a b) (clear a)))

@@ -1,0 +1,7 @@
+(define (problem p1)
+  (:domain blocks)
+  (:objects a b)
+  (:init (clear a))
+  (:goal (on a b)))
+
+(:goal (clear b))

@@ -1,0 +1,2 @@
+(define (domain blocks)
+  (:predicates (clear ?x)))

@@ -1,0 +1,5 @@
+(define (problem p1)
+  (:domain blocks)
+  (:objects a b)
+  (:init (= (dist a b) 3))
+  (:goal (and (on a b) (< (dist a b) 5))))

@@ -1,0 +1,3 @@
+(define (problem)
+  (:domain blocks)
+  (:goal (and)))

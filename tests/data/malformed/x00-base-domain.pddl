@@ -1,0 +1,10 @@
+(define (domain base)
+  (:requirements :strips :typing :action-costs)
+  (:types block place - object)
+  (:constants table - place)
+  (:predicates (on ?x - block ?y - block) (at ?x - block ?p - place) (clear ?x - block))
+  (:functions (total-cost) - number (dist ?a ?b - place) - number)
+  (:action move
+    :parameters (?x - block ?from ?to - place)
+    :precondition (and (at ?x ?from) (clear ?x))
+    :effect (and (at ?x ?to) (not (at ?x ?from)) (increase (total-cost) (dist ?from ?to)))))

@@ -1,0 +1,5 @@
+(define (problem x)
+  (:domain base)
+  (:objects a b - block shelf - place)
+  (:init (at a shelf) (at c table))
+  (:goal (at a table)))

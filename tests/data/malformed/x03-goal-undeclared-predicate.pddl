@@ -1,0 +1,5 @@
+(define (problem x)
+  (:domain base)
+  (:objects a b - block)
+  (:init (clear a))
+  (:goal (and (on a b) (stacked a))))

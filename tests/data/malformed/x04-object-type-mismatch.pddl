@@ -1,0 +1,5 @@
+(define (problem x)
+  (:domain base)
+  (:objects a b - block shelf - place)
+  (:init (on a shelf))
+  (:goal (on a b)))

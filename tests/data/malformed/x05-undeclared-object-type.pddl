@@ -1,0 +1,5 @@
+(define (problem x)
+  (:domain base)
+  (:objects a b - blok)
+  (:init (clear a))
+  (:goal (on a b)))

@@ -1,0 +1,5 @@
+(define (problem x)
+  (:domain base)
+  (:objects a b - block)
+  (:init (= (total-cost) 0) (= (weight a) 3))
+  (:goal (on a b)))

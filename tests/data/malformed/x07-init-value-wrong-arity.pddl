@@ -1,0 +1,5 @@
+(define (problem x)
+  (:domain base)
+  (:objects a - block s - place)
+  (:init (= (dist s) 3))
+  (:goal (at a s)))

@@ -1,0 +1,5 @@
+(define (problem q)
+  (:domain open)
+  (:objects robot work)
+  (:init (at robot work))
+  (:goal (at robot work)))
