@@ -112,7 +112,6 @@ fn pddlstream_problems_bind_to_their_domains() {
         ("blocksworld/domain.pddl", "blocksworld/problem.pddl"),
         ("ipc/rovers/domain.pddl", "ipc/rovers/problem.pddl"),
         ("ipc/satellites/domain.pddl", "ipc/satellites/problem.pddl"),
-        ("cashpoint/domain0.pddl", "cashpoint/problem0.pddl"),
     ] {
         let d = read_source(&root.join(domain)).unwrap();
         let p = read_source(&root.join(problem)).unwrap();
@@ -136,4 +135,17 @@ fn blocks_topk_problems_bind() {
         assert_eq!(p.objects.len(), n);
         check_problem(&domain, &p).unwrap();
     }
+}
+
+#[test]
+fn pddlstream_cashpoint_problem_relies_on_stream_facts() {
+    // PDDLStream's cashpoint problem lists `(cash 0)` facts for a predicate its domain does
+    // not declare (the streams certify `pcash`/`wcash`); as plain PDDL it is rightly rejected.
+    let Some(shared) = shared() else { return };
+    let root = shared.join("corpora/pddlstream/examples/cashpoint");
+    let (d, _) = lower_domain(&read_source(&root.join("domain0.pddl")).unwrap()).unwrap();
+    let (p, _) = lower_problem(&read_source(&root.join("problem0.pddl")).unwrap()).unwrap();
+    let err = check_problem(&d, &p).unwrap_err();
+    let messages: Vec<&str> = err.0.iter().map(|d| d.message.as_str()).collect();
+    assert!(messages.contains(&"undeclared predicate `cash`"), "{err}");
 }

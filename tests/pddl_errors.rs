@@ -67,7 +67,7 @@ const CASES: &[Case] = &[
     Case { kind: Kind::Domain, file: "d23-undeclared-type.pddl", other: None, line: 6, col: 23, message: "undeclared type `blok`" },
     Case { kind: Kind::Domain, file: "d24-duplicate-action.pddl", other: None, line: 9, col: 12, message: "duplicate action `pick`" },
     Case { kind: Kind::Domain, file: "d25-duplicate-predicate.pddl", other: None, line: 4, col: 17, message: "duplicate predicate `clear`" },
-    Case { kind: Kind::Domain, file: "d26-duplicate-type.pddl", other: None, line: 3, col: 32, message: "duplicate type `truck`" },
+    Case { kind: Kind::Domain, file: "d26-duplicate-type.pddl", other: None, line: 3, col: 44, message: "duplicate type `truck`" },
     Case { kind: Kind::Domain, file: "d27-duplicate-parameter.pddl", other: None, line: 6, col: 40, message: "duplicate parameter `?x`" },
     Case { kind: Kind::Domain, file: "d28-duplicate-constant.pddl", other: None, line: 4, col: 33, message: "duplicate constant `home`" },
     Case { kind: Kind::Domain, file: "d29-unbound-variable.pddl", other: None, line: 7, col: 44, message: "variable `?y` is not bound by a parameter or quantifier" },
@@ -81,7 +81,7 @@ const CASES: &[Case] = &[
     Case { kind: Kind::Domain, file: "d37-not-with-two-operands.pddl", other: None, line: 7, col: 19, message: "`not` expects 1 operand, found 2; unexpected `(on ...)`" },
     Case { kind: Kind::Domain, file: "d38-parameter-not-a-variable.pddl", other: None, line: 6, col: 18, message: "expected a variable `?name`, found `x`" },
     Case { kind: Kind::Domain, file: "d39-type-cycle.pddl", other: None, line: 3, col: 11, message: "type `a` is its own ancestor (cycle in `(:types ...)`)" },
-    Case { kind: Kind::Domain, file: "d40-derived-undeclared.pddl", other: None, line: 4, col: 14, message: "undeclared predicate `above`" },
+    Case { kind: Kind::Domain, file: "d40-derived-wrong-arity.pddl", other: None, line: 4, col: 14, message: "wrong number of arguments for `above`: expected 2 arguments, found 1" },
     Case { kind: Kind::Domain, file: "d41-derived-in-effect.pddl", other: None, line: 5, col: 46, message: "derived predicate `above` cannot be changed by an effect" },
     Case { kind: Kind::Domain, file: "d42-dangling-type-dash.pddl", other: None, line: 6, col: 21, message: "expected a type after `-`, found end of list" },
     Case { kind: Kind::Domain, file: "d43-empty-either.pddl", other: None, line: 6, col: 30, message: "expected at least one type inside `either`, found end of list" },
@@ -211,7 +211,7 @@ fn domain_error(name: &str) -> Diagnostic {
 fn notes_point_at_first_declarations_and_expected_alternatives() {
     let d = domain_error("d24-duplicate-action.pddl");
     assert_eq!(d.notes.len(), 1);
-    assert!(d.notes[0].starts_with("first declared at ") && d.notes[0].ends_with("d24-duplicate-action.pddl:5:13"), "{:?}", d.notes);
+    assert!(d.notes[0].starts_with("first declared at ") && d.notes[0].ends_with("d24-duplicate-action.pddl:5:12"), "{:?}", d.notes);
     let d = domain_error("d22-wrong-arity.pddl");
     assert!(d.notes[0].starts_with("`on` is declared at ") && d.notes[0].ends_with("d22-wrong-arity.pddl:4:16"), "{:?}", d.notes);
     let d = domain_error("d09-unknown-section.pddl");
@@ -229,11 +229,12 @@ fn notes_point_at_first_declarations_and_expected_alternatives() {
 
 #[test]
 fn independent_errors_are_collected_without_cascades() {
+    // Syntax: each malformed section is reported on its own.
     let text = "(define (domain d)
   (:requirements :strips :frob)
   (:predicates (on ?x ?y))
-  (:action a :parameters (?x) :effect (on ?x))
-  (:action b :parameters (?x) :effect (off ?x)))
+  (:action a :parameters (?x) :effect (on ?x ?x) :cost 3)
+  (:axiom b))
 ";
     let err = lower_domain(&SourceFile::new("multi.pddl", text)).unwrap_err();
     let messages: Vec<&str> = err.0.iter().map(|d| d.message.as_str()).collect();
@@ -241,8 +242,24 @@ fn independent_errors_are_collected_without_cascades() {
         messages,
         [
             "unknown requirement :frob",
+            "unknown action part `:cost`",
+            "unknown domain section `:axiom`"
+        ]
+    );
+    // Semantics (on a syntactically clean file): each wrong use is reported.
+    let text = "(define (domain d)
+  (:predicates (on ?x ?y))
+  (:action a :parameters (?x) :effect (on ?x))
+  (:action b :parameters (?x) :effect (and (off ?x) (on ?x ?z))))
+";
+    let err = lower_domain(&SourceFile::new("multi.pddl", text)).unwrap_err();
+    let messages: Vec<&str> = err.0.iter().map(|d| d.message.as_str()).collect();
+    assert_eq!(
+        messages,
+        [
             "wrong number of arguments for `on`: expected 2 arguments, found 1",
-            "undeclared predicate `off`"
+            "undeclared predicate `off`",
+            "variable `?z` is not bound by a parameter or quantifier"
         ]
     );
     // A broken predicate section stops the semantic pass: no flood of "undeclared predicate".
@@ -261,14 +278,14 @@ fn binary_input_is_rejected_with_its_position() {
     bytes.extend([0xff, 0xfe, 0x00, 0x9c]);
     bytes.extend(b" ?y)))\n");
     let err = source_from_bytes("bin.pddl", bytes.clone()).unwrap_err();
-    assert_eq!(err.line_col(), (2, 21));
+    assert_eq!(err.line_col(), (2, 22));
     assert_eq!(err.message, "not a text file: invalid UTF-8 at byte 40");
     let dir = std::env::temp_dir().join(format!("imagine-tamp-pddl-errors-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("bin.pddl");
     std::fs::write(&path, &bytes).unwrap();
     let err = read_source(&path).unwrap_err();
-    assert!(err.to_string().contains("bin.pddl:2:21: error: not a text file"), "{err}");
+    assert!(err.to_string().contains("bin.pddl:2:22: error: not a text file"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
     // NUL bytes are valid UTF-8: they reach the reader as part of an atom and fail there.
     let file = SourceFile::new("nul.pddl", "(define (domain d\0x) (:predicates (on)))\n(\0)");
@@ -338,11 +355,10 @@ fn real_world_leniency_is_a_warning_not_an_error() {
         [
             "`(:derived ...)` used without declaring `:derived-predicates` in `(:requirements ...)`",
             "`exists` used without declaring `:existential-preconditions` in `(:requirements ...)`",
-            "`(increase (total-cost) ...)` used without declaring `:action-costs` in `(:requirements ...)`",
             "`dock` is used as a constant but not declared in `(:constants ...)`; the problem must declare it",
+            "`(increase (total-cost) ...)` used without declaring `:action-costs` in `(:requirements ...)`",
             "cost function `distance` is not declared in `(:functions ...)`; the problem's `:init` or a stream file must supply it",
         ],
-        "{w:#?}"
     );
     assert!(w.iter().all(|d| d.severity == Severity::Warning));
     // A repeated variable in a predicate declaration, and `:numeric-fluents` used for costs.

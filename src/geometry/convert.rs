@@ -130,7 +130,6 @@ pub fn shape_to_parry(shape: &Shape) -> ParryShape {
 mod tests {
     use super::*;
     use crate::geometry::pose::pose_from_position_rpy;
-    use parry3d::query::PointQuery;
 
     #[test]
     fn pose_round_trip() {

@@ -310,7 +310,6 @@ impl PreparedScene {
         CameraView {
             scene: self,
             width: camera.width(),
-            height: camera.height(),
             near: camera.near() as f32,
             far: camera.far() as f32,
             objects,
@@ -335,10 +334,6 @@ impl PixelRect {
 
     pub(crate) fn overlaps(&self, other: &PixelRect) -> bool {
         self.u0 < other.u1 && other.u0 < self.u1 && self.v0 < other.v1 && other.v0 < self.v1
-    }
-
-    pub(crate) fn area(&self) -> usize {
-        (self.u1 - self.u0) as usize * (self.v1 - self.v0) as usize
     }
 }
 
@@ -453,7 +448,6 @@ impl ObjectView {
 pub(crate) struct CameraView<'s> {
     pub(crate) scene: &'s PreparedScene,
     pub(crate) width: u32,
-    pub(crate) height: u32,
     pub(crate) near: f32,
     pub(crate) far: f32,
     /// Visible candidates sorted by `z_min`.

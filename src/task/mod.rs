@@ -6,9 +6,11 @@ pub mod ground;
 pub mod ground_task;
 mod instantiate;
 mod normalize;
+pub mod optimistic;
 pub mod plan_file;
 mod reachability;
 pub mod state;
+pub mod validate;
 
 pub use ground_task::{
     ActionId, AtomId, Axiom, CondEffect, Conjunction, GroundAction, GroundAtom, GroundTask,
@@ -17,3 +19,4 @@ pub use error::GroundError;
 pub use ground::ground;
 pub use plan_file::{Plan, PlanFileError, PlanStep, parse_plan};
 pub use state::StateBits;
+pub use validate::{FailureReason, PlanFailure, ValidationReport, validate};

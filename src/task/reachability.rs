@@ -47,14 +47,6 @@ pub(crate) struct FactTable {
 }
 
 impl FactTable {
-    /// True if `(pred, args)` is a known fact.
-    pub fn contains(&self, pred: u32, args: &[u32]) -> bool {
-        let mut key = Vec::with_capacity(args.len() + 1);
-        key.push(pred);
-        key.extend_from_slice(args);
-        self.ids.contains_key(key.as_slice())
-    }
-
     /// True if the key `[pred, args...]` is a known fact.
     pub fn contains_key(&self, key: &[u32]) -> bool {
         self.ids.contains_key(key)
@@ -303,8 +295,35 @@ pub(crate) fn join(
     remaining: &mut Vec<usize>,
     emit: &mut dyn FnMut(&[u32]),
 ) {
+    join_with(facts, rule, binding, remaining, emit, true);
+}
+
+/// Like [`join`], but without enumerating the variables no listed atom binds: `emit` sees
+/// partial bindings (with [`UNBOUND`] slots). Used to ask whether atoms can match at all.
+pub(crate) fn join_atoms(
+    facts: &FactTable,
+    rule: &Rule,
+    binding: &mut [u32],
+    remaining: &mut Vec<usize>,
+    emit: &mut dyn FnMut(&[u32]),
+) {
+    join_with(facts, rule, binding, remaining, emit, false);
+}
+
+fn join_with(
+    facts: &FactTable,
+    rule: &Rule,
+    binding: &mut [u32],
+    remaining: &mut Vec<usize>,
+    emit: &mut dyn FnMut(&[u32]),
+    enumerate: bool,
+) {
     if remaining.is_empty() {
-        enumerate_free(rule, binding, 0, emit);
+        if enumerate {
+            enumerate_free(rule, binding, 0, emit);
+        } else {
+            emit(binding);
+        }
         return;
     }
     // The most constrained atom next: most bound arguments, then fewest candidates.
@@ -356,7 +375,7 @@ pub(crate) fn join(
         if all_bound {
             let key = ground_key(atom, binding);
             if facts.contains_key(&key) {
-                join(facts, rule, binding, remaining, emit);
+                join_with(facts, rule, binding, remaining, emit, enumerate);
             }
         } else {
             let list: &[u32] = match key {
@@ -374,7 +393,7 @@ pub(crate) fn join(
                 undo.clear();
                 if unify(rule, atom, facts.args_of(id), binding, &mut undo) {
                     if constraints_ok(rule, binding) {
-                        join(facts, rule, binding, remaining, emit);
+                        join_with(facts, rule, binding, remaining, emit, enumerate);
                     }
                     for &v in &undo {
                         if let Some(slot) = binding.get_mut(v as usize) {

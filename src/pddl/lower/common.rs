@@ -111,6 +111,50 @@ impl Lowerer {
     }
 }
 
+/// Splits atoms with a variable glued to them (`(aircraft?a)`, seen in IPC files) into
+/// separate atoms, as other PDDL readers do, with a warning for each. Recurses through the
+/// whole tree (bounded by the reader's nesting limit).
+pub(crate) fn split_glued_variables(lw: &mut Lowerer, items: &mut Vec<Sexpr>) {
+    let glued = |sx: &Sexpr| {
+        sx.as_atom()
+            .is_some_and(|a| a.len() > 1 && a[1..].contains('?') && !is_keyword(a))
+    };
+    if items.iter().any(glued) {
+        let mut out = Vec::with_capacity(items.len() + 1);
+        for sx in std::mem::take(items) {
+            let Some(text) = sx.as_atom().filter(|_| glued(&sx)) else {
+                out.push(sx);
+                continue;
+            };
+            let start = sx.span.start as usize;
+            let mut pieces: Vec<(usize, &str)> = Vec::new();
+            let mut from = 0;
+            for (i, _) in text.match_indices('?') {
+                if i > from {
+                    pieces.push((from, &text[from..i]));
+                }
+                from = i;
+            }
+            pieces.push((from, &text[from..]));
+            let shown: Vec<&str> = pieces.iter().map(|(_, p)| *p).collect();
+            let message = format!("`{text}` read as `{}`", shown.join(" "));
+            lw.warn(sx.span, message);
+            for (offset, piece) in pieces {
+                out.push(Sexpr {
+                    kind: SexprKind::Atom(piece.to_string()),
+                    span: Span::new(start + offset, start + offset + piece.len()),
+                });
+            }
+        }
+        *items = out;
+    }
+    for sx in items.iter_mut() {
+        if let SexprKind::List(children) = &mut sx.kind {
+            split_glued_variables(lw, children);
+        }
+    }
+}
+
 /// How an S-expression reads in a message: "`foo`", "`(and ...)`" or "`()`".
 pub(crate) fn describe(sx: &Sexpr) -> String {
     match &sx.kind {

@@ -17,7 +17,7 @@ use super::common::{
     Env, KeyValue, ListOf, Lowered, Lowerer, Scope, UnknownConstants, check_condition,
     check_parameter_types, check_type_declared, expect_list, expect_symbol, expected,
     key_values, lower_condition, lower_define, lower_parameter_list, lower_parameters, lower_typed_list, one_of,
-    section,
+    section, split_glued_variables,
 };
 use super::effect::{EffectFindings, TOTAL_COST, check_effect, lower_effect};
 use super::requirements::{Declared, finish_requirements, lower_requirements};
@@ -38,8 +38,9 @@ const ACTION_PARTS: [&str; 3] = [":parameters", ":precondition", ":effect"];
 
 /// Reads and checks a domain file. `Ok` carries the warnings.
 pub fn lower_domain(file: &Arc<SourceFile>) -> Result<(Domain, Vec<Diagnostic>), Diagnostics> {
-    let top = sexpr::parse(file).map_err(|d| Diagnostics(vec![d]))?;
+    let mut top = sexpr::parse(file).map_err(|d| Diagnostics(vec![d]))?;
     let mut lw = Lowerer::new(file);
+    split_glued_variables(&mut lw, &mut top);
     let mut domain = match lower_syntax(&mut lw, &top) {
         Ok(d) => d,
         Err(d) => {
@@ -160,14 +161,57 @@ fn lower_types(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lowere
             }
             continue;
         }
-        if let Some(first) = domain.types.iter().find(|t| t.name.text == name.text) {
-            let first = first.name.clone();
-            duplicate(lw, "type", &name, &first);
+        if let Some(i) = domain.types.iter().position(|t| t.name.text == name.text) {
+            let first = &domain.types[i];
+            if same_type(&first.parent, &parent) {
+                let first = first.name.clone();
+                duplicate(lw, "type", &name, &first);
+            } else {
+                // Real domains refine a type in a later group (`area - object` ...
+                // `area - surface`): the type gets every parent named, `object` aside.
+                let note = format!("first declared at {}", lw.position(first.name.span));
+                let merged = merge_parents(&first.parent, &parent);
+                let d = Diagnostic::warning(
+                    &lw.file,
+                    name.span,
+                    format!("type `{}` is declared again with another parent; it gets both", name.text),
+                )
+                .with_note(note);
+                lw.report(d);
+                domain.types[i].parent = merged;
+            }
             continue;
         }
         domain.types.push(TypeDecl { name, parent });
     }
     Ok(())
+}
+
+/// Two type references name the same types (spans aside).
+fn same_type(a: &TypeRef, b: &TypeRef) -> bool {
+    type_names(a) == type_names(b)
+}
+
+/// The union of two parent lists, without `object` (implied) and without repeats.
+fn merge_parents(a: &TypeRef, b: &TypeRef) -> TypeRef {
+    let mut names: Vec<Name> = Vec::new();
+    for ty in [a, b] {
+        let list: &[Name] = match ty {
+            TypeRef::Object => &[],
+            TypeRef::Named(n) => std::slice::from_ref(n),
+            TypeRef::Either(ns) => ns,
+        };
+        for n in list {
+            if !names.iter().any(|m| m.text == n.text) {
+                names.push(n.clone());
+            }
+        }
+    }
+    match names.len() {
+        0 => TypeRef::Object,
+        1 => names.pop().map_or(TypeRef::Object, TypeRef::Named),
+        _ => TypeRef::Either(names),
+    }
 }
 
 fn lower_predicates(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lowered<()> {
@@ -190,8 +234,22 @@ fn lower_predicates(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> L
             params.push(Parameter { var, ty });
         }
         if let Some(first) = domain.predicates.iter().find(|p| p.name.text == name.text) {
+            let same = first.params.len() == params.len()
+                && first.params.iter().zip(&params).all(|(a, b)| same_type(&a.ty, &b.ty));
             let first = first.name.clone();
-            duplicate(lw, "predicate", &name, &first);
+            if same {
+                // An exact repeat (seen in PDDLStream examples) changes nothing.
+                let note = format!("first declared at {}", lw.position(first.span));
+                let d = Diagnostic::warning(
+                    &lw.file,
+                    name.span,
+                    format!("predicate `{}` is declared twice", name.text),
+                )
+                .with_note(note);
+                lw.report(d);
+            } else {
+                duplicate(lw, "predicate", &name, &first);
+            }
             continue;
         }
         domain.predicates.push(PredicateDecl {
@@ -297,6 +355,23 @@ fn lower_derived(lw: &mut Lowerer, sx: &Sexpr, items: &[Sexpr], domain: &mut Dom
 
 /// The semantic pass: declarations, then every action and rule.
 fn check_domain(lw: &mut Lowerer, domain: &mut Domain) {
+    // Some domains (PDDLStream examples) define a derived predicate by its rule alone.
+    for rule in &domain.derived {
+        if !domain.predicates.iter().any(|p| p.name.text == rule.predicate.text) {
+            lw.warn(
+                rule.predicate.span,
+                format!(
+                    "derived predicate `{}` is not declared in `(:predicates ...)`; declared by its rule",
+                    rule.predicate.text
+                ),
+            );
+            domain.predicates.push(PredicateDecl {
+                name: rule.predicate.clone(),
+                params: rule.params.clone(),
+                span: rule.span,
+            });
+        }
+    }
     let types = TypeTable::new(domain);
     check_type_hierarchy(lw, domain, &types);
     for c in &domain.constants {
@@ -320,6 +395,9 @@ fn check_domain(lw: &mut Lowerer, domain: &mut Domain) {
                 }
             }
         }
+    }
+    for rule in &mut domain.derived {
+        close_derived_body(lw, rule);
     }
     let mut env = Env::new(
         &types,
@@ -361,6 +439,86 @@ fn check_domain(lw: &mut Lowerer, domain: &mut Domain) {
         .into_iter()
         .filter(|f| f.name.text != TOTAL_COST)
         .collect();
+}
+
+/// Variables free in a rule body but absent from its head are read as existentially
+/// quantified, as Fast Downward does (PDDLStream examples rely on it); the body is wrapped in
+/// an explicit `exists` so that later stages see only bound variables.
+fn close_derived_body(lw: &mut Lowerer, rule: &mut crate::pddl::ast::DerivedPredicate) {
+    let mut bound: Vec<&str> = rule.params.iter().map(|p| p.var.as_str()).collect();
+    let mut free: Vec<Name> = Vec::new();
+    free_variables(&rule.body, &mut bound, &mut free);
+    if free.is_empty() {
+        return;
+    }
+    for v in &free {
+        lw.warn(
+            v.span,
+            format!(
+                "variable `{}` is bound neither by the head of `{}` nor by a quantifier; read as existentially quantified",
+                v.text, rule.predicate.text
+            ),
+        );
+    }
+    let span = rule.body.span;
+    let params = free
+        .into_iter()
+        .map(|var| Parameter {
+            var,
+            ty: TypeRef::Object,
+        })
+        .collect();
+    let body = std::mem::replace(
+        &mut rule.body,
+        Condition {
+            kind: ConditionKind::True,
+            span,
+        },
+    );
+    rule.body = Condition {
+        kind: ConditionKind::Exists(params, Box::new(body)),
+        span,
+    };
+}
+
+/// Collects the variables of `condition` not in `bound` (first occurrence of each).
+fn free_variables<'a>(condition: &'a Condition, bound: &mut Vec<&'a str>, out: &mut Vec<Name>) {
+    let mut term = |t: &crate::pddl::ast::Term, bound: &Vec<&'a str>, out: &mut Vec<Name>| {
+        if let crate::pddl::ast::Term::Variable(v) = t
+            && !bound.contains(&v.as_str())
+            && !out.iter().any(|o| o.text == v.text)
+        {
+            out.push(v.clone());
+        }
+    };
+    match &condition.kind {
+        ConditionKind::True => {}
+        ConditionKind::Atom(atom) => {
+            for a in &atom.args {
+                term(a, bound, out);
+            }
+        }
+        ConditionKind::Equal(a, b) => {
+            term(a, bound, out);
+            term(b, bound, out);
+        }
+        ConditionKind::Not(inner) => free_variables(inner, bound, out),
+        ConditionKind::And(parts) | ConditionKind::Or(parts) => {
+            for part in parts {
+                free_variables(part, bound, out);
+            }
+        }
+        ConditionKind::Imply(a, b) => {
+            free_variables(a, bound, out);
+            free_variables(b, bound, out);
+        }
+        ConditionKind::Exists(params, body) | ConditionKind::Forall(params, body) => {
+            let depth = bound.len();
+            bound.extend(params.iter().map(|p| p.var.as_str()));
+            free_variables(body, bound, out);
+            bound.truncate(depth);
+        }
+    }
 }
 
 /// Undeclared parents are accepted as children of `object` (with a warning); cycles are
@@ -431,7 +589,7 @@ pub(crate) fn check_derived(
         .iter()
         .map(|p| crate::pddl::ast::Term::Variable(p.var.clone()))
         .collect();
-    if !super::common::check_arity(lw, env, &rule.predicate, rule.span, &args, &decl.params, decl.span) {
+    if !super::common::check_arity(lw, env, &rule.predicate, rule.predicate.span, &args, &decl.params, decl.span) {
         return;
     }
     check_parameter_types(lw, env.types, &rule.params);

@@ -16,7 +16,7 @@ use super::common::{
     Env, ListOf, Lowered, Lowerer, Scope, UnknownConstants, check_atom, check_condition,
     check_function_term, check_type_declared, describe, expect_symbol, expected,
     expected_at_end, lower_atom, lower_condition, lower_define, lower_function_term,
-    lower_typed_list, one_of, parse_number, section,
+    lower_typed_list, one_of, parse_number, section, split_glued_variables,
 };
 use super::condition::is_temporal;
 use super::domain::{check_action, check_derived};
@@ -29,8 +29,9 @@ const PROBLEM_SECTIONS: [&str; 6] = [":domain", ":requirements", ":objects", ":i
 /// Reads a problem file and checks what it can without its domain: syntax, duplicate
 /// objects, ground initial facts, numbers. `Ok` carries the warnings.
 pub fn lower_problem(file: &Arc<SourceFile>) -> Result<(Problem, Vec<Diagnostic>), Diagnostics> {
-    let top = sexpr::parse(file).map_err(|d| Diagnostics(vec![d]))?;
+    let mut top = sexpr::parse(file).map_err(|d| Diagnostics(vec![d]))?;
     let mut lw = Lowerer::new(file);
+    split_glued_variables(&mut lw, &mut top);
     match lower_syntax(&mut lw, &top) {
         Ok(problem) => match lw.finish() {
             Ok(warnings) => Ok((problem, warnings)),

@@ -1,4 +1,4 @@
 (define (domain blocks)
   (:predicates (clear ?x)
                (on ?x ?y)
-               (clear ?y)))
+               (clear ?y ?z)))

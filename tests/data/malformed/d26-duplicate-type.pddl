@@ -1,3 +1,3 @@
 (define (domain t)
   (:requirements :typing)
-  (:types truck place - object truck - place))
+  (:types truck - vehicle vehicle - object truck - vehicle))

@@ -1,0 +1,3 @@
+(define (stream tamp-pick-place)
+  (:function (travel-distance ?q)
+    (conf ?q)))

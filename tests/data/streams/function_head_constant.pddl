@@ -1,0 +1,3 @@
+(define (stream costs)
+  (:function (travel-distance ?q1 q-home)
+    (and (conf ?q1))))

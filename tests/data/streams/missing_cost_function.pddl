@@ -1,0 +1,6 @@
+(define (stream tamp-pick-place)
+  (:stream plan-motion
+    :inputs (?q1 ?q2)
+    :domain (and (conf ?q1) (conf ?q2))
+    :outputs (?t)
+    :certified (motion ?q1 ?t ?q2)))

@@ -1,0 +1,2 @@
+(define (domain looks-like-a-domain)
+  (:predicates (block ?b)))

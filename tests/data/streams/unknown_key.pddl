@@ -1,0 +1,6 @@
+(define (stream bad-key)
+  (:stream sample-grasp
+    :inputs (?b)
+    :domain (block ?b)
+    :output (?g)
+    :certified (grasp ?b ?g)))
