@@ -5,8 +5,8 @@ use std::hint::black_box;
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use imagine_tamp::geometry::collision::{BroadPhase, CollisionWorld, WorldSphere};
 use imagine_tamp::geometry::Scene;
+use imagine_tamp::geometry::collision::{BroadPhase, CollisionWorld, WorldSphere};
 use imagine_tamp::robot::LinkId;
 use nalgebra::Point3;
 use rand::{Rng, SeedableRng};
@@ -35,7 +35,10 @@ fn reaching_arm(depth: f64) -> Vec<WorldSphere> {
 }
 
 fn bench(c: &mut Criterion) {
-    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/problems/shelf/scene.toml"));
+    let path = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/problems/shelf/scene.toml"
+    ));
     let Ok(scene) = Scene::load(path) else {
         eprintln!("skipping: cannot load {}", path.display());
         return;

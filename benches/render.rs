@@ -14,7 +14,9 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use imagine_tamp::geometry::Scene;
-use imagine_tamp::geometry::convert::{ParryShape, point_to_parry, shape_to_parry, vector_to_parry};
+use imagine_tamp::geometry::convert::{
+    ParryShape, point_to_parry, shape_to_parry, vector_to_parry,
+};
 use imagine_tamp::render::viewpoints::{ViewpointOptions, scene_viewpoints, target_point};
 use imagine_tamp::render::{Camera, Execution, PreparedScene};
 use parry3d::bounding_volume::BoundingVolume;

@@ -57,7 +57,10 @@ fn sphere_to_cylinder_distances_are_analytic() {
 
 #[test]
 fn sphere_to_sphere_and_capsule_distances_are_analytic() {
-    let (world, id) = single(Shape::Sphere { radius: 0.1 }, pose_from_translation(1.0, 1.0, 1.0));
+    let (world, id) = single(
+        Shape::Sphere { radius: 0.1 },
+        pose_from_translation(1.0, 1.0, 1.0),
+    );
     close(distance(&world, id, [1.0, 1.5, 1.0], 0.1), 0.3);
     close(distance(&world, id, [1.0, 1.0, 1.05], 0.02), -0.07);
 
@@ -68,13 +71,15 @@ fn sphere_to_sphere_and_capsule_distances_are_analytic() {
     let (world, id) = single(capsule, pose_from_translation(0.0, 0.0, 0.0));
     close(distance(&world, id, [0.3, 0.0, 0.1], 0.05), 0.2); // beside the core
     close(distance(&world, id, [0.0, 0.0, 0.6], 0.05), 0.3); // beyond the cap
-    close(distance(&world, id, [0.03, 0.04, 0.25], 0.0), 0.05 * 2f64.sqrt() - 0.05); // cap side
+    close(
+        distance(&world, id, [0.03, 0.04, 0.25], 0.0),
+        0.05 * 2f64.sqrt() - 0.05,
+    ); // cap side
 }
 
 #[test]
 fn closed_form_distances_agree_with_parry() {
     use imagine_tamp::geometry::convert;
-    use parry3d::query::PointQuery;
     let shapes = [
         Shape::cuboid(0.3, 0.2, 0.1),
         Shape::cylinder(0.1, 0.3),
@@ -97,9 +102,16 @@ fn closed_form_distances_agree_with_parry() {
                 rng.random_range(0.0..0.8),
             );
             let ours = world.sphere_distance(&p, 0.0, id).unwrap().0;
-            let projection = parry.shape.project_point(&parry_pose, convert::point_to_parry(&p), false);
+            let projection =
+                parry
+                    .shape
+                    .project_point(&parry_pose, convert::point_to_parry(&p), false);
             let unsigned = (p - convert::point_from_parry(&projection.point)).norm();
-            let theirs = if projection.is_inside { -unsigned } else { unsigned };
+            let theirs = if projection.is_inside {
+                -unsigned
+            } else {
+                unsigned
+            };
             assert!(
                 (ours - theirs).abs() < 1e-5,
                 "{} at {p}: ours {ours}, parry {theirs}",
@@ -111,7 +123,10 @@ fn closed_form_distances_agree_with_parry() {
 
 /// A wall 2 cm thick at x ∈ [0.49, 0.51], 1 m wide and tall.
 fn wall_world() -> (CollisionWorld, ObjectId) {
-    single(Shape::cuboid(0.02, 1.0, 1.0), pose_from_translation(0.5, 0.0, 0.5))
+    single(
+        Shape::cuboid(0.02, 1.0, 1.0),
+        pose_from_translation(0.5, 0.0, 0.5),
+    )
 }
 
 /// Four 5 cm spheres on successive links along +x from the origin, reaching `reach`.
@@ -127,8 +142,11 @@ fn chain(reach: f64) -> Vec<WorldSphere> {
 #[test]
 fn sphere_chain_hits_a_wall_only_when_it_reaches_it() {
     let (world, wall) = wall_world();
-    assert!(!world.any_collision(&chain(0.43), &[]));
-    let reaching = chain(0.46);
+    assert!(
+        !world.any_collision(&chain(0.47), &[]),
+        "2 cm short of the wall"
+    );
+    let reaching = chain(0.51);
     assert!(world.any_collision(&reaching, &[]));
     let mut pairs = Vec::new();
     world.colliding_pairs(&reaching, &[], &mut pairs);
@@ -139,7 +157,8 @@ fn sphere_chain_hits_a_wall_only_when_it_reaches_it() {
     assert!(!world.any_collision(&reaching, &[wall]));
     let mut with_margin = world.clone();
     with_margin.set_margin(0.03);
-    assert!(with_margin.any_collision(&chain(0.43), &[]));
+    assert!(with_margin.any_collision(&chain(0.47), &[]));
+    assert!(!with_margin.any_collision(&chain(0.45), &[]));
 }
 
 #[test]
@@ -172,7 +191,10 @@ fn both_broad_phases_find_the_same_pairs() {
     };
     assert!(!a.is_empty());
     assert_eq!(key(&mut a), key(&mut b));
-    assert_eq!(scan.any_collision(&spheres, &[]), bvh.any_collision(&spheres, &[]));
+    assert_eq!(
+        scan.any_collision(&spheres, &[]),
+        bvh.any_collision(&spheres, &[])
+    );
 }
 
 #[test]
@@ -184,7 +206,12 @@ fn self_collision_respects_the_ignore_list() {
         center: Point3::new(x, 0.0, 0.0),
         radius: 0.05,
     };
-    let spheres = [local(0, 0.0), local(1, 0.08), local(2, 0.16), local(3, 0.02)];
+    let spheres = [
+        local(0, 0.0),
+        local(1, 0.08),
+        local(2, 0.16),
+        local(3, 0.02),
+    ];
     let world: Vec<_> = spheres
         .iter()
         .map(|s| WorldSphere::new(s.center, s.radius, s.link))
@@ -216,10 +243,17 @@ fn held_object_hits_the_shelf_wall_when_moved_into_it() {
     let can = scene.find("soup_can").unwrap();
     let tier = scene.find("shelf/board0").unwrap().id();
     // Held 10 cm below the hand link, upright.
-    let held = AttachedObject::new(can.shape().clone(), LinkId(7), pose_from_translation(0.0, 0.0, -0.1))
-        .ignoring_objects([can.id(), tier]);
+    let held = AttachedObject::new(
+        can.shape().clone(),
+        LinkId(7),
+        pose_from_translation(0.0, 0.0, -0.1),
+    )
+    .ignoring_objects([can.id(), tier]);
     let hand_at = |y: f64| pose_from_translation(0.7, y, 0.66);
-    assert!(!held.collides_with_scene(&world, &hand_at(0.35)), "free inside the shelf");
+    assert!(
+        !held.collides_with_scene(&world, &hand_at(0.35)),
+        "free inside the shelf"
+    );
     // Moving towards the wall: the can's side (r = 3.3 cm) reaches the wall's inner face.
     let touching = hand_at(wall_y - 0.02);
     assert!(held.collides_with_scene(&world, &touching));
@@ -275,7 +309,11 @@ fn signed_distance_gradients_match_finite_differences() {
                 shape.kind_name()
             );
         }
-        assert!(checked > 250, "{}: only {checked} points checked", shape.kind_name());
+        assert!(
+            checked > 250,
+            "{}: only {checked} points checked",
+            shape.kind_name()
+        );
     }
 }
 
@@ -306,7 +344,15 @@ fn batched_signed_distances_match_single_queries() {
     for (i, s) in spheres.iter().enumerate() {
         let mut expected: Vec<(ObjectId, f64)> = scene
             .objects()
-            .map(|o| (o.id(), world.sphere_distance(&s.center, s.radius, o.id()).unwrap().0))
+            .map(|o| {
+                (
+                    o.id(),
+                    world
+                        .sphere_distance(&s.center, s.radius, o.id())
+                        .unwrap()
+                        .0,
+                )
+            })
             .filter(|(_, d)| *d < cutoff)
             .collect();
         expected.sort_by_key(|(id, _)| *id);
@@ -317,13 +363,19 @@ fn batched_signed_distances_match_single_queries() {
             .collect();
         got.sort_by_key(|(id, _)| *id);
         assert_eq!(got, expected, "sphere {i}");
-        let nearest = expected.iter().map(|(_, d)| *d).fold(f64::INFINITY, f64::min);
+        let nearest = expected
+            .iter()
+            .map(|(_, d)| *d)
+            .fold(f64::INFINITY, f64::min);
         match closest[i] {
             Some(c) => close(c.distance, nearest),
             None => assert!(expected.is_empty()),
         }
     }
-    assert!(batch.iter().any(|d| d.distance < 0.0), "some spheres are inside bodies");
+    assert!(
+        batch.iter().any(|d| d.distance < 0.0),
+        "some spheres are inside bodies"
+    );
 }
 
 #[test]
@@ -340,7 +392,16 @@ fn convex_mesh_distance_is_exact_inside_and_outside() {
     let to_world = |x: f64, y: f64, z: f64| wedge.pose() * Point3::new(x, y, z);
     let id = wedge.id();
     let d = |p: Point3<f64>| world.sphere_distance(&p, 0.0, id).unwrap().0;
-    assert!((d(to_world(0.02, 0.05, 0.1)) + 0.02).abs() < 1e-9, "inside, nearest x = 0");
-    assert!((d(to_world(-0.1, 0.05, 0.1)) - 0.1).abs() < 1e-5, "outside beyond x = 0");
-    assert!((d(to_world(0.05, 0.05, 0.5)) - 0.3).abs() < 1e-5, "above the top");
+    assert!(
+        (d(to_world(0.02, 0.05, 0.1)) + 0.02).abs() < 1e-9,
+        "inside, nearest x = 0"
+    );
+    assert!(
+        (d(to_world(-0.1, 0.05, 0.1)) - 0.1).abs() < 1e-5,
+        "outside beyond x = 0"
+    );
+    assert!(
+        (d(to_world(0.05, 0.05, 0.5)) - 0.3).abs() < 1e-5,
+        "above the top"
+    );
 }

@@ -114,7 +114,10 @@ fn check_initial_state(name: &str, task: &GroundTask, problem: &Problem) {
         .map(|i| task.atoms[i].to_string())
         .collect();
     for fact in &set {
-        assert!(init_texts.contains(fact), "{name}: init bit {fact} is not an init fact");
+        assert!(
+            init_texts.contains(fact),
+            "{name}: init bit {fact} is not an init fact"
+        );
     }
     for fact in &init_texts {
         assert_eq!(
@@ -151,7 +154,10 @@ fn replay(name: &str, task: &GroundTask, plan: &Plan) -> f64 {
         state = task.apply(action, &state);
         cost += action.cost;
     }
-    assert!(task.is_goal(&state), "{name}: ground replay does not reach the goal");
+    assert!(
+        task.is_goal(&state),
+        "{name}: ground replay does not reach the goal"
+    );
     cost
 }
 
@@ -192,7 +198,10 @@ fn corpus_pairs_ground_and_reference_plans_validate() {
                 panic!("{name}/{kind}: {report}");
             };
             let ground_cost = replay(&format!("{name}/{kind}"), &task, &plan);
-            assert_eq!(cost, ground_cost, "{name}/{kind}: lifted and ground costs differ");
+            assert_eq!(
+                cost, ground_cost,
+                "{name}/{kind}: lifted and ground costs differ"
+            );
             let row = row.unwrap_or_else(|| panic!("{name}: no optimal.csv row"));
             if unit_cost {
                 // Every reference planner's plan is length-optimal on unit-cost tasks.

@@ -39,11 +39,18 @@ fn assert_round_trip(rel: &str) {
         assert_eq!(x.colour(), y.colour());
         assert_eq!(x.is_movable(), y.is_movable());
         assert_eq!(x.fixture_name(), y.fixture_name());
-        let (angle, distance) =
-            imagine_tamp::geometry::pose::pose_difference(x.pose(), y.pose());
+        let (angle, distance) = imagine_tamp::geometry::pose::pose_difference(x.pose(), y.pose());
         assert!(angle < 1e-9 && distance < 1e-12, "{} moved", x.name());
     }
-    assert_eq!(scene.regions(), again.regions());
+    assert_eq!(scene.regions().len(), again.regions().len());
+    for (x, y) in scene.regions().iter().zip(again.regions()) {
+        assert_eq!(
+            (&x.name, &x.surface, x.half_extents, x.height_range),
+            (&y.name, &y.surface, y.half_extents, y.height_range)
+        );
+        let (angle, distance) = imagine_tamp::geometry::pose::pose_difference(&x.pose, &y.pose);
+        assert!(angle < 1e-9 && distance < 1e-12, "region {} moved", x.name);
+    }
     assert_eq!(scene.camera(), again.camera());
     assert_eq!(
         scene.target().map(|t| t.name()),
@@ -88,9 +95,21 @@ fn shelf_example_matches_the_paper_protocol() {
         let width = (aabb.maxs.y - aabb.mins.y).min(aabb.maxs.x - aabb.mins.x);
         let height = aabb.maxs.z - aabb.mins.z;
         assert!((0.04..=0.08).contains(&width), "{} width {width}", o.name());
-        assert!((0.08..=0.15 + 1e-9).contains(&height), "{} height {height}", o.name());
-        assert!((aabb.mins.z - 0.5).abs() < 1e-9, "{} stands on the tier", o.name());
-        assert!(tier.contains_footprint(&aabb.center()), "{} on the tier", o.name());
+        assert!(
+            (0.08..=0.15 + 1e-9).contains(&height),
+            "{} height {height}",
+            o.name()
+        );
+        assert!(
+            (aabb.mins.z - 0.5).abs() < 1e-9,
+            "{} stands on the tier",
+            o.name()
+        );
+        assert!(
+            tier.contains_footprint(&aabb.center()),
+            "{} on the tier",
+            o.name()
+        );
     }
     // Fixtures are expanded into static boxes in the same flat list.
     let board = scene.find("shelf/board0").unwrap();
@@ -105,7 +124,11 @@ fn mesh_objects_load_relative_to_the_scene_file() {
     let Shape::ConvexMesh(mesh) = wedge.shape() else {
         panic!("not a mesh: {:?}", wedge.shape());
     };
-    assert_eq!(mesh.vertices().len(), 6, "the interior vertex is not on the hull");
+    assert_eq!(
+        mesh.vertices().len(),
+        6,
+        "the interior vertex is not on the hull"
+    );
     // A 0.2 m wedge (scale 2): half of a 0.2 × 0.2 × 0.2 box.
     assert!((wedge.shape().volume() - 0.004).abs() < 1e-6);
     let again = Scene::from_toml_str(&scene.to_toml_string(), "again.toml").unwrap();
@@ -142,7 +165,7 @@ fn bad_values_name_their_key_path_and_position() {
         ),
         (
             "zero_box_side.toml",
-            "zero_box_side.toml:9:24: objects[1].size.y: must be positive, found 0",
+            "zero_box_side.toml:10:24: objects[1].size.y: must be positive, found 0",
         ),
         (
             "unknown_shape.toml",
@@ -150,11 +173,11 @@ fn bad_values_name_their_key_path_and_position() {
         ),
         (
             "nan_position.toml",
-            "nan_position.toml:5:21: objects[0].pose.position[0]: must be finite, found NaN",
+            "nan_position.toml:5:22: objects[0].pose.position[0]: must be finite, found NaN",
         ),
         (
             "infinite_height.toml",
-            "infinite_height.toml:4:36: objects[0].size.height: must be finite, found inf",
+            "infinite_height.toml:4:34: objects[0].size.height: must be finite, found inf",
         ),
         (
             "unknown_field.toml",
@@ -166,7 +189,7 @@ fn bad_values_name_their_key_path_and_position() {
         ),
         (
             "zero_quaternion.toml",
-            "zero_quaternion.toml:5:48: objects[0].pose.quaternion: cannot be normalised (norm 0), expected [x, y, z, w]",
+            "zero_quaternion.toml:5:50: objects[0].pose.quaternion: cannot be normalised (norm 0), expected [x, y, z, w]",
         ),
         (
             "both_rotations.toml",
@@ -182,11 +205,11 @@ fn bad_values_name_their_key_path_and_position() {
         ),
         (
             "unknown_target.toml",
-            "unknown_target.toml:7:10: target.object: no object named `soup_can`",
+            "unknown_target.toml:8:10: target.object: no object named `soup_can`",
         ),
         (
             "unknown_surface.toml",
-            "unknown_surface.toml:9:11: regions[0].surface: no support surface `table.tier0` (known: table.top)",
+            "unknown_surface.toml:10:11: regions[0].surface: no support surface `table.tier0` (known: table.top)",
         ),
         (
             "unknown_fixture_type.toml",
@@ -194,7 +217,7 @@ fn bad_values_name_their_key_path_and_position() {
         ),
         (
             "size_key_of_other_shape.toml",
-            "size_key_of_other_shape.toml:4:42: objects[0].size.x: not a size of a cylinder (expected radius, height)",
+            "size_key_of_other_shape.toml:4:43: objects[0].size.x: not a size of a cylinder (expected radius, height)",
         ),
         (
             "missing_size_key.toml",
@@ -230,8 +253,11 @@ fn syntax_errors_give_a_position() {
 
 #[test]
 fn in_memory_text_is_named_by_its_origin() {
-    let err = Scene::from_toml_str("[[objects]]\nname = \"a\"\nshape = \"sphere\"\nsize = { radius = 0 }\n", "inline")
-        .unwrap_err();
+    let err = Scene::from_toml_str(
+        "[[objects]]\nname = \"a\"\nshape = \"sphere\"\nsize = { radius = 0 }\n",
+        "inline",
+    )
+    .unwrap_err();
     assert_eq!(
         err.to_string(),
         "inline:4:19: objects[0].size.radius: must be positive, found 0"

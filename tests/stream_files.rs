@@ -142,7 +142,7 @@ const MALFORMED: &[(&str, usize, usize, &str, &str)] = &[
     (
         "function_head_constant.pddl",
         2,
-        33,
+        35,
         "expected a parameter variable `?x`, found `q-home`",
         "",
     ),
@@ -161,11 +161,17 @@ fn malformed_stream_files_are_rejected_at_the_culprit() {
         assert_eq!(d.message, message, "{name}:\n{d}");
         assert_eq!(d.line_col(), (line, col), "{name}:\n{d}");
         if !note.is_empty() {
-            assert!(d.notes.iter().any(|n| n == note), "{name}: note `{note}` missing:\n{d}");
+            assert!(
+                d.notes.iter().any(|n| n == note),
+                "{name}: note `{note}` missing:\n{d}"
+            );
         }
         // The rendering names the file and points a caret at the culprit.
         let text = d.to_string();
-        assert!(text.starts_with(&format!("{relative}:{line}:{col}: error: ")), "{text}");
+        assert!(
+            text.starts_with(&format!("{relative}:{line}:{col}: error: ")),
+            "{text}"
+        );
         assert!(text.contains('^'), "{text}");
     }
 }
@@ -241,7 +247,10 @@ fn stream_files_that_do_not_fit_the_domain_are_rejected_at_the_culprit() {
         assert_eq!(d.location.file.name(), file, "{name}:\n{d}");
         assert_eq!(d.line_col(), (line, col), "{name}:\n{d}");
         if !note.is_empty() {
-            assert!(d.notes.iter().any(|n| n == note), "{name}: note `{note}` missing:\n{d}");
+            assert!(
+                d.notes.iter().any(|n| n == note),
+                "{name}: note `{note}` missing:\n{d}"
+            );
         }
     }
 }
@@ -284,31 +293,76 @@ fn corpus() -> Option<PathBuf> {
 /// `continuous_tamp/domain.pddl` (the sibling `strips_domain.pddl` is a compiled variant
 /// without the stream predicates' derived rules and is not paired).
 const CORPUS_STREAMS: &[(&str, &[&str])] = &[
-    ("advanced/defer/stream.pddl", &["advanced/defer/domain.pddl"]),
-    ("advanced/exogenous/stream.pddl", &["advanced/exogenous/domain.pddl"]),
-    ("advanced/fluent/stream.pddl", &["advanced/fluent/domain.pddl"]),
+    (
+        "advanced/defer/stream.pddl",
+        &["advanced/defer/domain.pddl"],
+    ),
+    (
+        "advanced/exogenous/stream.pddl",
+        &["advanced/exogenous/domain.pddl"],
+    ),
+    (
+        "advanced/fluent/stream.pddl",
+        &["advanced/fluent/domain.pddl"],
+    ),
     ("cashpoint/stream.pddl", &["cashpoint/domain0.pddl"]),
-    ("continuous_tamp/stream.pddl", &["continuous_tamp/domain.pddl"]),
-    ("continuous_tamp/ffrob/stream.pddl", &["continuous_tamp/ffrob/domain.pddl"]),
-    ("continuous_tamp/idtmp/stream.pddl", &["continuous_tamp/idtmp/domain.pddl"]),
-    ("continuous_tamp/rmmp/stream.pddl", &["continuous_tamp/rmmp/domain.pddl"]),
-    ("continuous_tamp/unfactored/stream.pddl", &["continuous_tamp/unfactored/domain.pddl"]),
-    ("discrete_belief/stream.pddl", &["discrete_belief/domain.pddl"]),
+    (
+        "continuous_tamp/stream.pddl",
+        &["continuous_tamp/domain.pddl"],
+    ),
+    (
+        "continuous_tamp/ffrob/stream.pddl",
+        &["continuous_tamp/ffrob/domain.pddl"],
+    ),
+    (
+        "continuous_tamp/idtmp/stream.pddl",
+        &["continuous_tamp/idtmp/domain.pddl"],
+    ),
+    (
+        "continuous_tamp/rmmp/stream.pddl",
+        &["continuous_tamp/rmmp/domain.pddl"],
+    ),
+    (
+        "continuous_tamp/unfactored/stream.pddl",
+        &["continuous_tamp/unfactored/domain.pddl"],
+    ),
+    (
+        "discrete_belief/stream.pddl",
+        &["discrete_belief/domain.pddl"],
+    ),
     ("discrete_tamp/stream.pddl", &["discrete_tamp/domain.pddl"]),
-    ("discrete_tamp/push/stream.pddl", &["discrete_tamp/push/domain.pddl"]),
+    (
+        "discrete_tamp/push/stream.pddl",
+        &["discrete_tamp/push/domain.pddl"],
+    ),
     ("kitchen/stream.pddl", &["kitchen/domain.pddl"]),
     ("motion/stream.pddl", &["motion/domain.pddl"]),
     ("pybullet/kuka/stream.pddl", &["pybullet/kuka/domain.pddl"]),
     ("pybullet/namo/stream.pddl", &["pybullet/namo/domain.pddl"]),
     ("pybullet/pr2/stream.pddl", &["pybullet/pr2/domain.pddl"]),
-    ("pybullet/pr2_belief/stream.pddl", &["pybullet/pr2_belief/domain.pddl"]),
-    ("pybullet/pr2_rovers/stream.pddl", &["pybullet/pr2_rovers/domain.pddl"]),
-    ("pybullet/retired/pr2_rel/stream.pddl", &["pybullet/retired/pr2_rel/domain.pddl"]),
+    (
+        "pybullet/pr2_belief/stream.pddl",
+        &["pybullet/pr2_belief/domain.pddl"],
+    ),
+    (
+        "pybullet/pr2_rovers/stream.pddl",
+        &["pybullet/pr2_rovers/domain.pddl"],
+    ),
+    (
+        "pybullet/retired/pr2_rel/stream.pddl",
+        &["pybullet/retired/pr2_rel/domain.pddl"],
+    ),
     (
         "pybullet/tamp/stream.pddl",
-        &["pybullet/tamp/domain.pddl", "pybullet/tamp/domain_cond_eff.pddl"],
+        &[
+            "pybullet/tamp/domain.pddl",
+            "pybullet/tamp/domain_cond_eff.pddl",
+        ],
     ),
-    ("pybullet/turtlebot_rovers/stream.pddl", &["pybullet/turtlebot_rovers/domain.pddl"]),
+    (
+        "pybullet/turtlebot_rovers/stream.pddl",
+        &["pybullet/turtlebot_rovers/domain.pddl"],
+    ),
     ("retired/drake/stream.pddl", &["retired/drake/domain.pddl"]),
 ];
 
@@ -350,7 +404,10 @@ fn corpus_stream_files_lower_and_fit_their_domains() {
             Ok((s, _)) => s,
             Err(e) => panic!("{stream_path} must lower:\n{e}"),
         };
-        assert!(!streams.streams.is_empty() || !streams.predicates.is_empty(), "{stream_path}");
+        assert!(
+            !streams.streams.is_empty() || !streams.predicates.is_empty(),
+            "{stream_path}"
+        );
         for &domain_path in domains {
             let domain = match lower_domain(&source(&base, domain_path)) {
                 Ok((d, _)) => d,
@@ -435,7 +492,13 @@ fn optimistic_example_grounds_actions_over_placeholders() {
     let q2 = opt.placeholder("#q2").expect("#q2");
     assert_eq!(q2.inputs, ["a", "#p1", "#g0"]);
     let p1 = opt.placeholder("#p1").expect("#p1");
-    assert_eq!((p1.stream.as_str(), p1.inputs.as_slice()), ("sample-pose", &["a".to_string(), "goal-zone".to_string()][..]));
+    assert_eq!(
+        (p1.stream.as_str(), p1.inputs.as_slice()),
+        (
+            "sample-pose",
+            &["a".to_string(), "goal-zone".to_string()][..]
+        )
+    );
 
     let task = ground(&domain, &opt.problem).unwrap_or_else(|e| panic!("{e}"));
     let actions: Vec<String> = task.actions.iter().map(|a| a.pddl()).collect();
@@ -445,7 +508,10 @@ fn optimistic_example_grounds_actions_over_placeholders() {
         "(move q-home #t1 #q0)",
         "(move #q0 #t7 #q2)",
     ] {
-        assert!(actions.iter().any(|a| a == expected), "{expected} missing from {actions:?}");
+        assert!(
+            actions.iter().any(|a| a == expected),
+            "{expected} missing from {actions:?}"
+        );
     }
     // Moves cost the optimistic default, manipulation its declared 1.
     let mv = task
@@ -507,9 +573,16 @@ fn optimistic_example_top_skeleton_binds_placeholders() {
     assert_eq!(best.cost, 4.0);
     // The placeholders of the skeleton are recorded with the stream instance to refine.
     let t7 = opt.placeholder("#t7").expect("#t7");
-    assert_eq!((t7.stream.as_str(), t7.inputs.as_slice()), ("plan-motion", &["#q0".to_string(), "#q2".to_string()][..]));
+    assert_eq!(
+        (t7.stream.as_str(), t7.inputs.as_slice()),
+        ("plan-motion", &["#q0".to_string(), "#q2".to_string()][..])
+    );
     // It is the unique cheapest skeleton.
-    assert!(result.plans.iter().skip(1).all(|p| p.cost > best.cost), "{:?}", result.plans);
+    assert!(
+        result.plans.iter().skip(1).all(|p| p.cost > best.cost),
+        "{:?}",
+        result.plans
+    );
 }
 
 #[test]
@@ -522,7 +595,10 @@ fn negatively_used_test_predicate_is_optimistically_false() {
     let init = &opt.problem.init;
     assert!(init.iter().all(|a| a.predicate.text != "traj-collides"));
     // The positive test stream is assumed to succeed on every configuration.
-    let reachable = init.iter().filter(|a| a.predicate.text == "reachable").count();
+    let reachable = init
+        .iter()
+        .filter(|a| a.predicate.text == "reachable")
+        .count();
     let confs = init.iter().filter(|a| a.predicate.text == "conf").count();
     assert_eq!(reachable, confs);
     assert_eq!(confs, 4, "q-home and three IK solutions");
@@ -535,4 +611,26 @@ fn negatively_used_test_predicate_is_optimistically_false() {
         .collect();
     assert_eq!(distances.len(), 16);
     assert!(distances.iter().all(|v| v.value == 1.0));
+}
+
+/// `continuous_tamp/stream.pddl` computes `Duration`, which no action of its domain uses
+/// (the domain's use is commented out): accepted with a warning at the function.
+#[test]
+fn corpus_unused_stream_cost_function_is_a_warning() {
+    let Some(base) = corpus() else { return };
+    let (streams, _) = lower_stream(&source(&base, "continuous_tamp/stream.pddl"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let (domain, _) = lower_domain(&source(&base, "continuous_tamp/domain.pddl"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let warnings = check_streams(&domain, &streams).unwrap_or_else(|e| panic!("{e}"));
+    let messages: Vec<String> = warnings
+        .iter()
+        .map(|w| format!("{}: {}", w.position(), w.message))
+        .collect();
+    assert_eq!(
+        messages,
+        [
+            "continuous_tamp/stream.pddl:42:15: cost function `duration` is not used by any action of the domain"
+        ]
+    );
 }

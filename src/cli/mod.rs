@@ -6,7 +6,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod check;
+mod plan;
 mod render;
+mod validate;
 
 /// Exit status: success.
 #[allow(dead_code)]
@@ -27,13 +30,22 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Check PDDL domain, problem and stream files (kinds told apart by content).
+    Check(check::CheckArgs),
     /// Render a scene file to a PNG (shaded view or segmentation).
     Render(render::RenderArgs),
+    /// Find the K cheapest distinct loop-free plans (one optimal plan by default).
+    Plan(plan::PlanArgs),
+    /// Validate a plan file against a domain and problem (prints `valid, cost C`).
+    Validate(validate::ValidateArgs),
 }
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
     match cli.command {
+        Command::Check(args) => check::run(args),
         Command::Render(args) => render::run(args),
+        Command::Plan(args) => plan::run(args),
+        Command::Validate(args) => validate::run(args),
     }
 }

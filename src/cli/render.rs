@@ -11,9 +11,7 @@ use imagine_tamp::geometry::{FixtureKind, Scene};
 use imagine_tamp::render::viewpoints::{
     ViewpointLayout, ViewpointOptions, scene_viewpoints, target_point,
 };
-use imagine_tamp::render::{
-    Camera, PreparedScene, RenderFilter, segmentation_image, shaded_image,
-};
+use imagine_tamp::render::{PreparedScene, RenderFilter, Viewpoint, segmentation_image, shaded_image};
 
 /// Arguments of `render`.
 #[derive(Debug, Args)]
@@ -62,7 +60,9 @@ fn parse_point(text: &str) -> Result<Point3<f64>, String> {
     match values.as_slice() {
         [x, y, z] if values.iter().all(|v| v.is_finite()) => Ok(Point3::new(*x, *y, *z)),
         [_, _, _] => Err(format!("`{text}` has a non-finite coordinate")),
-        _ => Err(format!("`{text}` must be three comma-separated numbers x,y,z")),
+        _ => Err(format!(
+            "`{text}` must be three comma-separated numbers x,y,z"
+        )),
     }
 }
 
@@ -92,7 +92,11 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
                 ViewpointLayout::FrontalGrid { tier } => format!("frontal grid at {tier}"),
                 ViewpointLayout::Hemisphere => "hemisphere".to_owned(),
             };
-            (view.eye, view.look_at, format!("viewpoint {index} of the {layout}"))
+            (
+                view.eye,
+                view.look_at,
+                format!("viewpoint {index} of the {layout}"),
+            )
         }
         _ => {
             let (eye, look_at) = default_camera(&scene, fov)?;
@@ -100,8 +104,9 @@ pub fn run(args: RenderArgs) -> anyhow::Result<ExitCode> {
         }
     };
 
-    let mut camera = Camera::look_at(&eye, &look_at, &Vector3::z(), width, height)
-        .or_else(|_| Camera::look_at(&eye, &look_at, &Vector3::x(), width, height))?
+    // Straight up or down the image's up falls back to world x.
+    let mut camera = Viewpoint::aimed(eye, look_at, &Vector3::z(), &Vector3::x())?
+        .camera(width, height)?
         .with_vertical_fov_degrees(fov)?;
     if settings.far > settings.near {
         camera = camera.with_near(settings.near)?.with_far(settings.far)?;
@@ -173,7 +178,10 @@ mod tests {
 
     #[test]
     fn points_parse_and_bad_points_are_explained() {
-        assert_eq!(parse_point("1,-2.5, 3").unwrap(), Point3::new(1.0, -2.5, 3.0));
+        assert_eq!(
+            parse_point("1,-2.5, 3").unwrap(),
+            Point3::new(1.0, -2.5, 3.0)
+        );
         assert!(parse_point("1,2").unwrap_err().contains("three"));
         assert!(parse_point("1,x,2").is_err());
         assert!(parse_point("1,inf,2").unwrap_err().contains("non-finite"));

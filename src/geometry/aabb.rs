@@ -105,7 +105,10 @@ mod tests {
         ));
         assert!((t.mins - Point3::new(0.5, -1.0, -0.25)).norm() < 1e-12);
         assert!((t.maxs - Point3::new(1.5, 1.0, 0.25)).norm() < 1e-12);
-        assert_eq!(b.distance_squared_to_point(&Point3::new(2.0, 0.0, 0.0)), 1.0);
+        assert_eq!(
+            b.distance_squared_to_point(&Point3::new(2.0, 0.0, 0.0)),
+            1.0
+        );
         assert!(b.intersects(&t));
     }
 }

@@ -165,26 +165,25 @@ impl Fixture {
 
     /// The surfaces objects can be placed on (shelf: `tier0`, `tier1`, …; table: `top`).
     pub fn surfaces(&self) -> Vec<SupportSurface> {
-        let surface = |name: String, z: f64, half_extents: [f64; 2], clearance: f64| {
-            SupportSurface {
+        let surface =
+            |name: String, z: f64, half_extents: [f64; 2], clearance: f64| SupportSurface {
                 name,
                 pose: self.pose
                     * Pose::from_parts(Translation3::new(0.0, 0.0, z), UnitQuaternion::identity()),
                 half_extents,
                 clearance,
-            }
-        };
+            };
         match &self.kind {
             FixtureKind::Shelf(s) => s
                 .tiers
                 .iter()
                 .enumerate()
                 .map(|(i, top)| {
-                    let ceiling = match s.tiers.get(i + 1) {
-                        Some(next) => next - s.board_thickness,
-                        None if s.height > *top => f64::INFINITY,
-                        None => f64::INFINITY,
-                    };
+                    // The top board is open above (walls do not limit what stands on it).
+                    let ceiling = s
+                        .tiers
+                        .get(i + 1)
+                        .map_or(f64::INFINITY, |next| next - s.board_thickness);
                     surface(
                         format!("{}.tier{i}", self.name),
                         *top,
@@ -240,13 +239,22 @@ mod tests {
         let names: Vec<_> = parts.iter().map(|p| p.name.as_str()).collect();
         assert_eq!(
             names,
-            ["shelf/board0", "shelf/board1", "shelf/left_wall", "shelf/right_wall", "shelf/back_wall"]
+            [
+                "shelf/board0",
+                "shelf/board1",
+                "shelf/left_wall",
+                "shelf/right_wall",
+                "shelf/back_wall"
+            ]
         );
         let board = parts[0].shape.aabb(&parts[0].pose);
         assert!((board.maxs.z - 0.5).abs() < 1e-12);
         assert!((board.mins.x - 0.825).abs() < 1e-12);
         let back = parts[4].shape.aabb(&parts[4].pose);
-        assert!((back.maxs.x - 0.825).abs() < 1e-12, "back wall touches the boards' back");
+        assert!(
+            (back.maxs.x - 0.825).abs() < 1e-12,
+            "back wall touches the boards' back"
+        );
     }
 
     #[test]

@@ -41,26 +41,30 @@ impl PartialEq for ConvexMesh {
 impl ConvexMesh {
     /// The convex hull of `points` (at least 4 points not all in one plane).
     pub fn from_points(points: &[Point3<f64>]) -> Result<Self, MeshError> {
-        if let Some(bad) = points.iter().position(|p| !p.coords.iter().all(|c| c.is_finite())) {
+        if let Some(bad) = points
+            .iter()
+            .position(|p| !p.coords.iter().all(|c| c.is_finite()))
+        {
             return Err(MeshError::NonFinite { vertex: bad });
         }
         let parry_points: Vec<_> = points.iter().map(convert::point_to_parry).collect();
-        let (hull_points, triangles) =
-            parry3d::transformation::try_convex_hull(&parry_points).map_err(|e| {
-                MeshError::DegenerateHull {
-                    reason: format!("{e:?}"),
-                }
+        let (hull_points, triangles) = parry3d::transformation::try_convex_hull(&parry_points)
+            .map_err(|e| MeshError::DegenerateHull {
+                reason: format!("{e:?}"),
             })?;
         if triangles.len() < 4 {
             return Err(MeshError::DegenerateHull {
                 reason: "the points are coplanar".into(),
             });
         }
-        let vertices: Vec<Point3<f64>> = hull_points.iter().map(convert::point_from_parry).collect();
+        let vertices: Vec<Point3<f64>> =
+            hull_points.iter().map(convert::point_from_parry).collect();
         let local_aabb = Aabb::from_points(&vertices).ok_or(MeshError::DegenerateHull {
             reason: "no vertices".into(),
         })?;
-        let centroid = vertices.iter().fold(Vector3::zeros(), |acc, p| acc + p.coords)
+        let centroid = vertices
+            .iter()
+            .fold(Vector3::zeros(), |acc, p| acc + p.coords)
             / vertices.len() as f64;
         let mut planes = Vec::with_capacity(triangles.len());
         for tri in &triangles {

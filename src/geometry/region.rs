@@ -52,8 +52,16 @@ impl PlacementRegion {
     pub fn sample_point(&self, rng: &mut impl Rng, margin: f64) -> Point3<f64> {
         let hx = (self.half_extents[0] - margin).max(0.0);
         let hy = (self.half_extents[1] - margin).max(0.0);
-        let x = if hx > 0.0 { rng.random_range(-hx..=hx) } else { 0.0 };
-        let y = if hy > 0.0 { rng.random_range(-hy..=hy) } else { 0.0 };
+        let x = if hx > 0.0 {
+            rng.random_range(-hx..=hx)
+        } else {
+            0.0
+        };
+        let y = if hy > 0.0 {
+            rng.random_range(-hy..=hy)
+        } else {
+            0.0
+        };
         self.pose * Point3::new(x, y, 0.0)
     }
 

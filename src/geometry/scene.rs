@@ -26,6 +26,8 @@ pub struct Scene {
     pub(crate) camera: CameraSettings,
     pub(crate) robot_base: Pose,
     pub(crate) robot_urdf: Option<PathBuf>,
+    /// The URDF path as the file wrote it (relative paths stay relative when written back).
+    pub(crate) robot_urdf_as_written: Option<String>,
     pub(crate) source: Option<PathBuf>,
 }
 
@@ -232,9 +234,9 @@ impl Scene {
             .objects
             .iter()
             .filter_map(|o| match o.shape() {
-                super::shape::Shape::ConvexMesh(m) => Some(
-                    m.vertices().len() * 24 + m.triangles().len() * 12 + m.planes().len() * 32,
-                ),
+                super::shape::Shape::ConvexMesh(m) => {
+                    Some(m.vertices().len() * 24 + m.triangles().len() * 12 + m.planes().len() * 32)
+                }
                 _ => None,
             })
             .sum();

@@ -7,8 +7,8 @@ use std::path::Path;
 
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
-use toml::de::{DeTable, DeValue};
 use toml::Spanned;
+use toml::de::{DeTable, DeValue};
 
 use super::camera::CameraSettings;
 use super::colour::Colour;
@@ -354,7 +354,10 @@ fn finite(path: &KeyPath, value: f64) -> Check<f64> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(invalid(path, format!("must be finite, found {}", show(value))))
+        Err(invalid(
+            path,
+            format!("must be finite, found {}", show(value)),
+        ))
     }
 }
 
@@ -363,7 +366,10 @@ fn positive(path: &KeyPath, value: f64) -> Check<f64> {
     if value > 0.0 {
         Ok(value)
     } else {
-        Err(invalid(path, format!("must be positive, found {}", show(value))))
+        Err(invalid(
+            path,
+            format!("must be positive, found {}", show(value)),
+        ))
     }
 }
 
@@ -372,7 +378,10 @@ fn non_negative(path: &KeyPath, value: f64) -> Check<f64> {
     if value >= 0.0 {
         Ok(value)
     } else {
-        Err(invalid(path, format!("must not be negative, found {}", show(value))))
+        Err(invalid(
+            path,
+            format!("must not be negative, found {}", show(value)),
+        ))
     }
 }
 
@@ -380,7 +389,11 @@ fn show(value: f64) -> String {
     if value.is_nan() {
         "NaN".into()
     } else if value.is_infinite() {
-        if value > 0.0 { "inf".into() } else { "-inf".into() }
+        if value > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
     } else {
         format!("{value}")
     }
@@ -413,7 +426,10 @@ fn pose(path: &KeyPath, raw: Option<&RawPose>) -> Check<Pose> {
                 let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
                 invalid(
                     &qpath,
-                    format!("cannot be normalised (norm {}), expected [x, y, z, w]", show(norm)),
+                    format!(
+                        "cannot be normalised (norm {}), expected [x, y, z, w]",
+                        show(norm)
+                    ),
                 )
             })?
         }
@@ -447,6 +463,7 @@ fn build_scene(raw: RawScene, base_dir: &Path) -> Check<Scene> {
         let path = root.key("robot");
         scene.robot_base = pose(&path.key("base"), robot.base.as_ref())?;
         scene.robot_urdf = robot.urdf.as_ref().map(|u| base_dir.join(u));
+        scene.robot_urdf_as_written = robot.urdf.clone();
     }
     if let Some(camera) = &raw.camera {
         scene.camera = camera_settings(&root.key("camera"), camera)?;
@@ -460,7 +477,10 @@ fn build_scene(raw: RawScene, base_dir: &Path) -> Check<Scene> {
         {
             return Err(invalid(
                 &path.key("name"),
-                format!("duplicate fixture name `{}`, first used by fixtures[{first}]", f.name),
+                format!(
+                    "duplicate fixture name `{}`, first used by fixtures[{first}]",
+                    f.name
+                ),
             ));
         }
         scene
@@ -476,16 +496,26 @@ fn build_scene(raw: RawScene, base_dir: &Path) -> Check<Scene> {
         {
             return Err(invalid(
                 &path.key("name"),
-                format!("duplicate region name `{}`, first used by regions[{first}]", r.name),
+                format!(
+                    "duplicate region name `{}`, first used by regions[{first}]",
+                    r.name
+                ),
             ));
         }
-        let surface = surfaces.iter().find(|s| s.name == r.surface).ok_or_else(|| {
-            let known: Vec<_> = surfaces.iter().map(|s| s.name.as_str()).collect();
-            invalid(
-                &path.key("surface"),
-                format!("no support surface `{}` (known: {})", r.surface, known.join(", ")),
-            )
-        })?;
+        let surface = surfaces
+            .iter()
+            .find(|s| s.name == r.surface)
+            .ok_or_else(|| {
+                let known: Vec<_> = surfaces.iter().map(|s| s.name.as_str()).collect();
+                invalid(
+                    &path.key("surface"),
+                    format!(
+                        "no support surface `{}` (known: {})",
+                        r.surface,
+                        known.join(", ")
+                    ),
+                )
+            })?;
         let [cx, cy] = finite_array(&path.key("center"), r.center.unwrap_or([0.0; 2]))?;
         let full = [surface.half_extents[0] * 2.0, surface.half_extents[1] * 2.0];
         let size = r.size.unwrap_or(full);
@@ -493,8 +523,15 @@ fn build_scene(raw: RawScene, base_dir: &Path) -> Check<Scene> {
             positive(&path.key("size").index(k), *s)?;
         }
         let yaw = finite(&path.key("yaw"), r.yaw.unwrap_or(0.0))?;
-        let default_top = if surface.clearance.is_finite() { surface.clearance } else { 0.5 };
-        let [lo, hi] = finite_array(&path.key("height_range"), r.height_range.unwrap_or([0.0, default_top]))?;
+        let default_top = if surface.clearance.is_finite() {
+            surface.clearance
+        } else {
+            0.5
+        };
+        let [lo, hi] = finite_array(
+            &path.key("height_range"),
+            r.height_range.unwrap_or([0.0, default_top]),
+        )?;
         if lo > hi {
             return Err(invalid(
                 &path.key("height_range"),
@@ -519,7 +556,10 @@ fn build_scene(raw: RawScene, base_dir: &Path) -> Check<Scene> {
         if !is_valid_object_name(&o.name) {
             return Err(invalid(
                 &path.key("name"),
-                format!("`{}` is not a valid name: use letters, digits, `_`, `-`, `.` or spaces", o.name),
+                format!(
+                    "`{}` is not a valid name: use letters, digits, `_`, `-`, `.` or spaces",
+                    o.name
+                ),
             ));
         }
         if let Some(first) = raw.objects.iter().position(|other| other.name == o.name)
@@ -527,7 +567,10 @@ fn build_scene(raw: RawScene, base_dir: &Path) -> Check<Scene> {
         {
             return Err(invalid(
                 &path.key("name"),
-                format!("duplicate object name `{}`, first used by objects[{first}]", o.name),
+                format!(
+                    "duplicate object name `{}`, first used by objects[{first}]",
+                    o.name
+                ),
             ));
         }
         let object = object(&path, o, base_dir)?;
@@ -553,14 +596,20 @@ fn camera_settings(path: &KeyPath, raw: &RawCamera) -> Check<CameraSettings> {
         let p = path.key("fov_deg");
         finite(&p, fov)?;
         if !(fov > 0.0 && fov < 180.0) {
-            return Err(invalid(&p, format!("must be in (0, 180) degrees, found {fov}")));
+            return Err(invalid(
+                &p,
+                format!("must be in (0, 180) degrees, found {fov}"),
+            ));
         }
         camera.fov_deg = fov;
     }
     if let Some([w, h]) = raw.resolution {
         for (k, v) in [w, h].into_iter().enumerate() {
             if v == 0 {
-                return Err(invalid(&path.key("resolution").index(k), "must be positive, found 0"));
+                return Err(invalid(
+                    &path.key("resolution").index(k),
+                    "must be positive, found 0",
+                ));
             }
         }
         camera.width = w;
@@ -583,7 +632,10 @@ fn camera_settings(path: &KeyPath, raw: &RawCamera) -> Check<CameraSettings> {
 
 fn reject_keys(path: &KeyPath, kind: &str, present: &[(&str, bool)]) -> Check<()> {
     match present.iter().find(|(_, here)| *here) {
-        Some((key, _)) => Err(invalid(&path.key(key), format!("not a parameter of a {kind}"))),
+        Some((key, _)) => Err(invalid(
+            &path.key(key),
+            format!("not a parameter of a {kind}"),
+        )),
         None => Ok(()),
     }
 }
@@ -593,26 +645,51 @@ fn fixture(path: &KeyPath, raw: &RawFixture) -> Check<Fixture> {
     let colour = colour(&path.key("colour"), raw.colour, Colour::WOOD)?;
     let kind = match raw.kind.as_str() {
         "shelf" => {
-            reject_keys(path, "shelf", &[
-                ("length", raw.length.is_some()),
-                ("thickness", raw.thickness.is_some()),
-                ("leg_width", raw.leg_width.is_some()),
-            ])?;
+            reject_keys(
+                path,
+                "shelf",
+                &[
+                    ("length", raw.length.is_some()),
+                    ("thickness", raw.thickness.is_some()),
+                    ("leg_width", raw.leg_width.is_some()),
+                ],
+            )?;
             let need = "a shelf needs width, depth and tiers";
-            let width = positive(&path.key("width"), required(path, "width", raw.width, need)?)?;
-            let depth = positive(&path.key("depth"), required(path, "depth", raw.depth, need)?)?;
-            let tiers = raw.tiers.clone().ok_or_else(|| invalid(path, format!("missing `tiers` ({need})")))?;
+            let width = positive(
+                &path.key("width"),
+                required(path, "width", raw.width, need)?,
+            )?;
+            let depth = positive(
+                &path.key("depth"),
+                required(path, "depth", raw.depth, need)?,
+            )?;
+            let tiers = raw
+                .tiers
+                .clone()
+                .ok_or_else(|| invalid(path, format!("missing `tiers` ({need})")))?;
             if tiers.is_empty() {
-                return Err(invalid(&path.key("tiers"), "needs at least one tier height"));
+                return Err(invalid(
+                    &path.key("tiers"),
+                    "needs at least one tier height",
+                ));
             }
-            let board = positive(&path.key("board_thickness"), raw.board_thickness.unwrap_or(0.02))?;
-            let wall = positive(&path.key("wall_thickness"), raw.wall_thickness.unwrap_or(0.02))?;
+            let board = positive(
+                &path.key("board_thickness"),
+                raw.board_thickness.unwrap_or(0.02),
+            )?;
+            let wall = positive(
+                &path.key("wall_thickness"),
+                raw.wall_thickness.unwrap_or(0.02),
+            )?;
             let mut previous = f64::NEG_INFINITY;
             for (i, t) in tiers.iter().enumerate() {
                 let p = path.key("tiers").index(i);
                 positive(&p, *t)?;
                 if *t < board {
-                    return Err(invalid(&p, format!("must be at least board_thickness ({board}), found {t}")));
+                    return Err(invalid(
+                        &p,
+                        format!("must be at least board_thickness ({board}), found {t}"),
+                    ));
                 }
                 if *t - board <= previous {
                     return Err(invalid(
@@ -642,18 +719,31 @@ fn fixture(path: &KeyPath, raw: &RawFixture) -> Check<Fixture> {
             })
         }
         "table" => {
-            reject_keys(path, "table", &[
-                ("depth", raw.depth.is_some()),
-                ("tiers", raw.tiers.is_some()),
-                ("board_thickness", raw.board_thickness.is_some()),
-                ("wall_thickness", raw.wall_thickness.is_some()),
-                ("side_walls", raw.side_walls.is_some()),
-                ("back_wall", raw.back_wall.is_some()),
-            ])?;
+            reject_keys(
+                path,
+                "table",
+                &[
+                    ("depth", raw.depth.is_some()),
+                    ("tiers", raw.tiers.is_some()),
+                    ("board_thickness", raw.board_thickness.is_some()),
+                    ("wall_thickness", raw.wall_thickness.is_some()),
+                    ("side_walls", raw.side_walls.is_some()),
+                    ("back_wall", raw.back_wall.is_some()),
+                ],
+            )?;
             let need = "a table needs length, width and height";
-            let length = positive(&path.key("length"), required(path, "length", raw.length, need)?)?;
-            let width = positive(&path.key("width"), required(path, "width", raw.width, need)?)?;
-            let height = positive(&path.key("height"), required(path, "height", raw.height, need)?)?;
+            let length = positive(
+                &path.key("length"),
+                required(path, "length", raw.length, need)?,
+            )?;
+            let width = positive(
+                &path.key("width"),
+                required(path, "width", raw.width, need)?,
+            )?;
+            let height = positive(
+                &path.key("height"),
+                required(path, "height", raw.height, need)?,
+            )?;
             let thickness = positive(&path.key("thickness"), raw.thickness.unwrap_or(0.04))?;
             if thickness > height {
                 return Err(invalid(
@@ -717,7 +807,10 @@ fn shape(path: &KeyPath, raw: &RawObject, base_dir: &Path) -> Check<Shape> {
     ];
     // Each primitive accepts exactly its own size keys.
     let only = |allowed: &[&str], kind: &str| -> Check<()> {
-        if let Some((key, _)) = present.iter().find(|(k, here)| *here && !allowed.contains(k)) {
+        if let Some((key, _)) = present
+            .iter()
+            .find(|(k, here)| *here && !allowed.contains(k))
+        {
             return Err(invalid(
                 &size_path.key(key),
                 format!("not a size of a {kind} (expected {})", allowed.join(", ")),
@@ -727,14 +820,20 @@ fn shape(path: &KeyPath, raw: &RawObject, base_dir: &Path) -> Check<Shape> {
     };
     let need = |key: &str, value: Option<f64>, kind: &str, all: &str| -> Check<f64> {
         let v = value.ok_or_else(|| {
-            invalid(&size_path, format!("missing `{key}` (a {kind} needs {all})"))
+            invalid(
+                &size_path,
+                format!("missing `{key}` (a {kind} needs {all})"),
+            )
         })?;
         positive(&size_path.key(key), v)
     };
     if raw.shape != "mesh" {
         for (key, here) in [("mesh", raw.mesh.is_some()), ("scale", raw.scale.is_some())] {
             if here {
-                return Err(invalid(&path.key(key), format!("only a mesh has `{key}`, this is a {}", raw.shape)));
+                return Err(invalid(
+                    &path.key(key),
+                    format!("only a mesh has `{key}`, this is a {}", raw.shape),
+                ));
             }
         }
     }
@@ -772,12 +871,17 @@ fn shape(path: &KeyPath, raw: &RawObject, base_dir: &Path) -> Check<Shape> {
         }
         "mesh" => {
             if raw.size.is_some() {
-                return Err(invalid(&size_path, "a mesh takes its size from the file (use `scale`)"));
+                return Err(invalid(
+                    &size_path,
+                    "a mesh takes its size from the file (use `scale`)",
+                ));
             }
-            let file = raw
-                .mesh
-                .as_ref()
-                .ok_or_else(|| invalid(path, "missing `mesh` (a mesh needs the path of an .obj or .stl file)"))?;
+            let file = raw.mesh.as_ref().ok_or_else(|| {
+                invalid(
+                    path,
+                    "missing `mesh` (a mesh needs the path of an .obj or .stl file)",
+                )
+            })?;
             let scale_path = path.key("scale");
             let scale = match &raw.scale {
                 None => Vector3::repeat(1.0),
@@ -792,10 +896,14 @@ fn shape(path: &KeyPath, raw: &RawObject, base_dir: &Path) -> Check<Shape> {
             let mesh_path = path.key("mesh");
             let resolved = base_dir.join(file);
             let points = super::mesh::read_mesh_vertices(&resolved).map_err(|e| match e {
-                super::error::MeshError::Io { source, .. } => {
-                    invalid(&mesh_path, format!("mesh file `{file}` cannot be read: {source}"))
-                }
-                other => invalid(&mesh_path, format!("mesh file `{file}`: {}", innermost(&other))),
+                super::error::MeshError::Io { source, .. } => invalid(
+                    &mesh_path,
+                    format!("mesh file `{file}` cannot be read: {source}"),
+                ),
+                other => invalid(
+                    &mesh_path,
+                    format!("mesh file `{file}`: {}", innermost(&other)),
+                ),
             })?;
             let scaled: Vec<_> = points
                 .iter()
@@ -808,7 +916,9 @@ fn shape(path: &KeyPath, raw: &RawObject, base_dir: &Path) -> Check<Shape> {
         }
         other => Err(invalid(
             &path.key("shape"),
-            format!("unknown shape `{other}`, expected one of box, cylinder, sphere, capsule, mesh"),
+            format!(
+                "unknown shape `{other}`, expected one of box, cylinder, sphere, capsule, mesh"
+            ),
         )),
     }
 }
@@ -823,13 +933,24 @@ fn innermost(error: &super::error::MeshError) -> String {
 // ---------------------------------------------------------------------------------------------
 // Writing.
 
+/// Rounds away the last bits of composed-pose arithmetic (1e-12 m or rad) so written files
+/// read `-0.2`, not `-0.20000000000000004`, and writing a re-read scene is stable.
+fn tidy(v: f64) -> f64 {
+    let r = (v * 1e12).round() / 1e12;
+    if r == 0.0 { 0.0 } else { r }
+}
+
+fn tidy_array<const N: usize>(values: [f64; N]) -> [f64; N] {
+    values.map(tidy)
+}
+
 fn raw_pose(pose: &Pose) -> Option<RawPose> {
     if *pose == Pose::identity() {
         return None;
     }
-    let q = quaternion_xyzw_of(pose);
+    let q = tidy_array(quaternion_xyzw_of(pose));
     Some(RawPose {
-        position: Some(position_of(pose)),
+        position: Some(tidy_array(position_of(pose))),
         quaternion: (q != [0.0, 0.0, 0.0, 1.0]).then_some(q),
         rpy: None,
     })
@@ -848,7 +969,7 @@ pub(crate) fn write_scene(scene: &Scene) -> String {
             name: Some(scene.name().to_owned()),
         }),
         robot: Some(RawRobot {
-            urdf: scene.robot_urdf().map(|p| p.display().to_string()),
+            urdf: scene.robot_urdf_as_written.clone(),
             base: raw_pose(scene.robot_base()),
         }),
         camera: Some(RawCamera {
@@ -901,10 +1022,16 @@ pub(crate) fn write_scene(scene: &Scene) -> String {
         raw.regions.push(RawRegion {
             name: region.name.clone(),
             surface: region.surface.clone(),
-            center: Some([local.translation.vector.x, local.translation.vector.y]),
-            size: Some([region.half_extents[0] * 2.0, region.half_extents[1] * 2.0]),
-            yaw: (yaw != 0.0).then_some(yaw),
-            height_range: Some(region.height_range),
+            center: Some(tidy_array([
+                local.translation.vector.x,
+                local.translation.vector.y,
+            ])),
+            size: Some(tidy_array([
+                region.half_extents[0] * 2.0,
+                region.half_extents[1] * 2.0,
+            ])),
+            yaw: (tidy(yaw) != 0.0).then_some(tidy(yaw)),
+            height_range: Some(tidy_array(region.height_range)),
         });
     }
     for object in scene.objects().filter(|o| !o.is_fixture()) {

@@ -106,10 +106,14 @@ impl Shape {
                 let disc = axis.map(|a| radius * (1.0 - a * a).max(0.0).sqrt());
                 Aabb::from_center_half_extents(center, axis.abs() * *half_height + disc)
             }
-            Shape::ConvexMesh(mesh) => {
-                Aabb::from_points(mesh.vertices().iter().map(|v| pose * v).collect::<Vec<_>>().iter())
-                    .unwrap_or_else(|| Aabb::from_center_half_extents(center, Vector3::zeros()))
-            }
+            Shape::ConvexMesh(mesh) => Aabb::from_points(
+                mesh.vertices()
+                    .iter()
+                    .map(|v| pose * v)
+                    .collect::<Vec<_>>()
+                    .iter(),
+            )
+            .unwrap_or_else(|| Aabb::from_center_half_extents(center, Vector3::zeros())),
         }
     }
 

@@ -107,7 +107,10 @@ fn declaration(lw: &mut Lowerer, item: &Sexpr, out: &mut StreamFile) -> Lowered<
     let keyword = item.head().filter(|h| h.starts_with(':'));
     let Some(keyword) = keyword else {
         return Err(lw
-            .error(item.span, format!("expected a declaration, found {}", describe(item)))
+            .error(
+                item.span,
+                format!("expected a declaration, found {}", describe(item)),
+            )
             .with_note(format!("expected {}", one_of(&DECLARATIONS))));
     };
     let items = item.as_list().unwrap_or(&[]);
@@ -132,7 +135,10 @@ fn declaration(lw: &mut Lowerer, item: &Sexpr, out: &mut StreamFile) -> Lowered<
         }
         other => {
             return Err(lw
-                .error(keyword_span, format!("unknown stream-file declaration `{other}`"))
+                .error(
+                    keyword_span,
+                    format!("unknown stream-file declaration `{other}`"),
+                )
                 .with_note(format!("expected {}", one_of(&DECLARATIONS))));
         }
     }
@@ -141,7 +147,10 @@ fn declaration(lw: &mut Lowerer, item: &Sexpr, out: &mut StreamFile) -> Lowered<
 
 /// The value of `key` among `values`, if given.
 fn value<'s>(values: &[KeyValue<'s>], key: &str) -> Option<&'s Sexpr> {
-    values.iter().find(|kv| kv.key.text == key).map(|kv| kv.value)
+    values
+        .iter()
+        .find(|kv| kv.key.text == key)
+        .map(|kv| kv.value)
 }
 
 /// `(:stream NAME :key value ...)`.
@@ -150,7 +159,13 @@ fn stream(lw: &mut Lowerer, whole: &Sexpr, items: &[Sexpr]) -> Lowered<StreamDec
         return Err(expected_at_end(lw, whole.span, "a stream name"));
     };
     let name = expect_symbol(lw, name, "a stream name")?;
-    let values = key_values(lw, items.get(2..).unwrap_or(&[]), whole.span, &STREAM_KEYS, "stream key")?;
+    let values = key_values(
+        lw,
+        items.get(2..).unwrap_or(&[]),
+        whole.span,
+        &STREAM_KEYS,
+        "stream key",
+    )?;
     let decl = StreamDecl {
         name,
         inputs: variable_list(lw, value(&values, ":inputs"), ":inputs")?,
@@ -166,7 +181,13 @@ fn stream(lw: &mut Lowerer, whole: &Sexpr, items: &[Sexpr]) -> Lowered<StreamDec
 
 /// `(:rule :inputs (...) :domain ... :certified ...)`.
 fn rule(lw: &mut Lowerer, whole: &Sexpr, items: &[Sexpr]) -> Lowered<Rule> {
-    let values = key_values(lw, items.get(1..).unwrap_or(&[]), whole.span, &RULE_KEYS, "rule key")?;
+    let values = key_values(
+        lw,
+        items.get(1..).unwrap_or(&[]),
+        whole.span,
+        &RULE_KEYS,
+        "rule key",
+    )?;
     let rule = Rule {
         inputs: variable_list(lw, value(&values, ":inputs"), ":inputs")?,
         domain: conjunction(lw, value(&values, ":domain"), Section::Domain)?,
@@ -175,8 +196,22 @@ fn rule(lw: &mut Lowerer, whole: &Sexpr, items: &[Sexpr]) -> Lowered<Rule> {
     };
     let what = format!("the rule at {}", lw.position(whole.span));
     require_bound_by_domain(lw, &rule.inputs, &rule.domain, &what);
-    require_declared(lw, &rule.domain, &rule.inputs, &what, Section::Domain, "an input");
-    require_declared(lw, &rule.certified, &rule.inputs, &what, Section::Certified, "an input");
+    require_declared(
+        lw,
+        &rule.domain,
+        &rule.inputs,
+        &what,
+        Section::Domain,
+        "an input",
+    );
+    require_declared(
+        lw,
+        &rule.certified,
+        &rule.inputs,
+        &what,
+        Section::Certified,
+        "an input",
+    );
     Ok(rule)
 }
 
@@ -195,7 +230,14 @@ fn function(lw: &mut Lowerer, whole: &Sexpr, items: &[Sexpr]) -> Lowered<StreamF
     let vars = variables_of(&function.head.args);
     let what = format!("cost function `{}`", function.head.name.text);
     require_bound_by_domain(lw, &vars, &function.domain, &what);
-    require_declared(lw, &function.domain, &vars, &what, Section::Domain, "a parameter");
+    require_declared(
+        lw,
+        &function.domain,
+        &vars,
+        &what,
+        Section::Domain,
+        "a parameter",
+    );
     Ok(function)
 }
 
@@ -210,7 +252,14 @@ fn predicate(lw: &mut Lowerer, whole: &Sexpr, items: &[Sexpr]) -> Lowered<Stream
     let vars = variables_of(&decl.head.args);
     let what = format!("test predicate `{}`", decl.head.predicate.text);
     require_bound_by_domain(lw, &vars, &decl.domain, &what);
-    require_declared(lw, &decl.domain, &vars, &what, Section::Domain, "a parameter");
+    require_declared(
+        lw,
+        &decl.domain,
+        &vars,
+        &what,
+        Section::Domain,
+        "a parameter",
+    );
     Ok(decl)
 }
 
@@ -224,15 +273,25 @@ fn head_and_domain(
 ) -> Lowered<(Atom, Vec<Atom>)> {
     let expected_shape = format!("expected `({keyword} {shape} (and ...domain facts))`");
     let Some(head_sx) = items.get(1) else {
-        return Err(expected_at_end(lw, whole.span, &format!("a head `{shape}`")).with_note(expected_shape));
+        return Err(
+            expected_at_end(lw, whole.span, &format!("a head `{shape}`")).with_note(expected_shape),
+        );
     };
     let head = lower_atom(lw, head_sx, &format!("a head `{shape}`"))?;
     let mut seen: Vec<&Name> = Vec::new();
     for arg in &head.args {
         let Term::Variable(v) = arg else {
             return Err(lw
-                .error(arg.name().span, format!("expected a parameter variable `?x`, found `{}`", arg.name().text))
-                .with_note(format!("the head of `({keyword} ...)` lists variables only")));
+                .error(
+                    arg.name().span,
+                    format!(
+                        "expected a parameter variable `?x`, found `{}`",
+                        arg.name().text
+                    ),
+                )
+                .with_note(format!(
+                    "the head of `({keyword} ...)` lists variables only"
+                )));
         };
         if let Some(first) = seen.iter().find(|n| n.text == v.text) {
             return Err(lw
@@ -247,7 +306,13 @@ fn head_and_domain(
     };
     if let Some(extra) = items.get(3) {
         return Err(lw
-            .error(extra.span, format!("unexpected {} after the domain of `({keyword} ...)`", describe(extra)))
+            .error(
+                extra.span,
+                format!(
+                    "unexpected {} after the domain of `({keyword} ...)`",
+                    describe(extra)
+                ),
+            )
             .with_note(expected_shape));
     }
     Ok((head, domain))
@@ -265,7 +330,10 @@ fn variable_list(lw: &Lowerer, value: Option<&Sexpr>, key: &str) -> Lowered<Vec<
         let var = expect_variable(lw, item, &format!("a variable `?x` in `{key}`"))?;
         if let Some(first) = vars.iter().find(|n| n.text == var.text) {
             return Err(lw
-                .error(var.span, format!("variable `{}` is listed twice in `{key}`", var.text))
+                .error(
+                    var.span,
+                    format!("variable `{}` is listed twice in `{key}`", var.text),
+                )
                 .with_note(format!("first listed at {}", lw.position(first.span))));
         }
         vars.push(var);
@@ -278,7 +346,11 @@ fn fluent_list(lw: &Lowerer, value: Option<&Sexpr>) -> Lowered<Vec<Name>> {
     let Some(value) = value else {
         return Ok(Vec::new());
     };
-    let items = expect_list(lw, value, "a list of predicate names `:fluents (AtPose ...)`")?;
+    let items = expect_list(
+        lw,
+        value,
+        "a list of predicate names `:fluents (AtPose ...)`",
+    )?;
     items
         .iter()
         .map(|item| expect_symbol(lw, item, "a predicate name in `:fluents`"))
@@ -324,8 +396,14 @@ fn check_stream_variables(lw: &mut Lowerer, s: &StreamDecl) {
     for out in &s.outputs {
         if let Some(input) = s.inputs.iter().find(|i| i.text == out.text) {
             let d = lw
-                .error(out.span, format!("output `{}` of {what} is also an input", out.text))
-                .with_note(format!("the input is declared at {}", lw.position(input.span)));
+                .error(
+                    out.span,
+                    format!("output `{}` of {what} is also an input", out.text),
+                )
+                .with_note(format!(
+                    "the input is declared at {}",
+                    lw.position(input.span)
+                ));
             lw.report(d);
         }
     }
@@ -333,14 +411,24 @@ fn check_stream_variables(lw: &mut Lowerer, s: &StreamDecl) {
     require_declared(lw, &s.domain, &s.inputs, &what, Section::Domain, "an input");
     let mut visible = s.inputs.clone();
     visible.extend(s.outputs.iter().cloned());
-    require_declared(lw, &s.certified, &visible, &what, Section::Certified, "an input or output");
+    require_declared(
+        lw,
+        &s.certified,
+        &visible,
+        &what,
+        Section::Certified,
+        "an input or output",
+    );
     for out in &s.outputs {
         let used = s.certified.iter().any(|a| mentions(a, out));
         if !used {
             let d = Diagnostic::warning(
                 &lw.file,
                 out.span,
-                format!("output `{}` of {what} appears in no certified fact", out.text),
+                format!(
+                    "output `{}` of {what} appears in no certified fact",
+                    out.text
+                ),
             )
             .with_note("the planner can only use an output through the facts certified about it");
             lw.report(d);
@@ -373,11 +461,21 @@ fn require_declared(
             let listed = if allowed.is_empty() {
                 "none".to_string()
             } else {
-                allowed.iter().map(Name::as_str).collect::<Vec<_>>().join(" ")
+                allowed
+                    .iter()
+                    .map(Name::as_str)
+                    .collect::<Vec<_>>()
+                    .join(" ")
             };
             let key = section.key();
             let d = lw
-                .error(v.span, format!("variable `{}` in the `{key}` of {what} is not {kind}", v.text))
+                .error(
+                    v.span,
+                    format!(
+                        "variable `{}` in the `{key}` of {what} is not {kind}",
+                        v.text
+                    ),
+                )
                 .with_note(format!("declared: {listed}"));
             lw.report(d);
         }
@@ -401,8 +499,18 @@ fn require_bound_by_domain(lw: &mut Lowerer, inputs: &[Name], domain: &[Atom], w
 fn check_duplicates(lw: &mut Lowerer, streams: &StreamFile) {
     let groups: [(Vec<&Name>, &str); 3] = [
         (streams.streams.iter().map(|s| &s.name).collect(), "stream"),
-        (streams.functions.iter().map(|f| &f.head.name).collect(), "cost function"),
-        (streams.predicates.iter().map(|p| &p.head.predicate).collect(), "test predicate"),
+        (
+            streams.functions.iter().map(|f| &f.head.name).collect(),
+            "cost function",
+        ),
+        (
+            streams
+                .predicates
+                .iter()
+                .map(|p| &p.head.predicate)
+                .collect(),
+            "test predicate",
+        ),
     ];
     for (names, kind) in groups {
         let mut seen: HashMap<&str, Span> = HashMap::new();
@@ -466,7 +574,11 @@ mod tests {
             "(define (stream t) (:stream s :inputs (?a) :domain (and (P ?a) (and (Q ?a) (R ?a)))))",
         )
         .unwrap();
-        let names: Vec<_> = s.streams[0].domain.iter().map(|a| a.predicate.text.as_str()).collect();
+        let names: Vec<_> = s.streams[0]
+            .domain
+            .iter()
+            .map(|a| a.predicate.text.as_str())
+            .collect();
         assert_eq!(names, ["p", "q", "r"]);
     }
 
@@ -490,7 +602,11 @@ mod tests {
     #[test]
     fn unbound_input_is_rejected() {
         let d = first_error("(define (stream t) (:stream s :inputs (?a ?b) :domain (P ?a)))");
-        assert!(d.message.contains("`?b` of stream `s` appears in no `:domain` fact"), "{d}");
+        assert!(
+            d.message
+                .contains("`?b` of stream `s` appears in no `:domain` fact"),
+            "{d}"
+        );
     }
 
     #[test]

@@ -32,7 +32,10 @@ impl PreparedScene {
     /// Target-pixel counts (`n_vis`) of every camera, in camera order.
     pub fn count_target_pixels_many(&self, cameras: &[Camera], execution: Execution) -> Vec<usize> {
         match execution {
-            Execution::Sequential => cameras.iter().map(|c| self.count_target_pixels(c)).collect(),
+            Execution::Sequential => cameras
+                .iter()
+                .map(|c| self.count_target_pixels(c))
+                .collect(),
             Execution::Parallel => cameras
                 .par_iter()
                 .map(|c| self.count_target_pixels(c))

@@ -202,7 +202,11 @@ pub fn look_at_pose(
         up: [up.x, up.y, up.z],
         reason,
     };
-    let finite = eye.iter().chain(look_at.iter()).chain(up.iter()).all(|c| c.is_finite());
+    let finite = eye
+        .iter()
+        .chain(look_at.iter())
+        .chain(up.iter())
+        .all(|c| c.is_finite());
     if !finite {
         return Err(degenerate("a coordinate is not finite"));
     }
@@ -238,7 +242,10 @@ mod tests {
         // With an even size the image centre is the corner shared by four pixels, so the
         // optical axis passes through continuous coordinate (32, 32).
         let (x, y, depth) = cam.project(&target).unwrap();
-        assert!((x - 32.0).abs() < 1e-9 && (y - 32.0).abs() < 1e-9, "{x} {y}");
+        assert!(
+            (x - 32.0).abs() < 1e-9 && (y - 32.0).abs() < 1e-9,
+            "{x} {y}"
+        );
         assert!((depth - (target - eye).norm()).abs() < 1e-9);
     }
 

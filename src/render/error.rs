@@ -22,7 +22,9 @@ pub enum RenderError {
         degrees: f64,
     },
     /// The near clipping distance is negative or not finite.
-    #[error("near clipping distance {near} is invalid (must be finite, >= 0 and below the far distance)")]
+    #[error(
+        "near clipping distance {near} is invalid (must be finite, >= 0 and below the far distance)"
+    )]
     InvalidNearDistance {
         /// Requested near distance in metres.
         near: f64,
@@ -37,9 +39,7 @@ pub enum RenderError {
     },
     /// A look-at camera was asked to look at its own eye point, or `up` is parallel to the
     /// viewing direction, or a coordinate is not finite.
-    #[error(
-        "cannot aim a camera from {eye:?} at {look_at:?} with up {up:?}: {reason}"
-    )]
+    #[error("cannot aim a camera from {eye:?} at {look_at:?} with up {up:?}: {reason}")]
     DegenerateLookAt {
         /// Camera position.
         eye: [f64; 3],
@@ -73,6 +73,12 @@ pub enum RenderError {
         /// What is wrong.
         reason: String,
     },
+    /// The robot model used for reach filtering could not be built.
+    #[error("cannot build the robot model for reach filtering")]
+    Robot(#[source] Box<crate::robot::RobotError>),
+    /// The robot model lacks the link that carries the camera, or its chain is unusable.
+    #[error("the robot cannot carry the camera for reach filtering")]
+    Kinematics(#[source] crate::robot::KinematicsError),
     /// An image buffer does not match the dimensions it claims.
     #[error("image buffer holds {actual} values but {width}x{height} needs {expected}")]
     ImageBufferSize {
@@ -86,7 +92,7 @@ pub enum RenderError {
         actual: usize,
     },
     /// Writing an image file failed.
-    #[error("cannot write image `{}`: {source}", path.display())]
+    #[error("cannot write image `{}`", path.display())]
     WriteImage {
         /// Destination path.
         path: PathBuf,
@@ -95,7 +101,7 @@ pub enum RenderError {
         source: png::EncodingError,
     },
     /// Creating an image file failed.
-    #[error("cannot create image file `{}`: {source}", path.display())]
+    #[error("cannot create image file `{}`", path.display())]
     CreateImage {
         /// Destination path.
         path: PathBuf,

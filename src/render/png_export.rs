@@ -156,10 +156,18 @@ pub fn segmentation_image(segmentation: &Segmentation) -> RgbImage {
 /// camera, plus ambient light, from the surface normals of the segmentation's hits.
 ///
 /// `segmentation` must be `scene.segment(camera)`.
-pub fn shaded_image(scene: &PreparedScene, camera: &Camera, segmentation: &Segmentation) -> RgbImage {
+pub fn shaded_image(
+    scene: &PreparedScene,
+    camera: &Camera,
+    segmentation: &Segmentation,
+) -> RgbImage {
     const AMBIENT: f64 = 0.35;
     const DIFFUSE: f64 = 0.65;
-    let mut image = RgbImage::filled(segmentation.width(), segmentation.height(), SHADED_BACKGROUND);
+    let mut image = RgbImage::filled(
+        segmentation.width(),
+        segmentation.height(),
+        SHADED_BACKGROUND,
+    );
     // Light direction (towards the light) in the optical frame: back towards the camera,
     // up (-y) and to the left (-x).
     let light = camera.pose().rotation * Vector3::new(-0.35, -0.6, -1.0).normalize();

@@ -176,8 +176,12 @@ fn fill<K: Fn(&super::ray_primitive::Vec3f) -> RayInterval>(
     for v in rect.v0..rect.v1 {
         let row = v as usize * width;
         let (Some(depths), Some(labels)) = (
-            image.depth.get_mut(row + rect.u0 as usize..row + rect.u1 as usize),
-            image.labels.get_mut(row + rect.u0 as usize..row + rect.u1 as usize),
+            image
+                .depth
+                .get_mut(row + rect.u0 as usize..row + rect.u1 as usize),
+            image
+                .labels
+                .get_mut(row + rect.u0 as usize..row + rect.u1 as usize),
         ) else {
             continue;
         };

@@ -16,8 +16,8 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use super::camera::Camera;
 use super::error::RenderError;
 use super::ray_primitive::{
-    Plane, RayInterval, Vec3f, box_normal, capsule_normal, convex_normal, cylinder_normal,
-    ray_box, ray_capsule, ray_convex, ray_cylinder, ray_sphere, sphere_normal,
+    Plane, RayInterval, Vec3f, box_normal, capsule_normal, convex_normal, cylinder_normal, ray_box,
+    ray_capsule, ray_convex, ray_cylinder, ray_sphere, sphere_normal,
 };
 use crate::geometry::{ObjectId, Pose, Scene, SceneObject, Shape};
 
@@ -164,14 +164,18 @@ impl PreparedScene {
             if v.is_finite() && v > 0.0 {
                 Ok(v as f32)
             } else {
-                Err(invalid(format!("{what} must be positive and finite, got {v}")))
+                Err(invalid(format!(
+                    "{what} must be positive and finite, got {v}"
+                )))
             }
         };
         let non_negative = |what: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
                 Ok(v as f32)
             } else {
-                Err(invalid(format!("{what} must be non-negative and finite, got {v}")))
+                Err(invalid(format!(
+                    "{what} must be non-negative and finite, got {v}"
+                )))
             }
         };
         let pose_finite = pose.translation.vector.iter().all(|c| c.is_finite())
@@ -272,7 +276,11 @@ impl PreparedScene {
     /// (the point is assumed to lie on the surface, e.g. a segmentation hit).
     pub fn surface_normal(&self, id: ObjectId, point: &Point3<f64>) -> Option<Vector3<f64>> {
         let object = self.objects.get(self.slot_of(id)?)?;
-        let p = object.pose.inverse_transform_point(point).coords.cast::<f32>();
+        let p = object
+            .pose
+            .inverse_transform_point(point)
+            .coords
+            .cast::<f32>();
         let local = match object.primitive {
             Primitive::Box { half } => box_normal(&p, &half),
             Primitive::Sphere { .. } => sphere_normal(&p),

@@ -393,7 +393,10 @@ pub fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> (Vector3
 #[inline]
 fn damped_step(jacobian: &Matrix6xX<f64>, error: &Vector6<f64>, damping: f64, step: &mut [f64]) -> bool {
     let mut normal = Matrix6::<f64>::zeros();
-    normal.gemm_tr(1.0, jacobian, jacobian, 0.0);
+    for k in 0..jacobian.ncols() {
+        let column: Vector6<f64> = jacobian.fixed_view::<6, 1>(0, k).into_owned();
+        normal.ger(1.0, &column, &column, 1.0);
+    }
     for d in 0..6 {
         normal[(d, d)] += damping;
     }

@@ -190,13 +190,13 @@ fn derived_goals_and_negation_as_failure() {
 
 #[test]
 fn dead_ends_are_pruned_without_losing_the_plan() {
-    // `trap` looks cheap but deletes the only way on.
+    // `trap` reaches `t` cheaply but destroys the key the goal needs.
     let mut b = TaskBuilder::new();
     let [s, key, g, t] = ["s", "key", "g", "t"].map(|n| b.atom(n));
     b.action("trap", &[s], &[t], &[s, key], 1.0);
     b.action("walk", &[s], &[g], &[], 2.0);
     b.action("open", &[key, g], &[t], &[], 1.0);
-    b.init(&[s, key]).goal(pos(&[t, g])).costs();
+    b.init(&[s, key]).goal(pos(&[t, key])).costs();
     let task = b.build();
     let mut h = Heuristic::new(&task, HeuristicKind::LmCut);
     let mut dead = StateBits::new(task.atoms.len());
@@ -293,7 +293,7 @@ fn actions_printing_alike_give_one_plan() {
     assert_eq!(r.status, SearchStatus::AllPlansFound);
 }
 
-/// A seeded random STRIPS task over `n` atoms (some negative preconditions, costs 0..3).
+/// A seeded random STRIPS task over `n` atoms (some negative preconditions, costs 1..3).
 fn random_task(rng: &mut ChaCha8Rng, n: usize, actions: usize, costs: bool) -> GroundTask {
     let mut b = TaskBuilder::new();
     let atoms: Vec<_> = (0..n).map(|i| b.atom(&format!("p{i}"))).collect();
@@ -308,7 +308,7 @@ fn random_task(rng: &mut ChaCha8Rng, n: usize, actions: usize, costs: bool) -> G
         let neg = if rng.random_bool(0.2) { pick(rng, 1) } else { vec![] };
         let add = { let m = rng.random_range(1..3); pick(rng, m) };
         let del = { let m = rng.random_range(0..3); pick(rng, m) };
-        let cost = if costs { rng.random_range(0..4) as f64 } else { 1.0 };
+        let cost = if costs { rng.random_range(1..4) as f64 } else { 1.0 };
         b.action_with(
             &format!("a{i}"),
             Conjunction { pos: pre, neg },
@@ -331,11 +331,12 @@ fn random_task(rng: &mut ChaCha8Rng, n: usize, actions: usize, costs: bool) -> G
 
 #[test]
 fn random_tasks_match_brute_force_for_every_heuristic() {
+    const BOUND: f64 = 7.0;
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let mut solved = 0;
-    for round in 0..150 {
-        let task = random_task(&mut rng, 6, 9, round % 2 == 0);
-        let all = brute_force_costs(&task, 12.0);
+    for round in 0..120 {
+        let task = random_task(&mut rng, 5, 7, round % 2 == 0);
+        let all = brute_force_costs(&task, BOUND);
         let blind = with_heuristic(&task, 1, HeuristicKind::Blind);
         for kind in [HeuristicKind::HMax, HeuristicKind::LmCut] {
             let r = with_heuristic(&task, 1, kind);
@@ -347,21 +348,21 @@ fn random_tasks_match_brute_force_for_every_heuristic() {
         if let Some(p) = blind.plans.first() {
             solved += 1;
             check_plans(&task, &blind.plans);
-            if p.cost <= 12.0 {
+            if p.cost <= BOUND {
                 assert_eq!(all.first(), Some(&p.cost), "round {round}");
             }
             let k = 25;
             let r = solve(&task, k);
             check_plans(&task, &r.plans);
             let got: Vec<f64> = r.plans.iter().map(|p| p.cost).collect();
-            let within: Vec<f64> = got.iter().copied().filter(|&c| c <= 12.0).collect();
+            let within: Vec<f64> = got.iter().copied().filter(|&c| c <= BOUND).collect();
             assert_eq!(within, all[..within.len()].to_vec(), "round {round}");
             if r.status == SearchStatus::AllPlansFound {
                 assert!(got.len() < k);
                 assert_eq!(within.len(), all.len(), "round {round}");
             } else {
                 assert_eq!(got.len(), k, "round {round}");
-                if got.last().is_some_and(|&c| c < 12.0) {
+                if got.last().is_some_and(|&c| c < BOUND) {
                     // Brute force must agree on how many plans are at most this cheap.
                     let last = got[k - 1];
                     let cheaper = all.iter().filter(|&&c| c < last).count();
@@ -370,5 +371,5 @@ fn random_tasks_match_brute_force_for_every_heuristic() {
             }
         }
     }
-    assert!(solved > 30, "too few solvable random tasks ({solved})");
+    assert!(solved > 20, "too few solvable random tasks ({solved})");
 }

@@ -93,7 +93,11 @@ fn unstratifiable(task: &NormalTask, pred: u32, edges: &[(u32, u32, bool)]) -> G
     let culprit = cycle
         .iter()
         .copied()
-        .find(|&p| task.preds.get(p as usize).is_some_and(|i| i.origin.is_none()))
+        .find(|&p| {
+            task.preds
+                .get(p as usize)
+                .is_some_and(|i| i.origin.is_none())
+        })
         .unwrap_or(pred);
     let mut names: Vec<String> = cycle.iter().map(|&p| user_name(p)).collect();
     names.sort();

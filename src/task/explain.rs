@@ -195,9 +195,13 @@ fn unreachable_goals(normal: &NormalTask, task: &GroundTask) -> Vec<String> {
             continue;
         }
         let deletable = task.actions.iter().any(|act| {
-            act.precondition.pos.iter().all(|p| reached.contains(p.index()))
+            act.precondition
+                .pos
+                .iter()
+                .all(|p| reached.contains(p.index()))
                 && act.effects.iter().any(|e| {
-                    e.del.contains(&a) && e.condition.pos.iter().all(|p| reached.contains(p.index()))
+                    e.del.contains(&a)
+                        && e.condition.pos.iter().all(|p| reached.contains(p.index()))
                 })
         });
         if !deletable {
@@ -250,7 +254,12 @@ fn dead_actions(domain: &Domain, analysis: &Analysis, task: &GroundTask) -> Vec<
         if task.actions.iter().any(|a| a.schema == name) {
             continue;
         }
-        let Some((ai, schema)) = normal.actions.iter().enumerate().find(|(_, s)| s.name == name)
+        let impossible = normal.impossible_actions.iter().any(|n| n == name);
+        let Some((ai, schema)) = normal
+            .actions
+            .iter()
+            .enumerate()
+            .find(|(_, s)| s.name == name && !impossible)
         else {
             out.push(DeadAction {
                 schema: name.to_string(),
@@ -297,11 +306,7 @@ fn dead_actions(domain: &Domain, analysis: &Analysis, task: &GroundTask) -> Vec<
 }
 
 /// True if the first `k` body atoms of `rule` match reachable facts jointly.
-fn matches_prefix(
-    facts: &super::reachability::FactTable,
-    rule: &Rule,
-    k: usize,
-) -> bool {
+fn matches_prefix(facts: &super::reachability::FactTable, rule: &Rule, k: usize) -> bool {
     let prefix = Rule {
         body: rule.body.iter().take(k).cloned().collect(),
         ..rule.clone()
@@ -309,6 +314,115 @@ fn matches_prefix(
     let mut binding = vec![UNBOUND; prefix.vars.len()];
     let mut remaining: Vec<usize> = (0..prefix.body.len()).collect();
     let mut found = false;
-    join_atoms(facts, &prefix, &mut binding, &mut remaining, &mut |_| found = true);
+    join_atoms(facts, &prefix, &mut binding, &mut remaining, &mut |_| {
+        found = true
+    });
     found
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pddl::{SourceFile, check_problem, lower_domain, lower_problem};
+    use crate::task::ground;
+
+    const DOMAIN: &str = "(define (domain keys)
+      (:requirements :typing :negative-preconditions)
+      (:types room key)
+      (:predicates (at ?r - room) (door ?a ?b - room) (has ?k - key) (fits ?k - key ?r - room)
+                   (open ?r - room) (key-in ?k - key ?r - room) (alarm))
+      (:action take
+        :parameters (?k - key ?r - room)
+        :precondition (and (at ?r) (key-in ?k ?r))
+        :effect (and (has ?k) (not (key-in ?k ?r))))
+      (:action unlock
+        :parameters (?k - key ?r - room)
+        :precondition (and (has ?k) (fits ?k ?r))
+        :effect (open ?r))
+      (:action go
+        :parameters (?a ?b - room)
+        :precondition (and (at ?a) (door ?a ?b) (open ?b) (not (alarm)))
+        :effect (and (at ?b) (not (at ?a)))))";
+
+    fn explain(problem: &str) -> Explanation {
+        let (d, _) = lower_domain(&SourceFile::new("d.pddl", DOMAIN)).unwrap();
+        let (p, _) = lower_problem(&SourceFile::new("p.pddl", problem)).unwrap();
+        check_problem(&d, &p).unwrap();
+        let task = ground(&d, &p).unwrap();
+        explain_unsolvable(&d, &p, &task)
+    }
+
+    #[test]
+    fn names_unreachable_goal_atoms_and_the_blocking_precondition() {
+        // The only key lies in the vault, which needs the key: nothing is ever unlocked.
+        let e = explain(
+            "(define (problem p) (:domain keys)
+              (:objects hall vault - room k - key)
+              (:init (at hall) (door hall vault) (key-in k vault) (fits k vault))
+              (:goal (at vault)))",
+        );
+        assert_eq!(e.unreachable_goals, ["(at vault)"]);
+        assert!(!e.goal_relaxed_reachable());
+        let by_schema: Vec<(&str, &Blocker)> = e
+            .dead_actions
+            .iter()
+            .map(|d| (d.schema.as_str(), &d.blocker))
+            .collect();
+        assert_eq!(
+            by_schema,
+            [
+                (
+                    "take",
+                    &Blocker::NotTogether {
+                        atom: "(key-in ?k ?r)".into()
+                    }
+                ),
+                (
+                    "unlock",
+                    &Blocker::NeverReachable {
+                        atom: "(has ?k)".into()
+                    }
+                ),
+                (
+                    "go",
+                    &Blocker::NeverReachable {
+                        atom: "(open ?b)".into()
+                    }
+                ),
+            ]
+        );
+        let text = e.to_string();
+        assert!(text.contains("never reachable: (at vault)"), "{text}");
+        assert!(
+            text.contains("unlock: precondition (has ?k) is never reachable"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn relaxed_reachable_goal_points_at_interaction() {
+        // The goal is reachable ignoring the negative precondition (not (alarm)).
+        let e = explain(
+            "(define (problem p) (:domain keys)
+              (:objects hall vault - room k - key)
+              (:init (at hall) (door hall vault) (key-in k hall) (fits k vault) (alarm))
+              (:goal (at vault)))",
+        )
+        .with_states_exhausted(4)
+        .with_empty_streams(["sample-grasp".to_string()]);
+        assert!(e.goal_relaxed_reachable());
+        assert!(e.dead_actions.is_empty());
+        let text = e.to_string();
+        assert!(
+            text.starts_with(
+                "the goal is reachable when deletes are ignored, so the obstacle is \
+                 interaction between actions; the search exhausted 4 states"
+            ),
+            "{text}"
+        );
+        assert!(
+            text.ends_with("streams with no instances: sample-grasp"),
+            "{text}"
+        );
+    }
 }

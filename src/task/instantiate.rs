@@ -347,8 +347,12 @@ impl Grounder<'_> {
                     continue;
                 };
                 // The precondition holds whenever the effect is evaluated.
-                condition.pos.retain(|a| precondition.pos.binary_search(a).is_err());
-                condition.neg.retain(|a| precondition.neg.binary_search(a).is_err());
+                condition
+                    .pos
+                    .retain(|a| precondition.pos.binary_search(a).is_err());
+                condition
+                    .neg
+                    .retain(|a| precondition.neg.binary_search(a).is_err());
                 let add: Vec<AtomId> = effect
                     .add
                     .iter()
@@ -398,7 +402,11 @@ impl Grounder<'_> {
                         .iter()
                         .map(|&a| super::reachability::resolve(a, params))
                         .collect();
-                    match self.normal.init_values.get(&(name.clone(), objects.clone())) {
+                    match self
+                        .normal
+                        .init_values
+                        .get(&(name.clone(), objects.clone()))
+                    {
                         Some(v) => (*v, *span),
                         None => {
                             let mut function = format!("({name}");

@@ -2,6 +2,7 @@
 
 mod axioms;
 pub mod error;
+pub mod explain;
 pub mod ground;
 pub mod ground_task;
 mod instantiate;
@@ -16,6 +17,7 @@ pub use ground_task::{
     ActionId, AtomId, Axiom, CondEffect, Conjunction, GroundAction, GroundAtom, GroundTask,
 };
 pub use error::GroundError;
+pub use explain::{Blocker, DeadAction, Explanation, explain_unsolvable};
 pub use ground::ground;
 pub use plan_file::{Plan, PlanFileError, PlanStep, parse_plan};
 pub use state::StateBits;

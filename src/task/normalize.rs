@@ -139,8 +139,6 @@ pub(crate) struct LiftedEffect {
 /// A normalised action schema.
 #[derive(Clone, Debug)]
 pub(crate) struct ActionSchema {
-    /// Index in `Domain::actions`.
-    pub index: usize,
     /// Schema name.
     pub name: String,
     /// The parameters (rule variables `0..n`).
@@ -171,8 +169,6 @@ pub(crate) struct AxiomRule {
 pub(crate) struct NormalTask {
     /// Object names by id.
     pub objects: Vec<String>,
-    /// Object ids by name.
-    pub object_ids: HashMap<String, u32>,
     /// Predicates by id.
     pub preds: Vec<PredInfo>,
     /// Action schemas whose precondition is not statically false.
@@ -191,14 +187,14 @@ pub(crate) struct NormalTask {
     pub has_costs: bool,
     /// The domain file.
     pub domain_file: Arc<SourceFile>,
-    /// The problem file.
-    pub problem_file: Arc<SourceFile>,
 }
 
 impl NormalTask {
     /// The predicate's name.
     pub fn pred_name(&self, pred: u32) -> &str {
-        self.preds.get(pred as usize).map_or("?", |p| p.name.as_str())
+        self.preds
+            .get(pred as usize)
+            .map_or("?", |p| p.name.as_str())
     }
 
     /// The predicate's kind.
@@ -211,17 +207,6 @@ impl NormalTask {
     /// The object's name.
     pub fn object_name(&self, o: u32) -> &str {
         self.objects.get(o as usize).map_or("?", String::as_str)
-    }
-
-    /// A ground atom in PDDL syntax.
-    pub fn atom_text(&self, pred: u32, args: &[u32]) -> String {
-        let mut s = format!("({}", self.pred_name(pred));
-        for &a in args {
-            s.push(' ');
-            s.push_str(self.object_name(a));
-        }
-        s.push(')');
-        s
     }
 
     /// A lifted atom in PDDL syntax, with variables named from `vars`; compiled predicates
@@ -268,7 +253,7 @@ enum Nnf<'a> {
     True,
     False,
     Lit(bool, &'a Atom),
-    Eq(bool, &'a Term, &'a Term, Span),
+    Eq(bool, &'a Term, &'a Term),
     And(Vec<Nnf<'a>>),
     Or(Vec<Nnf<'a>>, Span),
     Exists(&'a [Parameter], Box<Nnf<'a>>, Span),
@@ -286,7 +271,7 @@ fn nnf(c: &Condition, negated: bool) -> Nnf<'_> {
             }
         }
         ConditionKind::Atom(a) => Nnf::Lit(!negated, a),
-        ConditionKind::Equal(a, b) => Nnf::Eq(!negated, a, b, c.span),
+        ConditionKind::Equal(a, b) => Nnf::Eq(!negated, a, b),
         ConditionKind::Not(inner) => nnf(inner, !negated),
         ConditionKind::And(cs) => {
             let items = cs.iter().map(|x| nnf(x, negated)).collect();
@@ -344,7 +329,7 @@ fn free_vars<'a>(f: &Nnf<'a>, bound: &mut Vec<&'a str>, out: &mut HashSet<&'a st
                 term(t, bound, out);
             }
         }
-        Nnf::Eq(_, a, b, _) => {
+        Nnf::Eq(_, a, b) => {
             term(a, bound, out);
             term(b, bound, out);
         }
@@ -455,7 +440,7 @@ pub(crate) fn normalize(domain: &Domain, problem: &Problem) -> Result<NormalTask
 
     let mut actions = Vec::new();
     let mut impossible_actions = Vec::new();
-    for (index, a) in domain.actions.iter().enumerate() {
+    for a in &domain.actions {
         n.owner = a.name.text.clone();
         let mut scope: Vec<VarInfo> = Vec::new();
         for p in &a.params {
@@ -487,7 +472,6 @@ pub(crate) fn normalize(domain: &Domain, problem: &Problem) -> Result<NormalTask
         effects.insert(0, top);
         effects.retain(|e| !e.add.is_empty() || !e.del.is_empty());
         actions.push(ActionSchema {
-            index,
             name: a.name.text.clone(),
             params: scope,
             precondition,
@@ -536,7 +520,6 @@ pub(crate) fn normalize(domain: &Domain, problem: &Problem) -> Result<NormalTask
 
     Ok(NormalTask {
         objects: n.objects,
-        object_ids: n.object_ids,
         preds: n.preds,
         actions,
         impossible_actions,
@@ -546,7 +529,6 @@ pub(crate) fn normalize(domain: &Domain, problem: &Problem) -> Result<NormalTask
         init_values,
         has_costs,
         domain_file: n.domain_file,
-        problem_file: n.problem_file,
     })
 }
 
@@ -674,7 +656,7 @@ impl Normalizer<'_> {
                 }
                 Ok(true)
             }
-            Nnf::Eq(positive, a, b, _) => {
+            Nnf::Eq(positive, a, b) => {
                 let (a, b) = (self.term(a, scope)?, self.term(b, scope)?);
                 match (a, b) {
                     (Arg::Obj(x), Arg::Obj(y)) => Ok((x == y) == *positive),
@@ -717,8 +699,10 @@ impl Normalizer<'_> {
                         domain,
                     });
                 }
-                let quantified: Vec<Arc<ObjectSet>> =
-                    scope[base..].iter().map(|v| Arc::clone(&v.domain)).collect();
+                let quantified: Vec<Arc<ObjectSet>> = scope[base..]
+                    .iter()
+                    .map(|v| Arc::clone(&v.domain))
+                    .collect();
                 let mut inner = Body::default();
                 let satisfiable = self.conjunction(body, scope, &mut inner);
                 scope.truncate(base);
@@ -903,12 +887,15 @@ impl Normalizer<'_> {
                     });
                 }
                 let mut sub = LiftedEffect {
-                    vars: scope.get(nparams..).map(<[VarInfo]>::to_vec).unwrap_or_default(),
+                    vars: scope
+                        .get(nparams..)
+                        .map(<[VarInfo]>::to_vec)
+                        .unwrap_or_default(),
                     condition: condition.clone(),
                     ..LiftedEffect::default()
                 };
-                let result =
-                    self.flatten_effect(inner, scope, nparams, condition, true, &mut sub, all, cost);
+                let result = self
+                    .flatten_effect(inner, scope, nparams, condition, true, &mut sub, all, cost);
                 scope.truncate(base);
                 result?;
                 all.push(sub);
@@ -919,7 +906,10 @@ impl Normalizer<'_> {
                     return Ok(());
                 }
                 let mut sub = LiftedEffect {
-                    vars: scope.get(nparams..).map(<[VarInfo]>::to_vec).unwrap_or_default(),
+                    vars: scope
+                        .get(nparams..)
+                        .map(<[VarInfo]>::to_vec)
+                        .unwrap_or_default(),
                     condition: cond.clone(),
                     ..LiftedEffect::default()
                 };

@@ -26,8 +26,8 @@
 use std::collections::{HashMap, HashSet};
 
 use crate::pddl::ast::{
-    Atom, Condition, ConditionKind, Domain, InitValue, Name, ObjectDecl, Problem, StreamFile,
-    Term, TypeRef, FunctionTerm,
+    Atom, Condition, ConditionKind, Domain, FunctionTerm, InitValue, Name, ObjectDecl, Problem,
+    StreamFile, Term, TypeRef,
 };
 use crate::pddl::diagnostic::Diagnostics;
 use crate::pddl::source::Span;
@@ -133,10 +133,7 @@ pub fn instantiate(
     if !opts.default_cost.is_finite() || opts.default_cost < 0.0 {
         return Err(OptimisticError::InvalidOption {
             key: "default_cost",
-            reason: format!(
-                "{} is not a finite non-negative cost",
-                opts.default_cost
-            ),
+            reason: format!("{} is not a finite non-negative cost", opts.default_cost),
         });
     }
     check_streams_with_problem(domain, Some(problem), streams).map_err(OptimisticError::Streams)?;
@@ -217,7 +214,11 @@ impl Facts {
     ) -> Vec<Vec<Id>> {
         if patterns.is_empty() {
             // A declaration without domain applies once, in the first round.
-            return if first_round { vec![Vec::new()] } else { Vec::new() };
+            return if first_round {
+                vec![Vec::new()]
+            } else {
+                Vec::new()
+            };
         }
         let mut found: Vec<(Vec<usize>, Vec<Id>)> = Vec::new();
         // Semi-naive: pattern `k` takes a fresh fact, earlier ones old facts, later ones any.
@@ -298,7 +299,12 @@ impl Facts {
 
     /// Binds the slots of `pattern` to fact `fact`; returns the slots it bound, or `None`
     /// (leaving `binding` unchanged) when the fact does not fit.
-    fn unify(&self, pattern: &Pattern, fact: usize, binding: &mut [Option<Id>]) -> Option<Vec<usize>> {
+    fn unify(
+        &self,
+        pattern: &Pattern,
+        fact: usize,
+        binding: &mut [Option<Id>],
+    ) -> Option<Vec<usize>> {
         let (_, args) = self.list.get(fact)?;
         if args.len() != pattern.args.len() {
             return None;
@@ -411,7 +417,11 @@ impl<'a> Run<'a> {
                 .map(|v| {
                     (
                         v.function.name.text.clone(),
-                        v.function.args.iter().map(|t| t.name().text.clone()).collect(),
+                        v.function
+                            .args
+                            .iter()
+                            .map(|t| t.name().text.clone())
+                            .collect(),
                     )
                 })
                 .collect(),
@@ -422,7 +432,11 @@ impl<'a> Run<'a> {
         }
         for atom in &problem.init {
             let p = run.predicates.intern(atom.predicate.as_str());
-            let args: Box<[Id]> = atom.args.iter().map(|t| run.object(t.name().as_str())).collect();
+            let args: Box<[Id]> = atom
+                .args
+                .iter()
+                .map(|t| run.object(t.name().as_str()))
+                .collect();
             run.facts.insert(p, args);
         }
         run.init_facts = run.facts.list.len();
@@ -511,7 +525,10 @@ impl<'a> Run<'a> {
         }
         // Only functions some action uses get values: the grounder rejects values of
         // functions the domain never mentions.
-        let used: HashSet<&str> = cost_uses(domain).iter().map(|(_, f)| f.name.as_str()).collect();
+        let used: HashSet<&str> = cost_uses(domain)
+            .iter()
+            .map(|(_, f)| f.name.as_str())
+            .collect();
         for f in &streams.functions {
             if !used.contains(f.head.name.as_str()) {
                 continue;
@@ -535,14 +552,18 @@ impl<'a> Run<'a> {
             }
             for i in 0..self.rules.len() {
                 let rule = &self.rules[i];
-                let matches = self.facts.new_matches(&rule.domain, rule.slots, fresh.clone(), first);
+                let matches =
+                    self.facts
+                        .new_matches(&rule.domain, rule.slots, fresh.clone(), first);
                 for binding in matches {
                     self.certify_rule(i, &binding);
                 }
             }
             for i in 0..self.functions.len() {
                 let f = &self.functions[i];
-                let matches = self.facts.new_matches(&f.domain, f.slots, fresh.clone(), first);
+                let matches = self
+                    .facts
+                    .new_matches(&f.domain, f.slots, fresh.clone(), first);
                 for binding in matches {
                     self.value(i, &binding);
                 }
@@ -560,7 +581,9 @@ impl<'a> Run<'a> {
         let Some(stream) = self.streams.get(index) else {
             return;
         };
-        let matches = self.facts.new_matches(&stream.domain, stream.inputs, fresh, first);
+        let matches = self
+            .facts
+            .new_matches(&stream.domain, stream.inputs, fresh, first);
         for inputs in matches {
             let stream = &self.streams[index];
             let level_in = inputs
@@ -840,7 +863,9 @@ fn optimistically_true(domain: &Domain, problem: &Problem) -> HashSet<String> {
 
 /// Records a use; true if it was new.
 fn mark(polarity: &mut HashMap<String, (bool, bool)>, predicate: &str, positive: bool) -> bool {
-    let entry = polarity.entry(predicate.to_string()).or_insert((false, false));
+    let entry = polarity
+        .entry(predicate.to_string())
+        .or_insert((false, false));
     let slot = if positive { &mut entry.0 } else { &mut entry.1 };
     let new = !*slot;
     *slot = true;
@@ -869,4 +894,178 @@ fn atom_uses(condition: &Condition, sign: bool) -> Vec<(&str, bool)> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pddl::{SourceFile, lower_domain, lower_problem, lower_stream};
+
+    fn setup(domain: &str, problem: &str, streams: &str) -> (Domain, Problem, StreamFile) {
+        let (d, _) = lower_domain(&SourceFile::new("d.pddl", domain)).unwrap();
+        let (p, _) = lower_problem(&SourceFile::new("p.pddl", problem)).unwrap();
+        let (s, _) = lower_stream(&SourceFile::new("s.pddl", streams)).unwrap();
+        (d, p, s)
+    }
+
+    fn init(opt: &OptimisticProblem) -> Vec<String> {
+        opt.problem
+            .init
+            .iter()
+            .map(|a| {
+                let args: Vec<&str> = a.args.iter().map(|t| t.name().as_str()).collect();
+                format!("({} {})", a.predicate.text, args.join(" "))
+            })
+            .collect()
+    }
+
+    const TYPED_DOMAIN: &str = "(define (domain d) (:requirements :typing :negative-preconditions :derived-predicates :existential-preconditions)
+        (:types block pose conf)
+        (:predicates (at ?b - block ?p - pose) (pose-of ?b - block ?p - pose) (conf ?q - conf)
+                     (kin ?b - block ?p - pose ?q - conf) (clear ?p - pose) (blocked ?p - pose)
+                     (collides ?p - pose ?q - conf) (done ?b - block) (free ?q - conf))
+        (:derived (blocked ?p - pose) (exists (?q - conf) (and (conf ?q) (collides ?p ?q))))
+        (:action put :parameters (?b - block ?p - pose ?q - conf)
+          :precondition (and (kin ?b ?p ?q) (clear ?p) (not (blocked ?p)))
+          :effect (done ?b)))";
+
+    const TYPED_PROBLEM: &str =
+        "(define (problem p) (:domain d) (:objects b1 - block p0 #p0 - pose)
+        (:init (pose-of b1 p0)) (:goal (done b1)))";
+
+    const TYPED_STREAMS: &str = "(define (stream s)
+        (:stream sample :inputs (?b) :domain (pose-of ?b p0) :outputs (?p) :certified (pose-of ?b ?p))
+        (:stream ik :inputs (?b ?p) :domain (pose-of ?b ?p) :outputs (?q) :certified (and (kin ?b ?p ?q) (conf ?q)))
+        (:stream test-clear :inputs (?b ?p) :domain (pose-of ?b ?p) :certified (clear ?p))
+        (:predicate (collides ?p ?q) (and (pose-of ?b0 ?p) (conf ?q))))";
+
+    #[test]
+    fn placeholders_are_typed_named_around_existing_objects_and_grounded() {
+        // `?b0` in the test predicate's domain is not a parameter: lowering rejects it.
+        assert!(lower_stream(&SourceFile::new("s.pddl", TYPED_STREAMS)).is_err());
+        let streams = TYPED_STREAMS.replace("(pose-of ?b0 ?p)", "(clear ?p)");
+        let (d, p, s) = setup(TYPED_DOMAIN, TYPED_PROBLEM, &streams);
+        let opt = instantiate(&d, &p, &s, &OptimisticOptions::default()).unwrap();
+        // `#p0` is a problem object, so the first sampled pose is `#p1`.
+        assert_eq!(opt.placeholders[0].name, "#p1");
+        let decl = opt
+            .problem
+            .objects
+            .iter()
+            .find(|o| o.name.text == "#p1")
+            .unwrap();
+        assert_eq!(decl.ty, TypeRef::Named(Name::new("pose", Span::default())));
+        let q = opt
+            .problem
+            .objects
+            .iter()
+            .find(|o| o.name.text == "#q0")
+            .unwrap();
+        assert_eq!(q.ty, TypeRef::Named(Name::new("conf", Span::default())));
+        let facts = init(&opt);
+        assert!(facts.contains(&"(kin b1 #p1 #q1)".to_string()), "{facts:?}");
+        assert!(facts.contains(&"(clear #p1)".to_string()), "{facts:?}");
+        // `collides` is only used under `(not (blocked ?p))`: optimistically false.
+        assert!(
+            facts.iter().all(|f| !f.starts_with("(collides")),
+            "{facts:?}"
+        );
+        let task = crate::task::ground(&d, &opt.problem).unwrap();
+        let actions: Vec<String> = task.actions.iter().map(|a| a.pddl()).collect();
+        assert!(
+            actions.contains(&"(put b1 #p1 #q1)".to_string()),
+            "{actions:?}"
+        );
+    }
+
+    #[test]
+    fn positively_used_test_predicate_is_optimistically_true() {
+        let domain = TYPED_DOMAIN.replace("(not (blocked ?p))", "(blocked ?p)");
+        let streams = TYPED_STREAMS.replace("(pose-of ?b0 ?p)", "(clear ?p)");
+        let (d, p, s) = setup(&domain, TYPED_PROBLEM, &streams);
+        let opt = instantiate(&d, &p, &s, &OptimisticOptions::default()).unwrap();
+        let facts = init(&opt);
+        assert!(
+            facts.contains(&"(collides #p1 #q1)".to_string()),
+            "{facts:?}"
+        );
+    }
+
+    #[test]
+    fn domainless_stream_fires_once_and_idle_streams_are_listed() {
+        let domain = "(define (domain d) (:predicates (v ?x) (w ?x) (never ?x)))";
+        let problem = "(define (problem p) (:domain d) (:objects) (:init) (:goal (and)))";
+        let streams = "(define (stream s)
+            (:stream make :outputs (?x) :certified (v ?x))
+            (:stream copy :inputs (?x) :domain (v ?x) :certified (w ?x))
+            (:stream stuck :inputs (?x) :domain (never ?x) :outputs (?y) :certified (v ?y)))";
+        let (d, p, s) = setup(domain, problem, streams);
+        let opt = instantiate(&d, &p, &s, &OptimisticOptions::default()).unwrap();
+        assert_eq!(opt.placeholders.len(), 1);
+        assert_eq!(opt.placeholders[0].name, "#x0");
+        assert_eq!(init(&opt), ["(v #x0)", "(w #x0)"]);
+        assert_eq!(opt.instances, 2);
+        assert_eq!(idle_streams(&opt), ["stuck"]);
+    }
+
+    #[test]
+    fn self_feeding_stream_stops_at_the_level_bound() {
+        let domain = "(define (domain d) (:predicates (v ?x) (next ?x ?y)))";
+        let problem = "(define (problem p) (:domain d) (:objects a) (:init (v a)) (:goal (and)))";
+        let streams = "(define (stream s)
+            (:stream succ :inputs (?x) :domain (v ?x) :outputs (?y) :certified (and (v ?y) (next ?x ?y))))";
+        let (d, p, s) = setup(domain, problem, streams);
+        for max_level in 0..4 {
+            let opts = OptimisticOptions {
+                max_level,
+                ..OptimisticOptions::default()
+            };
+            let opt = instantiate(&d, &p, &s, &opts).unwrap();
+            // a -> #y0 (level 1) -> #y1 (level 2) ...: one per admitted input level.
+            assert_eq!(opt.placeholders.len(), max_level + 1);
+            assert!(opt.truncated);
+            assert_eq!(opt.placeholders.last().unwrap().level, max_level + 1);
+        }
+    }
+
+    #[test]
+    fn invalid_default_cost_is_rejected() {
+        let domain = "(define (domain d) (:predicates (v ?x)))";
+        let problem = "(define (problem p) (:domain d) (:objects a) (:init (v a)) (:goal (and)))";
+        let (d, p, s) = setup(domain, problem, "(define (stream s))");
+        for bad in [f64::NAN, -1.0, f64::INFINITY] {
+            let opts = OptimisticOptions {
+                default_cost: bad,
+                ..OptimisticOptions::default()
+            };
+            let err = instantiate(&d, &p, &s, &opts).unwrap_err();
+            assert!(matches!(
+                err,
+                OptimisticError::InvalidOption {
+                    key: "default_cost",
+                    ..
+                }
+            ));
+        }
+    }
+
+    #[test]
+    fn stream_file_errors_are_reported_before_instantiating() {
+        let domain = "(define (domain d) (:predicates (v ?x)))";
+        let problem = "(define (problem p) (:domain d) (:objects a) (:init (v a)) (:goal (and)))";
+        let streams =
+            "(define (stream s) (:stream t :inputs (?x) :domain (v ?x) :certified (v ?x ghost)))";
+        let (d, p, s) = setup(domain, problem, streams);
+        let err = instantiate(&d, &p, &s, &OptimisticOptions::default()).unwrap_err();
+        let OptimisticError::Streams(diags) = err else {
+            panic!("expected stream diagnostics");
+        };
+        assert!(
+            diags
+                .first_error()
+                .unwrap()
+                .message
+                .contains("wrong number of arguments")
+        );
+    }
 }

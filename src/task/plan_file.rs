@@ -20,7 +20,10 @@ pub struct PlanStep {
 
 impl PlanStep {
     /// A step built in code (e.g. from a search result).
-    pub fn new(action: impl Into<String>, args: impl IntoIterator<Item = impl Into<String>>) -> Self {
+    pub fn new(
+        action: impl Into<String>,
+        args: impl IntoIterator<Item = impl Into<String>>,
+    ) -> Self {
         PlanStep {
             action: action.into().to_lowercase(),
             args: args.into_iter().map(|a| a.into().to_lowercase()).collect(),
@@ -149,7 +152,10 @@ pub fn parse_plan(file: &Arc<SourceFile>) -> Result<Plan, PlanFileError> {
         }
         let after = rest[close_rel + 1..].trim();
         if !after.is_empty() {
-            let at = open + close_rel + 1 + (rest[close_rel + 1..].len() - rest[close_rel + 1..].trim_start().len());
+            let at = open
+                + close_rel
+                + 1
+                + (rest[close_rel + 1..].len() - rest[close_rel + 1..].trim_start().len());
             return Err(error(
                 at,
                 after.len(),
@@ -158,7 +164,11 @@ pub fn parse_plan(file: &Arc<SourceFile>) -> Result<Plan, PlanFileError> {
         }
         let mut words = inner.split_whitespace().map(str::to_lowercase);
         let Some(action) = words.next() else {
-            return Err(error(open, close_rel + 1, "empty step `()`: expected an action name".to_string()));
+            return Err(error(
+                open,
+                close_rel + 1,
+                "empty step `()`: expected an action name".to_string(),
+            ));
         };
         steps.push(PlanStep {
             action,
@@ -184,7 +194,10 @@ mod tests {
         );
         let plan = parse_plan(&f).unwrap();
         assert_eq!(
-            plan.steps.iter().map(ToString::to_string).collect::<Vec<_>>(),
+            plan.steps
+                .iter()
+                .map(ToString::to_string)
+                .collect::<Vec<_>>(),
             ["(pick-up a)", "(stack a b)"]
         );
         assert_eq!(f.slice(plan.steps[1].span), "(stack a B)");
@@ -203,7 +216,10 @@ mod tests {
             let err = parse_plan(&SourceFile::new("x.plan", text)).unwrap_err();
             assert_eq!((err.line, err.col), (line, col), "{text:?}: {err}");
             assert!(err.message.contains(what), "{text:?}: {err}");
-            assert!(err.to_string().starts_with(&format!("x.plan:{line}:{col}: ")));
+            assert!(
+                err.to_string()
+                    .starts_with(&format!("x.plan:{line}:{col}: "))
+            );
         }
     }
 

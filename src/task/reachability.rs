@@ -30,6 +30,9 @@ pub(crate) struct Rule {
     pub eq: Vec<(Arg, Arg)>,
     /// Inequalities.
     pub neq: Vec<(Arg, Arg)>,
+    /// Negated static atoms: a binding making one of them true (in the initial state, hence
+    /// forever) is rejected, which keeps the relaxation tight without losing anything.
+    pub forbidden: Vec<LiftedAtom>,
     /// Atoms made reachable.
     pub heads: Vec<LiftedAtom>,
     /// When set, the bindings of the first `n` variables are recorded (ground actions,
@@ -90,7 +93,10 @@ impl FactTable {
             list.push(id);
         }
         for (pos, &o) in args.iter().enumerate() {
-            self.by_arg.entry((pred, pos as u32, o)).or_default().push(id);
+            self.by_arg
+                .entry((pred, pos as u32, o))
+                .or_default()
+                .push(id);
         }
     }
 
@@ -142,6 +148,10 @@ pub(crate) fn explore(
                     recorded: &mut Vec<HashSet<Box<[u32]>>>,
                     fired: &mut Vec<(usize, Vec<u32>)>|
      -> Result<(), LimitExceeded> {
+        // One join producing more bindings than the limit was cut short: give up.
+        if fired.len() > FACT_LIMIT {
+            return Err(LimitExceeded);
+        }
         for (r, binding) in fired.drain(..) {
             let Some(rule) = rules.get(r) else { continue };
             if let (Some(n), Some(set)) = (rule.record, recorded.get_mut(r)) {
@@ -168,7 +178,9 @@ pub(crate) fn explore(
             let mut binding = vec![UNBOUND; rule.vars.len()];
             let mut remaining = Vec::new();
             join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
-                fired.push((r, b.to_vec()))
+                if fired.len() <= FACT_LIMIT {
+                    fired.push((r, b.to_vec()))
+                }
             });
             fire(&mut facts, &mut queue, &mut recorded, &mut fired)?;
         }
@@ -196,7 +208,9 @@ pub(crate) fn explore(
             }
             let mut remaining: Vec<usize> = (0..rule.body.len()).filter(|&j| j != i).collect();
             join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
-                fired.push((r, b.to_vec()))
+                if fired.len() <= FACT_LIMIT {
+                    fired.push((r, b.to_vec()))
+                }
             });
             fire(&mut facts, &mut queue, &mut recorded, &mut fired)?;
         }
@@ -247,10 +261,7 @@ fn unify(
             Arg::Obj(c) => c == o,
             Arg::Var(v) => match binding.get(v as usize).copied() {
                 Some(UNBOUND) => {
-                    let allowed = rule
-                        .vars
-                        .get(v as usize)
-                        .is_some_and(|set| set.contains(o));
+                    let allowed = rule.vars.get(v as usize).is_some_and(|set| set.contains(o));
                     if allowed {
                         if let Some(slot) = binding.get_mut(v as usize) {
                             *slot = o;
@@ -320,7 +331,7 @@ fn join_with(
 ) {
     if remaining.is_empty() {
         if enumerate {
-            enumerate_free(rule, binding, 0, emit);
+            enumerate_free(facts, rule, binding, 0, emit);
         } else {
             emit(binding);
         }
@@ -355,7 +366,9 @@ fn join_with(
         let better = match best {
             None => true,
             Some((_, c, _)) => {
-                bound == atom.args.len() || (bound > best_bound) || (bound == best_bound && candidates < c)
+                bound == atom.args.len()
+                    || (bound > best_bound)
+                    || (bound == best_bound && candidates < c)
             }
         };
         if better {
@@ -411,10 +424,20 @@ fn join_with(
 }
 
 /// Enumerates the still-unbound variables from index `from` over their objects.
-fn enumerate_free(rule: &Rule, binding: &mut [u32], from: usize, emit: &mut dyn FnMut(&[u32])) {
+fn enumerate_free(
+    facts: &FactTable,
+    rule: &Rule,
+    binding: &mut [u32],
+    from: usize,
+    emit: &mut dyn FnMut(&[u32]),
+) {
     let next = (from..binding.len()).find(|&v| binding.get(v) == Some(&UNBOUND));
     let Some(v) = next else {
-        if constraints_ok(rule, binding) {
+        let allowed = rule
+            .forbidden
+            .iter()
+            .all(|a| !facts.contains_key(&ground_key(a, binding)));
+        if allowed && constraints_ok(rule, binding) {
             emit(binding);
         }
         return;
@@ -427,7 +450,7 @@ fn enumerate_free(rule: &Rule, binding: &mut [u32], from: usize, emit: &mut dyn 
             *slot = o;
         }
         if constraints_ok(rule, binding) {
-            enumerate_free(rule, binding, v + 1, emit);
+            enumerate_free(facts, rule, binding, v + 1, emit);
         }
     }
     if let Some(slot) = binding.get_mut(v) {

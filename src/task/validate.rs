@@ -321,7 +321,10 @@ impl<'a> World<'a> {
         for d in &self.domain.derived {
             let mut uses = Vec::new();
             derived_uses(&d.body, false, &derived, &mut uses);
-            edges.extend(uses.into_iter().map(|(q, neg)| (d.predicate.as_str(), q, neg)));
+            edges.extend(
+                uses.into_iter()
+                    .map(|(q, neg)| (d.predicate.as_str(), q, neg)),
+            );
         }
         let mut stratum: HashMap<&str, usize> = derived.iter().map(|&p| (p, 0)).collect();
         let limit = derived.len();
@@ -376,7 +379,11 @@ impl<'a> World<'a> {
                     reason,
                 })
             };
-            let Some(action) = self.domain.actions.iter().find(|a| a.name.text == step.action)
+            let Some(action) = self
+                .domain
+                .actions
+                .iter()
+                .find(|a| a.name.text == step.action)
             else {
                 return fail(FailureReason::UnknownAction {
                     action: step.action.clone(),
@@ -743,9 +750,9 @@ fn derived_uses<'c>(
             }
         }
         ConditionKind::Not(x) => derived_uses(x, !negated, derived, out),
-        ConditionKind::And(cs) | ConditionKind::Or(cs) => {
-            cs.iter().for_each(|x| derived_uses(x, negated, derived, out))
-        }
+        ConditionKind::And(cs) | ConditionKind::Or(cs) => cs
+            .iter()
+            .for_each(|x| derived_uses(x, negated, derived, out)),
         ConditionKind::Imply(a, b) => {
             derived_uses(a, !negated, derived, out);
             derived_uses(b, negated, derived, out);
@@ -763,7 +770,10 @@ fn type_text(ty: &TypeRef) -> String {
         TypeRef::Named(n) => n.text.clone(),
         TypeRef::Either(ns) => format!(
             "(either {})",
-            ns.iter().map(|n| n.text.as_str()).collect::<Vec<_>>().join(" ")
+            ns.iter()
+                .map(|n| n.text.as_str())
+                .collect::<Vec<_>>()
+                .join(" ")
         ),
     }
 }

@@ -54,7 +54,7 @@ MASS = {"panda_link0": 2.9, "panda_link1": 2.7, "panda_link2": 2.7, "panda_link3
 
 
 def f(x):
-    s = f"{x:.6f}".rstrip("0").rstrip(".")
+    s = f"{x:.10f}".rstrip("0").rstrip(".")
     return "0" if s in ("-0", "") else s
 
 

@@ -11,7 +11,7 @@
       <inertia ixx="0.0087" ixy="0" ixz="0" iyy="0.0087" iyz="0" izz="0.0087"/>
     </inertial>
     <visual>
-      <origin xyz="-0.045 0 0.05" rpy="0 1.570796 0"/>
+      <origin xyz="-0.045 0 0.05" rpy="0 1.5707963268 0"/>
       <geometry><cylinder radius="0.085" length="0.09"/></geometry>
       <material name="panda_white"/>
     </visual>
@@ -45,7 +45,7 @@
       <material name="panda_white"/>
     </visual>
     <visual>
-      <origin xyz="0 -0.0275 0" rpy="-1.570796 0 0"/>
+      <origin xyz="0 -0.0275 0" rpy="-1.5707963268 0 0"/>
       <geometry><cylinder radius="0.06" length="0.055"/></geometry>
       <material name="panda_white"/>
     </visual>
@@ -54,11 +54,11 @@
       <geometry><sphere radius="0.065"/></geometry>
     </collision>
     <collision name="panda_link1_sphere1">
-      <origin xyz="0 0 -0.126667" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.1266666667" rpy="0 0 0"/>
       <geometry><sphere radius="0.065"/></geometry>
     </collision>
     <collision name="panda_link1_sphere2">
-      <origin xyz="0 0 -0.063333" rpy="0 0 0"/>
+      <origin xyz="0 0 -0.0633333333" rpy="0 0 0"/>
       <geometry><sphere radius="0.065"/></geometry>
     </collision>
     <collision name="panda_link1_sphere3">
@@ -82,7 +82,7 @@
       <material name="panda_white"/>
     </visual>
     <visual>
-      <origin xyz="0 -0.075 0" rpy="1.570796 0 0"/>
+      <origin xyz="0 -0.075 0" rpy="1.5707963268 0 0"/>
       <geometry><cylinder radius="0.06" length="0.15"/></geometry>
       <material name="panda_white"/>
     </visual>
@@ -119,12 +119,12 @@
       <material name="panda_white"/>
     </visual>
     <visual>
-      <origin xyz="0.04125 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.04125 0 0" rpy="0 1.5707963268 0"/>
       <geometry><cylinder radius="0.055" length="0.0825"/></geometry>
       <material name="panda_white"/>
     </visual>
     <visual>
-      <origin xyz="0.0825 0 0" rpy="-1.570796 0 0"/>
+      <origin xyz="0.0825 0 0" rpy="-1.5707963268 0 0"/>
       <geometry><cylinder radius="0.055" length="0.1"/></geometry>
       <material name="panda_white"/>
     </visual>
@@ -173,8 +173,8 @@
       <material name="panda_white"/>
     </visual>
     <visual>
-      <origin xyz="-0.04125 0.05 0" rpy="-0.880996 -1.570796 0"/>
-      <geometry><cylinder radius="0.055" length="0.129639"/></geometry>
+      <origin xyz="-0.04125 0.05 0" rpy="-0.8809962821 -1.5707963268 0"/>
+      <geometry><cylinder radius="0.055" length="0.1296389216"/></geometry>
       <material name="panda_white"/>
     </visual>
     <collision name="panda_link4_sphere0">
@@ -239,11 +239,11 @@
       <geometry><sphere radius="0.045"/></geometry>
     </collision>
     <collision name="panda_link5_sphere6">
-      <origin xyz="0 0.075 -0.186667" rpy="0 0 0"/>
+      <origin xyz="0 0.075 -0.1866666667" rpy="0 0 0"/>
       <geometry><sphere radius="0.045"/></geometry>
     </collision>
     <collision name="panda_link5_sphere7">
-      <origin xyz="0 0.075 -0.143333" rpy="0 0 0"/>
+      <origin xyz="0 0.075 -0.1433333333" rpy="0 0 0"/>
       <geometry><sphere radius="0.045"/></geometry>
     </collision>
     <collision name="panda_link5_sphere8">
@@ -263,7 +263,7 @@
       <material name="panda_white"/>
     </visual>
     <visual>
-      <origin xyz="0.044 0 0" rpy="0 1.570796 0"/>
+      <origin xyz="0.044 0 0" rpy="0 1.5707963268 0"/>
       <geometry><cylinder radius="0.05" length="0.088"/></geometry>
       <material name="panda_white"/>
     </visual>
@@ -333,12 +333,12 @@
       <inertia ixx="0.0021" ixy="0" ixz="0" iyy="0.0021" iyz="0" izz="0.0021"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0.02" rpy="-1.570796 0 0"/>
+      <origin xyz="0 0 0.02" rpy="-1.5707963268 0 0"/>
       <geometry><cylinder radius="0.035" length="0.15"/></geometry>
       <material name="panda_white"/>
     </visual>
     <visual>
-      <origin xyz="0 0 0.055" rpy="-1.570796 0 0"/>
+      <origin xyz="0 0 0.055" rpy="-1.5707963268 0 0"/>
       <geometry><cylinder radius="0.025" length="0.14"/></geometry>
       <material name="panda_white"/>
     </visual>
@@ -405,11 +405,11 @@
       <geometry><sphere radius="0.011"/></geometry>
     </collision>
     <collision name="panda_leftfinger_sphere1">
-      <origin xyz="0 0.012 0.020333" rpy="0 0 0"/>
+      <origin xyz="0 0.012 0.0203333333" rpy="0 0 0"/>
       <geometry><sphere radius="0.011"/></geometry>
     </collision>
     <collision name="panda_leftfinger_sphere2">
-      <origin xyz="0 0.012 0.032667" rpy="0 0 0"/>
+      <origin xyz="0 0.012 0.0326666667" rpy="0 0 0"/>
       <geometry><sphere radius="0.011"/></geometry>
     </collision>
     <collision name="panda_leftfinger_sphere3">
@@ -433,11 +433,11 @@
       <geometry><sphere radius="0.011"/></geometry>
     </collision>
     <collision name="panda_rightfinger_sphere1">
-      <origin xyz="0 -0.012 0.020333" rpy="0 0 0"/>
+      <origin xyz="0 -0.012 0.0203333333" rpy="0 0 0"/>
       <geometry><sphere radius="0.011"/></geometry>
     </collision>
     <collision name="panda_rightfinger_sphere2">
-      <origin xyz="0 -0.012 0.032667" rpy="0 0 0"/>
+      <origin xyz="0 -0.012 0.0326666667" rpy="0 0 0"/>
       <geometry><sphere radius="0.011"/></geometry>
     </collision>
     <collision name="panda_rightfinger_sphere3">
@@ -455,42 +455,42 @@
   <joint name="panda_joint2" type="revolute">
     <parent link="panda_link1"/>
     <child link="panda_link2"/>
-    <origin xyz="0 0 0" rpy="-1.570796 0 0"/>
+    <origin xyz="0 0 0" rpy="-1.5707963268 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-1.7628" upper="1.7628" effort="87" velocity="2.175"/>
   </joint>
   <joint name="panda_joint3" type="revolute">
     <parent link="panda_link2"/>
     <child link="panda_link3"/>
-    <origin xyz="0 -0.316 0" rpy="1.570796 0 0"/>
+    <origin xyz="0 -0.316 0" rpy="1.5707963268 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.8973" upper="2.8973" effort="87" velocity="2.175"/>
   </joint>
   <joint name="panda_joint4" type="revolute">
     <parent link="panda_link3"/>
     <child link="panda_link4"/>
-    <origin xyz="0.0825 0 0" rpy="1.570796 0 0"/>
+    <origin xyz="0.0825 0 0" rpy="1.5707963268 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-3.0718" upper="-0.0698" effort="87" velocity="2.175"/>
   </joint>
   <joint name="panda_joint5" type="revolute">
     <parent link="panda_link4"/>
     <child link="panda_link5"/>
-    <origin xyz="-0.0825 0.384 0" rpy="-1.570796 0 0"/>
+    <origin xyz="-0.0825 0.384 0" rpy="-1.5707963268 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.61"/>
   </joint>
   <joint name="panda_joint6" type="revolute">
     <parent link="panda_link5"/>
     <child link="panda_link6"/>
-    <origin xyz="0 0 0" rpy="1.570796 0 0"/>
+    <origin xyz="0 0 0" rpy="1.5707963268 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-0.0175" upper="3.7525" effort="12" velocity="2.61"/>
   </joint>
   <joint name="panda_joint7" type="revolute">
     <parent link="panda_link6"/>
     <child link="panda_link7"/>
-    <origin xyz="0.088 0 0" rpy="1.570796 0 0"/>
+    <origin xyz="0.088 0 0" rpy="1.5707963268 0 0"/>
     <axis xyz="0 0 1"/>
     <limit lower="-2.8973" upper="2.8973" effort="12" velocity="2.61"/>
   </joint>
@@ -502,7 +502,7 @@
   <joint name="panda_hand_joint" type="fixed">
     <parent link="panda_link8"/>
     <child link="panda_hand"/>
-    <origin xyz="0 0 0" rpy="0 0 -0.785398"/>
+    <origin xyz="0 0 0" rpy="0 0 -0.7853981634"/>
   </joint>
   <joint name="panda_hand_tcp_joint" type="fixed">
     <parent link="panda_hand"/>

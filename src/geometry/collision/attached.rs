@@ -78,7 +78,11 @@ impl AttachedObject {
 
     /// Scene bodies it collides with.
     pub fn scene_contacts(&self, world: &CollisionWorld, link_pose: &Pose) -> Vec<ObjectId> {
-        world.shape_contacts(&self.shape, &self.world_pose(link_pose), &self.ignore_objects)
+        world.shape_contacts(
+            &self.shape,
+            &self.world_pose(link_pose),
+            &self.ignore_objects,
+        )
     }
 
     /// Whether it overlaps a robot sphere on a link other than the ignored ones.

@@ -37,7 +37,11 @@ pub fn signed_distance_local(shape: &Shape, p: &Point3<f64>) -> (f64, Vector3<f6
 #[inline]
 fn unit_or_z(v: Vector3<f64>) -> (f64, Vector3<f64>) {
     let n = v.norm();
-    if n > 1e-12 { (n, v / n) } else { (0.0, Vector3::z()) }
+    if n > 1e-12 {
+        (n, v / n)
+    } else {
+        (0.0, Vector3::z())
+    }
 }
 
 #[inline]

@@ -85,7 +85,12 @@ impl<'a> RobotCollisionChecker<'a> {
     pub fn spheres_at(&self, q: &[f64]) -> Result<(Vec<WorldSphere>, Vec<Pose>), KinematicsError> {
         let poses = self.model.link_poses(q)?;
         let mut spheres = Vec::new();
-        spheres_in_world(&self.base, &poses, self.model.collision_spheres(), &mut spheres);
+        spheres_in_world(
+            &self.base,
+            &poses,
+            self.model.collision_spheres(),
+            &mut spheres,
+        );
         Ok((spheres, poses))
     }
 
@@ -122,7 +127,9 @@ impl<'a> RobotCollisionChecker<'a> {
                 .get(a.link().0)
                 .map(|p| self.base * p)
                 .ok_or_else(|| KinematicsError::UnknownLink(format!("#{}", a.link().0)))?;
-            report.attached_scene.push(a.scene_contacts(self.world, &link_pose));
+            report
+                .attached_scene
+                .push(a.scene_contacts(self.world, &link_pose));
             report.attached_robot |= a.collides_with_robot(&spheres, &link_pose);
         }
         Ok(report)

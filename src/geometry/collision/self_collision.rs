@@ -55,15 +55,15 @@ impl SelfCollisionPairs {
 
     /// Whether any tested pair is closer than `margin` (0: overlapping).
     pub fn collides(&self, spheres: &[WorldSphere], margin: f64) -> bool {
-        self.pairs.iter().any(|&(i, j)| {
-            match (spheres.get(i as usize), spheres.get(j as usize)) {
+        self.pairs.iter().any(
+            |&(i, j)| match (spheres.get(i as usize), spheres.get(j as usize)) {
                 (Some(a), Some(b)) => {
                     let reach = a.radius + b.radius + margin;
                     (a.center - b.center).norm_squared() < reach * reach
                 }
                 _ => false,
-            }
-        })
+            },
+        )
     }
 
     /// Every tested pair closer than `margin`, appended to `out` (cleared first).

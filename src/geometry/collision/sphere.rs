@@ -42,7 +42,11 @@ pub fn spheres_in_world(
     out.reserve(spheres.len());
     for s in spheres {
         if let Some(link_pose) = link_poses.get(s.link.0) {
-            out.push(WorldSphere::new(base * (link_pose * s.center), s.radius, s.link));
+            out.push(WorldSphere::new(
+                base * (link_pose * s.center),
+                s.radius,
+                s.link,
+            ));
         }
     }
 }

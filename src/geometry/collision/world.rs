@@ -193,12 +193,18 @@ impl CollisionWorld {
     }
 
     fn slot(&self, id: ObjectId) -> Option<usize> {
-        self.slot_of.get(id.index()).copied().flatten().map(|s| s as usize)
+        self.slot_of
+            .get(id.index())
+            .copied()
+            .flatten()
+            .map(|s| s as usize)
     }
 
     /// World box of a body.
     pub fn aabb(&self, id: ObjectId) -> Option<Aabb> {
-        self.slot(id).and_then(|s| self.bodies.get(s)).map(|b| b.aabb)
+        self.slot(id)
+            .and_then(|s| self.bodies.get(s))
+            .map(|b| b.aabb)
     }
 
     /// Whether the body is part of a fixture.
@@ -298,9 +304,7 @@ impl CollisionWorld {
         let grow = self.margin.max(0.0);
         spheres
             .iter()
-            .map(|s| {
-                Aabb::from_center_half_extents(s.center, Vector3::repeat(s.radius + grow))
-            })
+            .map(|s| Aabb::from_center_half_extents(s.center, Vector3::repeat(s.radius + grow)))
             .reduce(|a, b| a.merged(&b))
     }
 

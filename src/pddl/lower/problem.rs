@@ -193,6 +193,10 @@ fn lower_init_item(lw: &mut Lowerer, item: &Sexpr, parts: &mut Parts) -> Lowered
             let number = match value.as_atom() {
                 Some(text) => match parse_number(text) {
                     Some(v) => v,
+                    // `1.5.2` or `-x` was meant as a number; a name would be an object fluent.
+                    None if text.starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '.')) => {
+                        return Err(expected(lw, value, "a number"));
+                    }
                     None => return Err(lw.unsupported(value.span, "object-fluents")),
                 },
                 None => return Err(expected(lw, value, "a number")),

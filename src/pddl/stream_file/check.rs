@@ -6,11 +6,11 @@
 use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
+use crate::pddl::ast::TypeRef;
 use crate::pddl::ast::{
     Atom, CostExpr, Domain, Effect, EffectKind, FunctionTerm, PredicateDecl, Problem, StreamFile,
     Term,
 };
-use crate::pddl::ast::TypeRef;
 use crate::pddl::diagnostic::{Diagnostic, Diagnostics, Severity};
 use crate::pddl::lower::common::{Env, Lowerer, Scope, UnknownConstants, check_atom};
 use crate::pddl::source::{SourceFile, Span};
@@ -79,7 +79,13 @@ struct Checker<'a> {
 }
 
 impl<'a> Checker<'a> {
-    fn error_in(&mut self, file: &Arc<SourceFile>, span: Span, message: String, notes: Vec<String>) {
+    fn error_in(
+        &mut self,
+        file: &Arc<SourceFile>,
+        span: Span,
+        message: String,
+        notes: Vec<String>,
+    ) {
         let mut d = Diagnostic::error(file, span, message);
         d.notes = notes;
         self.diagnostics.push(d);
@@ -285,12 +291,10 @@ impl<'a> Checker<'a> {
             if valued.contains(name) {
                 continue;
             }
-            let notes = vec![
-                format!(
-                    "declare it in the domain's `:functions` (values from the problem) or compute it with `(:function ({name} ...) ...)` in {}",
-                    self.streams.file.name()
-                ),
-            ];
+            let notes = vec![format!(
+                "declare it in the domain's `:functions` (values from the problem) or compute it with `(:function ({name} ...) ...)` in {}",
+                self.streams.file.name()
+            )];
             self.error_in(
                 &domain_file,
                 term.span,
@@ -325,7 +329,8 @@ impl<'a> Checker<'a> {
                 self.error_in(
                     &stream_file,
                     f.head.name.span,
-                    "`total-cost` is the plan's cost accumulator; a stream cannot compute it".into(),
+                    "`total-cost` is the plan's cost accumulator; a stream cannot compute it"
+                        .into(),
                     Vec::new(),
                 );
             } else if !used.contains(name) {

@@ -42,7 +42,11 @@ mod tests {
         // At x = 0.4 the hemisphere surface is lower than the flat cap of a cylinder would be.
         let off = ray_capsule(&Vec3f::new(0.4, 0.0, 5.0), &-Vec3f::z(), r, h);
         let expected = 5.0 - (1.0 + (0.25f32 - 0.16).sqrt());
-        assert!((off.enter - expected).abs() < 1e-5, "{} vs {expected}", off.enter);
+        assert!(
+            (off.enter - expected).abs() < 1e-5,
+            "{} vs {expected}",
+            off.enter
+        );
         assert!(ray_capsule(&Vec3f::new(0.51, 0.0, 5.0), &-Vec3f::z(), r, h).is_empty());
     }
 

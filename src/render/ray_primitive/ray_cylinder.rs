@@ -75,7 +75,10 @@ mod tests {
 
     #[test]
     fn normals_distinguish_side_and_cap() {
-        assert_eq!(cylinder_normal(&Vec3f::new(0.1, 0.0, 1.0), 0.5, 1.0), Vec3f::z());
+        assert_eq!(
+            cylinder_normal(&Vec3f::new(0.1, 0.0, 1.0), 0.5, 1.0),
+            Vec3f::z()
+        );
         let n = cylinder_normal(&Vec3f::new(0.0, -0.5, 0.2), 0.5, 1.0);
         assert!((n - -Vec3f::y()).norm() < 1e-6);
     }

@@ -99,7 +99,8 @@ pub fn frontal_grid(
         let rise = 0.5 * grid.height - row as f64 * row_step;
         for col in 0..grid.cols {
             let side = 0.5 * grid.width - col as f64 * col_step;
-            let eye = centre + up * if grid.rows > 1 { rise } else { 0.0 }
+            let eye = centre
+                + up * if grid.rows > 1 { rise } else { 0.0 }
                 + left * if grid.cols > 1 { side } else { 0.0 };
             views.push(Viewpoint::aimed(eye, *target, &up, &left)?);
         }

@@ -56,8 +56,7 @@ pub fn hemisphere(center: &Point3<f64>, spec: &Hemisphere) -> Result<Vec<Viewpoi
         )));
     }
     let (lo, hi) = (spec.min_elevation_deg, spec.max_elevation_deg);
-    if !(lo.is_finite() && hi.is_finite() && (0.0..=90.0).contains(&lo) && lo <= hi && hi <= 90.0)
-    {
+    if !(lo.is_finite() && hi.is_finite() && (0.0..=90.0).contains(&lo) && lo <= hi && hi <= 90.0) {
         return Err(invalid(format!(
             "hemisphere elevations must satisfy 0 <= min <= max <= 90 degrees, got {lo} and {hi}"
         )));
@@ -78,11 +77,7 @@ pub fn hemisphere(center: &Point3<f64>, spec: &Hemisphere) -> Result<Vec<Viewpoi
             };
             let horizontal = (1.0 - s * s).max(0.0).sqrt();
             let azimuth = spec.azimuth_offset_deg.to_radians() + golden_angle * i as f64;
-            let direction = Vector3::new(
-                horizontal * azimuth.cos(),
-                horizontal * azimuth.sin(),
-                s,
-            );
+            let direction = Vector3::new(horizontal * azimuth.cos(), horizontal * azimuth.sin(), s);
             // At the pole the image's up follows the azimuth direction (towards the far side).
             let fallback = -Vector3::new(azimuth.cos(), azimuth.sin(), 0.0);
             Viewpoint::aimed(center + direction * spec.radius, *center, &up, &fallback)

@@ -15,5 +15,7 @@ pub use for_scene::{
 };
 pub use frontal_grid::{FrontalGrid, MAX_GRID_VIEWS, frontal_grid};
 pub use hemisphere::{Hemisphere, MAX_HEMISPHERE_VIEWS, hemisphere};
-pub use reach::{AcceptAll, CameraMount, ReachFilter, filter_reachable};
+pub use reach::{
+    AcceptAll, CameraMount, IkReach, PANDA_CAMERA_LINK, ReachFilter, filter_reachable,
+};
 pub use viewpoint::Viewpoint;

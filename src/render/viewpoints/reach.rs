@@ -8,6 +8,8 @@ use rayon::prelude::*;
 
 use super::viewpoint::Viewpoint;
 use crate::geometry::Pose;
+use crate::render::RenderError;
+use crate::robot::{IkSolution, IkSolver, RobotModel, derive_seed};
 
 /// Decides whether the robot can realise a viewpoint.
 pub trait ReachFilter: Sync {
@@ -58,10 +60,81 @@ impl CameraMount {
 /// The viewpoints `filter` accepts, in their original order. Filters run in parallel, so a
 /// deterministic filter gives the same result however many threads there are.
 pub fn filter_reachable(viewpoints: Vec<Viewpoint>, filter: &dyn ReachFilter) -> Vec<Viewpoint> {
-    let keep: Vec<bool> = viewpoints.par_iter().map(|v| filter.is_reachable(v)).collect();
+    let keep: Vec<bool> = viewpoints
+        .par_iter()
+        .map(|v| filter.is_reachable(v))
+        .collect();
     viewpoints
         .into_iter()
         .zip(keep)
         .filter_map(|(v, k)| k.then_some(v))
         .collect()
+}
+
+/// Reachability by inverse kinematics: a viewpoint is kept when the link carrying the camera
+/// can reach the pose that puts the camera there, within the solver's tolerances and joint
+/// limits.
+///
+/// Each viewpoint's IK restarts are seeded from the filter's seed mixed with the viewpoint's
+/// coordinates, so the verdict depends only on (seed, viewpoint), never on thread scheduling.
+#[derive(Debug, Clone)]
+pub struct IkReach {
+    solver: IkSolver,
+    mount: CameraMount,
+    world_from_base: Pose,
+    seed: u64,
+}
+
+impl IkReach {
+    /// The Panda's hand (`panda_hand`) carrying the camera by `mount`, its base at
+    /// `world_from_base` (e.g. [`crate::geometry::Scene::robot_base`]).
+    pub fn panda(
+        mount: CameraMount,
+        world_from_base: Pose,
+        seed: u64,
+    ) -> Result<Self, RenderError> {
+        let model = RobotModel::try_panda().map_err(|e| RenderError::Robot(Box::new(e)))?;
+        let hand = model
+            .require_link(PANDA_CAMERA_LINK)
+            .map_err(RenderError::Kinematics)?;
+        let solver = IkSolver::new(&model, hand).map_err(RenderError::Kinematics)?;
+        Ok(Self::new(solver, mount, world_from_base, seed))
+    }
+
+    /// Any robot: `solver` solves for the link that carries the camera.
+    pub fn new(solver: IkSolver, mount: CameraMount, world_from_base: Pose, seed: u64) -> Self {
+        Self {
+            solver,
+            mount,
+            world_from_base,
+            seed,
+        }
+    }
+
+    /// The IK solution placing the camera at `viewpoint`, if one exists.
+    pub fn solve(&self, viewpoint: &Viewpoint) -> Option<IkSolution> {
+        let link_in_world = self.mount.link_pose(&viewpoint.pose);
+        let link_in_base = self.world_from_base.inverse() * link_in_world;
+        self.solver
+            .solve(&link_in_base, viewpoint_seed(self.seed, viewpoint))
+            .ok()
+    }
+}
+
+impl ReachFilter for IkReach {
+    fn is_reachable(&self, viewpoint: &Viewpoint) -> bool {
+        self.solve(viewpoint).is_some()
+    }
+}
+
+/// The Panda link that carries a wrist camera.
+pub const PANDA_CAMERA_LINK: &str = "panda_hand";
+
+/// Mixes `seed` with the bits of the viewpoint's eye and look-at point.
+fn viewpoint_seed(seed: u64, viewpoint: &Viewpoint) -> u64 {
+    viewpoint
+        .eye
+        .iter()
+        .chain(viewpoint.look_at.iter())
+        .fold(seed, |acc, c| derive_seed(acc, c.to_bits()))
 }

@@ -1,0 +1,289 @@
+//! `imagine-tamp plan DOMAIN PROBLEM [--streams FILE] [-k K] [--json]`: grounds the task and
+//! prints the K cheapest distinct loop-free plans (one optimal plan by default).
+//!
+//! Exit status: 0 when at least one plan is printed; 1 when no plan exists (with an
+//! explanation on stderr) or the search budget ran out before a plan was found; 2 when an
+//! input cannot be read, is malformed or cannot be grounded.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use imagine_tamp::pddl::ast::{Domain, Problem};
+use imagine_tamp::pddl::{
+    Diagnostic, Severity, SourceFile, check_problem, lower_domain, lower_problem, lower_stream,
+    read_source,
+};
+use imagine_tamp::search::{
+    HeuristicChoice, HeuristicKind, SearchConfig, SearchLimits, SearchResult, SearchStatus,
+    search,
+};
+use imagine_tamp::task::optimistic::{OptimisticOptions, idle_streams, instantiate};
+use imagine_tamp::task::validate::format_cost;
+use imagine_tamp::task::{GroundTask, explain_unsolvable, ground};
+use serde_json::{Value, json};
+
+use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
+
+/// Arguments of `plan`.
+#[derive(Debug, clap::Args)]
+pub struct PlanArgs {
+    /// The domain file.
+    domain: PathBuf,
+    /// The problem file.
+    problem: PathBuf,
+    /// A PDDLStream stream file: stream outputs become optimistic placeholder objects
+    /// (`#g0`, `#q1`, ...).
+    #[arg(long, value_name = "FILE")]
+    streams: Option<PathBuf>,
+    /// Number of distinct loop-free plans, cheapest first.
+    #[arg(short = 'k', long = "k", default_value_t = 1, value_parser = clap::value_parser!(u64).range(1..))]
+    k: u64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Stop after storing this many distinct states.
+    #[arg(long, value_name = "N")]
+    max_states: Option<usize>,
+    /// Stop the search after this many seconds.
+    #[arg(long, value_name = "S")]
+    time_limit: Option<f64>,
+    /// Heuristic: auto (LM-cut, or h_max with conditional effects), lmcut, hmax, blind.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "lmcut", "hmax", "blind"])]
+    heuristic: String,
+}
+
+/// The grounded task and what is needed to explain a failure.
+struct Loaded {
+    domain: Domain,
+    problem: Problem,
+    task: GroundTask,
+    idle_streams: Vec<String>,
+    ground_time: Duration,
+}
+
+/// Runs `plan`.
+pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
+    let start = Instant::now();
+    let time_limit = match args.time_limit {
+        None => None,
+        Some(s) if s.is_finite() && s >= 0.0 => Some(Duration::from_secs_f64(s)),
+        Some(s) => {
+            eprintln!("error: --time-limit must be a non-negative number of seconds, got {s}");
+            return Ok(ExitCode::from(EXIT_BAD_INPUT));
+        }
+    };
+    let loaded = match load(&args) {
+        Ok(l) => l,
+        Err(failures) => {
+            for f in failures {
+                eprintln!("{f}\n");
+            }
+            return Ok(ExitCode::from(EXIT_BAD_INPUT));
+        }
+    };
+    let heuristic = match args.heuristic.as_str() {
+        "lmcut" => HeuristicChoice::Fixed(HeuristicKind::LmCut),
+        "hmax" => HeuristicChoice::Fixed(HeuristicKind::HMax),
+        "blind" => HeuristicChoice::Fixed(HeuristicKind::Blind),
+        _ => HeuristicChoice::Auto,
+    };
+    let config = SearchConfig {
+        k: usize::try_from(args.k).unwrap_or(usize::MAX),
+        limits: SearchLimits {
+            max_states: args.max_states,
+            time_limit: time_limit.map(|t| t.saturating_sub(start.elapsed())),
+            ..SearchLimits::default()
+        },
+        heuristic,
+    };
+    let result = search(&loaded.task, &config)?;
+    let total = start.elapsed();
+    let explanation = match result.status {
+        SearchStatus::NoPlan => Some(
+            explain_unsolvable(&loaded.domain, &loaded.problem, &loaded.task)
+                .with_states_exhausted(result.stats.states)
+                .with_empty_streams(loaded.idle_streams.clone())
+                .to_string(),
+        ),
+        _ => None,
+    };
+    let cut_message = match result.status {
+        SearchStatus::Cut(why) if result.plans.is_empty() => Some(format!(
+            "search cut before any plan was found: {why}; a plan may still exist \
+             (raise --max-states or --time-limit)"
+        )),
+        SearchStatus::Cut(why) => Some(format!(
+            "search cut after {} of {} plans: {why}; the plans shown are the cheapest ones",
+            result.plans.len(),
+            args.k
+        )),
+        _ => None,
+    };
+    if args.json {
+        let mut out = json_report(&loaded, &result, total);
+        if let (Some(e), Some(obj)) = (&explanation, out.as_object_mut()) {
+            obj.insert("explanation".into(), Value::String(e.clone()));
+        }
+        if let (Some(m), Some(obj)) = (&cut_message, out.as_object_mut()) {
+            obj.insert("message".into(), Value::String(m.clone()));
+        }
+        println!("{out}");
+    } else {
+        print_text(&loaded, &result, total);
+    }
+    if let Some(e) = &explanation {
+        eprintln!("no plan exists.\n{e}");
+    }
+    if let Some(m) = &cut_message {
+        eprintln!("warning: {m}");
+    }
+    Ok(ExitCode::from(if result.plans.is_empty() {
+        EXIT_FAILED
+    } else {
+        EXIT_OK
+    }))
+}
+
+fn print_text(loaded: &Loaded, result: &SearchResult, total: Duration) {
+    let task = &loaded.task;
+    for (i, plan) in result.plans.iter().enumerate() {
+        println!(
+            "; plan {}: cost {}, length {}",
+            i + 1,
+            format_cost(plan.cost),
+            plan.len()
+        );
+        for a in plan.pddl(task) {
+            println!("{a}");
+        }
+    }
+    let s = &result.stats;
+    println!(
+        "; status: {}; ground actions {}, expanded {}, generated {}, states {}, heuristic {}, \
+         ground {:.3} s, search {:.3} s, total {:.3} s",
+        result.status,
+        s.ground_actions,
+        s.expanded,
+        s.generated,
+        s.states,
+        s.heuristic.map_or("none", |h| h.name()),
+        loaded.ground_time.as_secs_f64(),
+        s.time.as_secs_f64(),
+        total.as_secs_f64()
+    );
+}
+
+/// A cost as a JSON integer when it is a whole number.
+fn cost_value(cost: f64) -> Value {
+    if cost.fract() == 0.0 && cost.abs() < 9.0e15 {
+        json!(cost as i64)
+    } else {
+        json!(cost)
+    }
+}
+
+fn json_report(loaded: &Loaded, result: &SearchResult, total: Duration) -> Value {
+    let plans: Vec<Value> = result
+        .plans
+        .iter()
+        .map(|p| {
+            json!({
+                "cost": cost_value(p.cost),
+                "length": p.len(),
+                "actions": p.pddl(&loaded.task),
+            })
+        })
+        .collect();
+    let s = &result.stats;
+    let status = match result.status {
+        SearchStatus::Found => "found",
+        SearchStatus::AllPlansFound => "all_plans_found",
+        SearchStatus::NoPlan => "no_plan",
+        SearchStatus::Cut(_) => "cut",
+    };
+    json!({
+        "plans": plans,
+        "status": status,
+        "stats": {
+            "ground_actions": s.ground_actions,
+            "expanded": s.expanded,
+            "generated": s.generated,
+            "reopened": s.reopened,
+            "states": s.states,
+            "prefixes": s.prefixes,
+            "rounds": s.rounds,
+            "heuristic": s.heuristic.map(|h| h.name()),
+            "initial_h": if s.initial_h.is_finite() { cost_value(s.initial_h) } else { Value::Null },
+            "ground_time_s": loaded.ground_time.as_secs_f64(),
+            "search_time_s": s.time.as_secs_f64(),
+            "time_s": total.as_secs_f64(),
+        },
+    })
+}
+
+/// What a failed load prints: diagnostics, or a plain message for unreadable files.
+enum LoadFailure {
+    Diagnostic(Diagnostic),
+    Message(String),
+}
+
+impl std::fmt::Display for LoadFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LoadFailure::Diagnostic(d) => write!(f, "{d}"),
+            LoadFailure::Message(m) => write!(f, "error: {m}"),
+        }
+    }
+}
+
+/// Reads, lowers and grounds the inputs; warnings are printed, errors returned.
+fn load(args: &PlanArgs) -> Result<Loaded, Vec<LoadFailure>> {
+    let read = |path: &Path| -> Result<Arc<SourceFile>, Vec<LoadFailure>> {
+        read_source(path).map_err(|e| vec![LoadFailure::Message(e.to_string())])
+    };
+    let errors = |ds: Vec<Diagnostic>| -> Vec<LoadFailure> {
+        ds.into_iter().map(LoadFailure::Diagnostic).collect()
+    };
+    let warn = |ds: &[Diagnostic]| {
+        for d in ds.iter().filter(|d| d.severity == Severity::Warning) {
+            eprintln!("{d}\n");
+        }
+    };
+    let dfile = read(&args.domain)?;
+    let pfile = read(&args.problem)?;
+    let (domain, dwarn) = lower_domain(&dfile).map_err(|d| errors(d.0))?;
+    warn(&dwarn);
+    let (mut problem, pwarn) = lower_problem(&pfile).map_err(|d| errors(d.0))?;
+    warn(&pwarn);
+    let cwarn = check_problem(&domain, &problem).map_err(|d| errors(d.0))?;
+    warn(&cwarn);
+    let mut idle = Vec::new();
+    if let Some(path) = &args.streams {
+        let sfile = read(path)?;
+        let (streams, swarn) = lower_stream(&sfile).map_err(|d| errors(d.0))?;
+        warn(&swarn);
+        let optimistic = instantiate(&domain, &problem, &streams, &OptimisticOptions::default())
+            .map_err(|e| vec![LoadFailure::Message(e.to_string())])?;
+        if optimistic.truncated {
+            eprintln!(
+                "warning: optimistic stream instantiation stopped at {} instances; \
+                 plans needing more are not considered",
+                optimistic.instances
+            );
+        }
+        idle = idle_streams(&optimistic);
+        problem = optimistic.problem;
+    }
+    let t = Instant::now();
+    let task = ground(&domain, &problem)
+        .map_err(|e| vec![LoadFailure::Diagnostic(e.to_diagnostic())])?;
+    Ok(Loaded {
+        domain,
+        problem,
+        task,
+        idle_streams: idle,
+        ground_time: t.elapsed(),
+    })
+}
