@@ -71,7 +71,12 @@ fn ipc_unsupported_pairs_are_rejected_with_a_position() {
         );
         let (line, col) = first.line_col();
         assert!(line >= 1 && col >= 1);
-        assert!(first.to_string().contains(&format!(":{line}:{col}: error: ")), "{first}");
+        assert!(
+            first
+                .to_string()
+                .contains(&format!(":{line}:{col}: error: ")),
+            "{first}"
+        );
     }
 }
 
@@ -88,13 +93,17 @@ fn pddlstream_domains_lower_unless_they_need_unsupported_features() {
         if kind != "domain" || !name.starts_with("domain") {
             continue;
         }
-        let unsupported = features.contains("durative-actions") || features.contains("numeric-fluents");
+        let unsupported =
+            features.contains("durative-actions") || features.contains("numeric-fluents");
         let file = read_source(&root.join(path)).unwrap();
         match (lower_domain(&file), unsupported) {
             (Ok(_), false) => {}
             (Err(e), true) => {
                 let first = e.first_error().unwrap();
-                assert!(first.message.starts_with("unsupported requirement"), "{path}: {first}");
+                assert!(
+                    first.message.starts_with("unsupported requirement"),
+                    "{path}: {first}"
+                );
             }
             (Ok(_), true) => panic!("{path}: uses unsupported features but was accepted"),
             (Err(e), false) => panic!("{path}:\n{e}"),

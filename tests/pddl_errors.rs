@@ -42,87 +42,654 @@ struct Case {
 }
 
 const CASES: &[Case] = &[
-    Case { kind: Kind::Domain, file: "d01-empty.pddl", other: None, line: 1, col: 1, message: "empty file: expected `(define (domain NAME) ...)`" },
-    Case { kind: Kind::Domain, file: "d02-comment-only.pddl", other: None, line: 1, col: 1, message: "empty file: expected `(define (domain NAME) ...)`" },
-    Case { kind: Kind::Domain, file: "d03-unclosed-paren.pddl", other: None, line: 9, col: 3, message: "unbalanced parenthesis: this `(` is never closed" },
-    Case { kind: Kind::Domain, file: "d04-stray-close-paren.pddl", other: None, line: 10, col: 1, message: "unbalanced parenthesis: this `)` closes nothing" },
-    Case { kind: Kind::Domain, file: "d05-missing-define.pddl", other: None, line: 1, col: 1, message: "missing `(define`: expected `(define (domain NAME) ...)`, found `(domain ...)`" },
-    Case { kind: Kind::Domain, file: "d06-missing-name.pddl", other: None, line: 1, col: 9, message: "missing domain name: expected `(domain NAME)`" },
-    Case { kind: Kind::Domain, file: "d07-problem-given-as-domain.pddl", other: None, line: 1, col: 9, message: "expected a domain file `(domain NAME)`, found a problem file" },
-    Case { kind: Kind::Domain, file: "d08-trailing-content.pddl", other: None, line: 10, col: 1, message: "unexpected content after the `(define ...)`: `(:action ...)`" },
-    Case { kind: Kind::Domain, file: "d09-unknown-section.pddl", other: None, line: 3, col: 4, message: "unknown domain section `:predicate`" },
-    Case { kind: Kind::Domain, file: "d10-unknown-requirement.pddl", other: None, line: 2, col: 26, message: "unknown requirement :negated-preconditions" },
-    Case { kind: Kind::Domain, file: "d11-durative-requirement.pddl", other: None, line: 2, col: 26, message: "unsupported requirement :durative-actions" },
-    Case { kind: Kind::Domain, file: "d12-durative-action.pddl", other: None, line: 4, col: 4, message: "unsupported requirement :durative-actions" },
-    Case { kind: Kind::Domain, file: "d13-numeric-precondition.pddl", other: None, line: 8, col: 36, message: "unsupported requirement :numeric-fluents" },
-    Case { kind: Kind::Domain, file: "d14-decrease-effect.pddl", other: None, line: 8, col: 36, message: "unsupported requirement :numeric-fluents" },
-    Case { kind: Kind::Domain, file: "d15-assign-effect.pddl", other: None, line: 4, col: 45, message: "unsupported requirement :numeric-fluents" },
-    Case { kind: Kind::Domain, file: "d16-increase-other-function.pddl", other: None, line: 5, col: 61, message: "unsupported requirement :numeric-fluents" },
-    Case { kind: Kind::Domain, file: "d17-fluents-declared-and-used.pddl", other: None, line: 2, col: 26, message: "unsupported requirement :fluents" },
-    Case { kind: Kind::Domain, file: "d18-preference.pddl", other: None, line: 7, col: 36, message: "unsupported requirement :preferences" },
-    Case { kind: Kind::Domain, file: "d19-constraints-section.pddl", other: None, line: 9, col: 4, message: "unsupported requirement :constraints" },
-    Case { kind: Kind::Domain, file: "d20-object-fluent-function.pddl", other: None, line: 5, col: 39, message: "unsupported requirement :object-fluents" },
-    Case { kind: Kind::Domain, file: "d21-undeclared-predicate.pddl", other: None, line: 7, col: 36, message: "undeclared predicate `handempty`" },
-    Case { kind: Kind::Domain, file: "d22-wrong-arity.pddl", other: None, line: 8, col: 18, message: "wrong number of arguments for `on`: expected 2 arguments, found 1" },
-    Case { kind: Kind::Domain, file: "d23-undeclared-type.pddl", other: None, line: 6, col: 23, message: "undeclared type `blok`" },
-    Case { kind: Kind::Domain, file: "d24-duplicate-action.pddl", other: None, line: 9, col: 12, message: "duplicate action `pick`" },
-    Case { kind: Kind::Domain, file: "d25-duplicate-predicate.pddl", other: None, line: 4, col: 17, message: "duplicate predicate `clear`" },
-    Case { kind: Kind::Domain, file: "d26-duplicate-type.pddl", other: None, line: 3, col: 44, message: "duplicate type `truck`" },
-    Case { kind: Kind::Domain, file: "d27-duplicate-parameter.pddl", other: None, line: 6, col: 40, message: "duplicate parameter `?x`" },
-    Case { kind: Kind::Domain, file: "d28-duplicate-constant.pddl", other: None, line: 4, col: 33, message: "duplicate constant `home`" },
-    Case { kind: Kind::Domain, file: "d29-unbound-variable.pddl", other: None, line: 7, col: 44, message: "variable `?y` is not bound by a parameter or quantifier" },
-    Case { kind: Kind::Domain, file: "d30-constant-type-mismatch.pddl", other: None, line: 9, col: 20, message: "type mismatch: `table` has type `place`, expected `block`" },
-    Case { kind: Kind::Domain, file: "d31-variable-type-mismatch.pddl", other: None, line: 8, col: 20, message: "type mismatch: `?p` has type `place`, expected `block`" },
-    Case { kind: Kind::Domain, file: "d32-negative-cost.pddl", other: None, line: 5, col: 62, message: "action cost must be a non-negative number, found `-3`" },
-    Case { kind: Kind::Domain, file: "d33-cost-not-a-number.pddl", other: None, line: 5, col: 62, message: "expected a number or a function `(F ...)` as the cost, found `three`" },
-    Case { kind: Kind::Domain, file: "d34-unknown-action-part.pddl", other: None, line: 7, col: 5, message: "unknown action part `:preconditions`" },
-    Case { kind: Kind::Domain, file: "d35-duplicate-action-part.pddl", other: None, line: 8, col: 5, message: "duplicate `:effect`" },
-    Case { kind: Kind::Domain, file: "d36-missing-part-value.pddl", other: None, line: 8, col: 12, message: "expected a value after `:effect`, found end of list" },
-    Case { kind: Kind::Domain, file: "d37-not-with-two-operands.pddl", other: None, line: 7, col: 19, message: "`not` expects 1 operand, found 2; unexpected `(on ...)`" },
-    Case { kind: Kind::Domain, file: "d38-parameter-not-a-variable.pddl", other: None, line: 6, col: 18, message: "expected a variable `?name`, found `x`" },
-    Case { kind: Kind::Domain, file: "d39-type-cycle.pddl", other: None, line: 3, col: 11, message: "type `a` is its own ancestor (cycle in `(:types ...)`)" },
-    Case { kind: Kind::Domain, file: "d40-derived-wrong-arity.pddl", other: None, line: 4, col: 14, message: "wrong number of arguments for `above`: expected 2 arguments, found 1" },
-    Case { kind: Kind::Domain, file: "d41-derived-in-effect.pddl", other: None, line: 5, col: 46, message: "derived predicate `above` cannot be changed by an effect" },
-    Case { kind: Kind::Domain, file: "d42-dangling-type-dash.pddl", other: None, line: 6, col: 21, message: "expected a type after `-`, found end of list" },
-    Case { kind: Kind::Domain, file: "d43-empty-either.pddl", other: None, line: 6, col: 30, message: "expected at least one type inside `either`, found end of list" },
-    Case { kind: Kind::Domain, file: "d44-uppercase-arity.pddl", other: None, line: 7, col: 18, message: "wrong number of arguments for `on`: expected 2 arguments, found 1" },
-    Case { kind: Kind::Domain, file: "d45-duplicate-section.pddl", other: None, line: 3, col: 4, message: "duplicate section `:predicates`" },
-    Case { kind: Kind::Domain, file: "d46-process.pddl", other: None, line: 3, col: 4, message: "unsupported requirement :time" },
-    Case { kind: Kind::Domain, file: "d47-at-start-condition.pddl", other: None, line: 7, col: 20, message: "unsupported requirement :durative-actions" },
-    Case { kind: Kind::Domain, file: "d48-forall-undeclared-type.pddl", other: None, line: 7, col: 33, message: "undeclared type `cube`" },
-    Case { kind: Kind::Domain, file: "d49-not-a-section.pddl", other: None, line: 3, col: 3, message: "expected a domain section `(:KEYWORD ...)`, found `clear`" },
-    Case { kind: Kind::Domain, file: "d50-action-without-name.pddl", other: None, line: 3, col: 12, message: "expected an action name, found `:parameters`" },
-    Case { kind: Kind::Domain, file: "d51-condition-is-atom.pddl", other: None, line: 7, col: 19, message: "expected a condition `(PREDICATE ...)`, `(and ...)`, `(not ...)`, ..., found `clear`" },
-    Case { kind: Kind::Domain, file: "d52-object-fluent-equality.pddl", other: None, line: 4, col: 50, message: "unsupported requirement :object-fluents" },
-    Case { kind: Kind::Problem, file: "p01-empty.pddl", other: None, line: 1, col: 1, message: "empty file: expected `(define (problem NAME) ...)`" },
-    Case { kind: Kind::Problem, file: "p02-missing-domain.pddl", other: None, line: 1, col: 1, message: "missing `(:domain NAME)`: the problem does not name its domain" },
-    Case { kind: Kind::Problem, file: "p03-missing-goal.pddl", other: None, line: 1, col: 1, message: "missing `(:goal CONDITION)`" },
-    Case { kind: Kind::Problem, file: "p04-unknown-section.pddl", other: None, line: 3, col: 4, message: "unknown problem section `:object`" },
-    Case { kind: Kind::Problem, file: "p05-duplicate-object.pddl", other: None, line: 4, col: 14, message: "duplicate object `b`" },
-    Case { kind: Kind::Problem, file: "p06-variable-in-init.pddl", other: None, line: 4, col: 26, message: "variable `?x` in `:init`: initial facts must be ground" },
-    Case { kind: Kind::Problem, file: "p07-init-value-not-a-number.pddl", other: None, line: 4, col: 24, message: "expected a number, found `1.5.2`" },
-    Case { kind: Kind::Problem, file: "p08-negative-init-value.pddl", other: None, line: 4, col: 24, message: "initial value must be a non-negative number, found `-4`" },
-    Case { kind: Kind::Problem, file: "p09-metric-maximize.pddl", other: None, line: 6, col: 12, message: "unsupported requirement :numeric-fluents" },
-    Case { kind: Kind::Problem, file: "p10-metric-total-time.pddl", other: None, line: 6, col: 21, message: "unsupported requirement :numeric-fluents" },
-    Case { kind: Kind::Problem, file: "p11-timed-initial-literal.pddl", other: None, line: 4, col: 20, message: "unsupported requirement :timed-initial-literals" },
-    Case { kind: Kind::Problem, file: "p12-two-goals.pddl", other: None, line: 5, col: 19, message: "expected a single goal condition (combine several with `and`), found `(clear ...)`" },
-    Case { kind: Kind::Problem, file: "p13-trailing-content.pddl", other: None, line: 7, col: 1, message: "unexpected content after the `(define ...)`: `(:goal ...)`" },
-    Case { kind: Kind::Problem, file: "p14-domain-given-as-problem.pddl", other: None, line: 1, col: 9, message: "expected a problem file `(problem NAME)`, found a domain file" },
-    Case { kind: Kind::Problem, file: "p15-numeric-goal.pddl", other: None, line: 5, col: 25, message: "unsupported requirement :numeric-fluents" },
-    Case { kind: Kind::Problem, file: "p16-preference-metric.pddl", other: None, line: 6, col: 21, message: "unsupported requirement :preferences" },
-    Case { kind: Kind::Problem, file: "p17-missing-problem-name.pddl", other: None, line: 1, col: 9, message: "missing problem name: expected `(problem NAME)`" },
-    Case { kind: Kind::Problem, file: "p18-init-not-a-fact.pddl", other: None, line: 4, col: 20, message: "expected an initial fact `(PREDICATE OBJECT ...)` or value `(= (FUNCTION ...) NUMBER)`, found `b`" },
-    Case { kind: Kind::Problem, file: "p19-constraints.pddl", other: None, line: 6, col: 4, message: "unsupported requirement :constraints" },
-    Case { kind: Kind::Pair, file: "x01-undeclared-object.pddl", other: Some("x00-base-domain.pddl"), line: 4, col: 27, message: "undeclared object `c`" },
-    Case { kind: Kind::Pair, file: "x02-init-wrong-arity.pddl", other: Some("x00-base-domain.pddl"), line: 4, col: 10, message: "wrong number of arguments for `on`: expected 2 arguments, found 3" },
-    Case { kind: Kind::Pair, file: "x03-goal-undeclared-predicate.pddl", other: Some("x00-base-domain.pddl"), line: 5, col: 25, message: "undeclared predicate `stacked`" },
-    Case { kind: Kind::Pair, file: "x04-object-type-mismatch.pddl", other: Some("x00-base-domain.pddl"), line: 4, col: 16, message: "type mismatch: `shelf` has type `place`, expected `block`" },
-    Case { kind: Kind::Pair, file: "x05-undeclared-object-type.pddl", other: Some("x00-base-domain.pddl"), line: 3, col: 19, message: "undeclared type `blok`" },
-    Case { kind: Kind::Pair, file: "x06-undeclared-function.pddl", other: Some("x00-base-domain.pddl"), line: 4, col: 33, message: "undeclared function `weight`" },
-    Case { kind: Kind::Pair, file: "x07-init-value-wrong-arity.pddl", other: Some("x00-base-domain.pddl"), line: 4, col: 13, message: "wrong number of arguments for `dist`: expected 2 arguments, found 1" },
-    Case { kind: Kind::Pair, file: "x08-goal-unbound-variable.pddl", other: Some("x00-base-domain.pddl"), line: 5, col: 16, message: "variable `?b` is not bound by a parameter or quantifier" },
-    Case { kind: Kind::Pair, file: "x09-goal-quantifier-type.pddl", other: Some("x00-base-domain.pddl"), line: 5, col: 24, message: "undeclared type `brick`" },
-    Case { kind: Kind::PairDomainError, file: "x10-open-constant-problem.pddl", other: Some("x10-open-constant-domain.pddl"), line: 7, col: 42, message: "undeclared constant `home`" },
+    Case {
+        kind: Kind::Domain,
+        file: "d01-empty.pddl",
+        other: None,
+        line: 1,
+        col: 1,
+        message: "empty file: expected `(define (domain NAME) ...)`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d02-comment-only.pddl",
+        other: None,
+        line: 1,
+        col: 1,
+        message: "empty file: expected `(define (domain NAME) ...)`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d03-unclosed-paren.pddl",
+        other: None,
+        line: 9,
+        col: 3,
+        message: "unbalanced parenthesis: this `(` is never closed",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d04-stray-close-paren.pddl",
+        other: None,
+        line: 10,
+        col: 1,
+        message: "unbalanced parenthesis: this `)` closes nothing",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d05-missing-define.pddl",
+        other: None,
+        line: 1,
+        col: 1,
+        message: "missing `(define`: expected `(define (domain NAME) ...)`, found `(domain ...)`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d06-missing-name.pddl",
+        other: None,
+        line: 1,
+        col: 9,
+        message: "missing domain name: expected `(domain NAME)`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d07-problem-given-as-domain.pddl",
+        other: None,
+        line: 1,
+        col: 9,
+        message: "expected a domain file `(domain NAME)`, found a problem file",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d08-trailing-content.pddl",
+        other: None,
+        line: 10,
+        col: 1,
+        message: "unexpected content after the `(define ...)`: `(:action ...)`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d09-unknown-section.pddl",
+        other: None,
+        line: 3,
+        col: 4,
+        message: "unknown domain section `:predicate`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d10-unknown-requirement.pddl",
+        other: None,
+        line: 2,
+        col: 26,
+        message: "unknown requirement :negated-preconditions",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d11-durative-requirement.pddl",
+        other: None,
+        line: 2,
+        col: 26,
+        message: "unsupported requirement :durative-actions",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d12-durative-action.pddl",
+        other: None,
+        line: 4,
+        col: 4,
+        message: "unsupported requirement :durative-actions",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d13-numeric-precondition.pddl",
+        other: None,
+        line: 8,
+        col: 36,
+        message: "unsupported requirement :numeric-fluents",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d14-decrease-effect.pddl",
+        other: None,
+        line: 8,
+        col: 36,
+        message: "unsupported requirement :numeric-fluents",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d15-assign-effect.pddl",
+        other: None,
+        line: 4,
+        col: 45,
+        message: "unsupported requirement :numeric-fluents",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d16-increase-other-function.pddl",
+        other: None,
+        line: 5,
+        col: 61,
+        message: "unsupported requirement :numeric-fluents",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d17-fluents-declared-and-used.pddl",
+        other: None,
+        line: 2,
+        col: 26,
+        message: "unsupported requirement :fluents",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d18-preference.pddl",
+        other: None,
+        line: 7,
+        col: 36,
+        message: "unsupported requirement :preferences",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d19-constraints-section.pddl",
+        other: None,
+        line: 9,
+        col: 4,
+        message: "unsupported requirement :constraints",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d20-object-fluent-function.pddl",
+        other: None,
+        line: 5,
+        col: 39,
+        message: "unsupported requirement :object-fluents",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d21-undeclared-predicate.pddl",
+        other: None,
+        line: 7,
+        col: 36,
+        message: "undeclared predicate `handempty`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d22-wrong-arity.pddl",
+        other: None,
+        line: 8,
+        col: 18,
+        message: "wrong number of arguments for `on`: expected 2 arguments, found 1",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d23-undeclared-type.pddl",
+        other: None,
+        line: 6,
+        col: 23,
+        message: "undeclared type `blok`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d24-duplicate-action.pddl",
+        other: None,
+        line: 9,
+        col: 12,
+        message: "duplicate action `pick`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d25-duplicate-predicate.pddl",
+        other: None,
+        line: 4,
+        col: 17,
+        message: "duplicate predicate `clear`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d26-duplicate-type.pddl",
+        other: None,
+        line: 3,
+        col: 44,
+        message: "duplicate type `truck`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d27-duplicate-parameter.pddl",
+        other: None,
+        line: 6,
+        col: 40,
+        message: "duplicate parameter `?x`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d28-duplicate-constant.pddl",
+        other: None,
+        line: 4,
+        col: 33,
+        message: "duplicate constant `home`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d29-unbound-variable.pddl",
+        other: None,
+        line: 7,
+        col: 44,
+        message: "variable `?y` is not bound by a parameter or quantifier",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d30-constant-type-mismatch.pddl",
+        other: None,
+        line: 9,
+        col: 20,
+        message: "type mismatch: `table` has type `place`, expected `block`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d31-variable-type-mismatch.pddl",
+        other: None,
+        line: 8,
+        col: 20,
+        message: "type mismatch: `?p` has type `place`, expected `block`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d32-negative-cost.pddl",
+        other: None,
+        line: 5,
+        col: 62,
+        message: "action cost must be a non-negative number, found `-3`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d33-cost-not-a-number.pddl",
+        other: None,
+        line: 5,
+        col: 62,
+        message: "expected a number or a function `(F ...)` as the cost, found `three`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d34-unknown-action-part.pddl",
+        other: None,
+        line: 7,
+        col: 5,
+        message: "unknown action part `:preconditions`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d35-duplicate-action-part.pddl",
+        other: None,
+        line: 8,
+        col: 5,
+        message: "duplicate `:effect`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d36-missing-part-value.pddl",
+        other: None,
+        line: 8,
+        col: 12,
+        message: "expected a value after `:effect`, found end of list",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d37-not-with-two-operands.pddl",
+        other: None,
+        line: 7,
+        col: 19,
+        message: "`not` expects 1 operand, found 2; unexpected `(on ...)`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d38-parameter-not-a-variable.pddl",
+        other: None,
+        line: 6,
+        col: 18,
+        message: "expected a variable `?name`, found `x`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d39-type-cycle.pddl",
+        other: None,
+        line: 3,
+        col: 11,
+        message: "type `a` is its own ancestor (cycle in `(:types ...)`)",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d40-derived-wrong-arity.pddl",
+        other: None,
+        line: 4,
+        col: 14,
+        message: "wrong number of arguments for `above`: expected 2 arguments, found 1",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d41-derived-in-effect.pddl",
+        other: None,
+        line: 5,
+        col: 46,
+        message: "derived predicate `above` cannot be changed by an effect",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d42-dangling-type-dash.pddl",
+        other: None,
+        line: 6,
+        col: 21,
+        message: "expected a type after `-`, found end of list",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d43-empty-either.pddl",
+        other: None,
+        line: 6,
+        col: 30,
+        message: "expected at least one type inside `either`, found end of list",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d44-uppercase-arity.pddl",
+        other: None,
+        line: 7,
+        col: 18,
+        message: "wrong number of arguments for `on`: expected 2 arguments, found 1",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d45-duplicate-section.pddl",
+        other: None,
+        line: 3,
+        col: 4,
+        message: "duplicate section `:predicates`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d46-process.pddl",
+        other: None,
+        line: 3,
+        col: 4,
+        message: "unsupported requirement :time",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d47-at-start-condition.pddl",
+        other: None,
+        line: 7,
+        col: 20,
+        message: "unsupported requirement :durative-actions",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d48-forall-undeclared-type.pddl",
+        other: None,
+        line: 7,
+        col: 33,
+        message: "undeclared type `cube`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d49-not-a-section.pddl",
+        other: None,
+        line: 3,
+        col: 3,
+        message: "expected a domain section `(:KEYWORD ...)`, found `clear`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d50-action-without-name.pddl",
+        other: None,
+        line: 3,
+        col: 12,
+        message: "expected an action name, found `:parameters`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d51-condition-is-atom.pddl",
+        other: None,
+        line: 7,
+        col: 19,
+        message: "expected a condition `(PREDICATE ...)`, `(and ...)`, `(not ...)`, ..., found `clear`",
+    },
+    Case {
+        kind: Kind::Domain,
+        file: "d52-object-fluent-equality.pddl",
+        other: None,
+        line: 4,
+        col: 50,
+        message: "unsupported requirement :object-fluents",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p01-empty.pddl",
+        other: None,
+        line: 1,
+        col: 1,
+        message: "empty file: expected `(define (problem NAME) ...)`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p02-missing-domain.pddl",
+        other: None,
+        line: 1,
+        col: 1,
+        message: "missing `(:domain NAME)`: the problem does not name its domain",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p03-missing-goal.pddl",
+        other: None,
+        line: 1,
+        col: 1,
+        message: "missing `(:goal CONDITION)`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p04-unknown-section.pddl",
+        other: None,
+        line: 3,
+        col: 4,
+        message: "unknown problem section `:object`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p05-duplicate-object.pddl",
+        other: None,
+        line: 4,
+        col: 14,
+        message: "duplicate object `b`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p06-variable-in-init.pddl",
+        other: None,
+        line: 4,
+        col: 26,
+        message: "variable `?x` in `:init`: initial facts must be ground",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p07-init-value-not-a-number.pddl",
+        other: None,
+        line: 4,
+        col: 24,
+        message: "expected a number, found `1.5.2`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p08-negative-init-value.pddl",
+        other: None,
+        line: 4,
+        col: 24,
+        message: "initial value must be a non-negative number, found `-4`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p09-metric-maximize.pddl",
+        other: None,
+        line: 6,
+        col: 12,
+        message: "unsupported requirement :numeric-fluents",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p10-metric-total-time.pddl",
+        other: None,
+        line: 6,
+        col: 21,
+        message: "unsupported requirement :numeric-fluents",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p11-timed-initial-literal.pddl",
+        other: None,
+        line: 4,
+        col: 20,
+        message: "unsupported requirement :timed-initial-literals",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p12-two-goals.pddl",
+        other: None,
+        line: 5,
+        col: 19,
+        message: "expected a single goal condition (combine several with `and`), found `(clear ...)`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p13-trailing-content.pddl",
+        other: None,
+        line: 7,
+        col: 1,
+        message: "unexpected content after the `(define ...)`: `(:goal ...)`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p14-domain-given-as-problem.pddl",
+        other: None,
+        line: 1,
+        col: 9,
+        message: "expected a problem file `(problem NAME)`, found a domain file",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p15-numeric-goal.pddl",
+        other: None,
+        line: 5,
+        col: 25,
+        message: "unsupported requirement :numeric-fluents",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p16-preference-metric.pddl",
+        other: None,
+        line: 6,
+        col: 21,
+        message: "unsupported requirement :preferences",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p17-missing-problem-name.pddl",
+        other: None,
+        line: 1,
+        col: 9,
+        message: "missing problem name: expected `(problem NAME)`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p18-init-not-a-fact.pddl",
+        other: None,
+        line: 4,
+        col: 20,
+        message: "expected an initial fact `(PREDICATE OBJECT ...)` or value `(= (FUNCTION ...) NUMBER)`, found `b`",
+    },
+    Case {
+        kind: Kind::Problem,
+        file: "p19-constraints.pddl",
+        other: None,
+        line: 6,
+        col: 4,
+        message: "unsupported requirement :constraints",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x01-undeclared-object.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 4,
+        col: 27,
+        message: "undeclared object `c`",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x02-init-wrong-arity.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 4,
+        col: 10,
+        message: "wrong number of arguments for `on`: expected 2 arguments, found 3",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x03-goal-undeclared-predicate.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 5,
+        col: 25,
+        message: "undeclared predicate `stacked`",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x04-object-type-mismatch.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 4,
+        col: 16,
+        message: "type mismatch: `shelf` has type `place`, expected `block`",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x05-undeclared-object-type.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 3,
+        col: 19,
+        message: "undeclared type `blok`",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x06-undeclared-function.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 4,
+        col: 33,
+        message: "undeclared function `weight`",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x07-init-value-wrong-arity.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 4,
+        col: 13,
+        message: "wrong number of arguments for `dist`: expected 2 arguments, found 1",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x08-goal-unbound-variable.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 5,
+        col: 16,
+        message: "variable `?b` is not bound by a parameter or quantifier",
+    },
+    Case {
+        kind: Kind::Pair,
+        file: "x09-goal-quantifier-type.pddl",
+        other: Some("x00-base-domain.pddl"),
+        line: 5,
+        col: 24,
+        message: "undeclared type `brick`",
+    },
+    Case {
+        kind: Kind::PairDomainError,
+        file: "x10-open-constant-problem.pddl",
+        other: Some("x10-open-constant-domain.pddl"),
+        line: 7,
+        col: 42,
+        message: "undeclared constant `home`",
+    },
 ];
 
 fn first_error(case: &Case) -> (Diagnostic, Diagnostics) {
@@ -140,7 +707,10 @@ fn first_error(case: &Case) -> (Diagnostic, Diagnostics) {
         }
     };
     let Err(all) = result else {
-        panic!("{}: accepted, but should fail with `{}`", case.file, case.message)
+        panic!(
+            "{}: accepted, but should fail with `{}`",
+            case.file, case.message
+        )
     };
     let first = all
         .first_error()
@@ -154,7 +724,10 @@ fn there_are_enough_cases() {
     assert!(CASES.len() >= 40, "{}", CASES.len());
     let on_disk = std::fs::read_dir(data(""))
         .unwrap()
-        .filter(|e| e.as_ref().is_ok_and(|e| e.path().extension().is_some_and(|x| x == "pddl")))
+        .filter(|e| {
+            e.as_ref()
+                .is_ok_and(|e| e.path().extension().is_some_and(|x| x == "pddl"))
+        })
         .count();
     // Every case file exists; plus the two domain files pairs use.
     assert_eq!(on_disk, CASES.len() + 2);
@@ -195,10 +768,16 @@ fn renderings_name_the_file_show_the_line_and_a_caret() {
         let (first, _) = first_error(case);
         let text = first.to_string();
         let head = format!(":{}:{}: error: {}", case.line, case.col, case.message);
-        assert!(text.lines().next().is_some_and(|l| l.ends_with(&head)), "{text}");
+        assert!(
+            text.lines().next().is_some_and(|l| l.ends_with(&head)),
+            "{text}"
+        );
         assert!(text.contains(".pddl:"), "{text}");
         let caret = text.lines().nth(3).unwrap_or("");
-        assert!(caret.trim_start().starts_with('|') && caret.contains('^'), "{text}");
+        assert!(
+            caret.trim_start().starts_with('|') && caret.contains('^'),
+            "{text}"
+        );
     }
 }
 
@@ -211,20 +790,44 @@ fn domain_error(name: &str) -> Diagnostic {
 fn notes_point_at_first_declarations_and_expected_alternatives() {
     let d = domain_error("d24-duplicate-action.pddl");
     assert_eq!(d.notes.len(), 1);
-    assert!(d.notes[0].starts_with("first declared at ") && d.notes[0].ends_with("d24-duplicate-action.pddl:5:12"), "{:?}", d.notes);
+    assert!(
+        d.notes[0].starts_with("first declared at ")
+            && d.notes[0].ends_with("d24-duplicate-action.pddl:5:12"),
+        "{:?}",
+        d.notes
+    );
     let d = domain_error("d22-wrong-arity.pddl");
-    assert!(d.notes[0].starts_with("`on` is declared at ") && d.notes[0].ends_with("d22-wrong-arity.pddl:4:16"), "{:?}", d.notes);
+    assert!(
+        d.notes[0].starts_with("`on` is declared at ")
+            && d.notes[0].ends_with("d22-wrong-arity.pddl:4:16"),
+        "{:?}",
+        d.notes
+    );
     let d = domain_error("d09-unknown-section.pddl");
     assert_eq!(
         d.notes,
-        ["expected one of `:requirements`, `:types`, `:constants`, `:predicates`, `:functions`, `:action` or `:derived`"]
+        [
+            "expected one of `:requirements`, `:types`, `:constants`, `:predicates`, `:functions`, `:action` or `:derived`"
+        ]
     );
     let d = domain_error("d10-unknown-requirement.pddl");
-    assert!(d.notes[0].starts_with("supported requirements: :strips :typing"), "{:?}", d.notes);
+    assert!(
+        d.notes[0].starts_with("supported requirements: :strips :typing"),
+        "{:?}",
+        d.notes
+    );
     let d = domain_error("d45-duplicate-section.pddl");
-    assert!(d.notes[0].ends_with("d45-duplicate-section.pddl:2:4"), "{:?}", d.notes);
+    assert!(
+        d.notes[0].ends_with("d45-duplicate-section.pddl:2:4"),
+        "{:?}",
+        d.notes
+    );
     let d = domain_error("x10-open-constant-problem.pddl");
-    assert!(d.notes[0].contains("x10-open-constant-problem.pddl"), "{:?}", d.notes);
+    assert!(
+        d.notes[0].contains("x10-open-constant-problem.pddl"),
+        "{:?}",
+        d.notes
+    );
 }
 
 #[test]
@@ -285,10 +888,17 @@ fn binary_input_is_rejected_with_its_position() {
     let path = dir.join("bin.pddl");
     std::fs::write(&path, &bytes).unwrap();
     let err = read_source(&path).unwrap_err();
-    assert!(err.to_string().contains("bin.pddl:2:22: error: not a text file"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("bin.pddl:2:22: error: not a text file"),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
     // NUL bytes are valid UTF-8: they reach the reader as part of an atom and fail there.
-    let file = SourceFile::new("nul.pddl", "(define (domain d\0x) (:predicates (on)))\n(\0)");
+    let file = SourceFile::new(
+        "nul.pddl",
+        "(define (domain d\0x) (:predicates (on)))\n(\0)",
+    );
     let err = lower_domain(&file).unwrap_err();
     assert_eq!(
         err.first_error().unwrap().message,
@@ -306,7 +916,11 @@ fn a_megabyte_of_open_parentheses_is_an_error_not_a_crash() {
     let err = detect_kind(&file).unwrap_err();
     assert_eq!(err.line_col(), (1, 257));
     // Just below the limit, lowering reports an error instead of recursing without bound.
-    let deep = format!("(define (domain d) (:predicates (p)) (:action a :precondition {}(p){}))", "(not ".repeat(250), ")".repeat(250));
+    let deep = format!(
+        "(define (domain d) (:predicates (p)) (:action a :precondition {}(p){}))",
+        "(not ".repeat(250),
+        ")".repeat(250)
+    );
     let err = lower_domain(&SourceFile::new("deep.pddl", deep));
     assert!(err.is_ok() || err.unwrap_err().has_errors());
 }
@@ -324,7 +938,10 @@ fn very_long_lines_report_the_right_column_and_stay_readable() {
     assert_eq!(first.message, "undeclared predicate `q`");
     assert_eq!(first.line_col(), (1, col + 1));
     let rendered = first.to_string();
-    assert!(rendered.lines().all(|l| l.chars().count() < 200), "{rendered}");
+    assert!(
+        rendered.lines().all(|l| l.chars().count() < 200),
+        "{rendered}"
+    );
     assert!(rendered.contains("(q ?x)"));
 }
 
@@ -389,7 +1006,10 @@ fn domain_name_mismatch_is_a_warning() {
     let (problem, _) = lower_problem(&problem).unwrap();
     let warnings = check_problem(&domain, &problem).unwrap();
     assert_eq!(warnings.len(), 1);
-    assert_eq!(warnings[0].message, "problem is for domain `other`, but the domain is `base`");
+    assert_eq!(
+        warnings[0].message,
+        "problem is for domain `other`, but the domain is `base`"
+    );
     assert_eq!(warnings[0].line_col(), (1, 30));
 }
 

@@ -11,8 +11,8 @@ use std::sync::{Arc, OnceLock};
 use imagine_tamp::pddl::ast::Domain;
 use imagine_tamp::pddl::sexpr::source_from_bytes;
 use imagine_tamp::pddl::{
-    Diagnostic, SourceFile, check_problem, check_streams, detect_kind, lower_domain,
-    lower_problem, lower_stream,
+    Diagnostic, SourceFile, check_problem, check_streams, detect_kind, lower_domain, lower_problem,
+    lower_stream,
 };
 use proptest::prelude::*;
 
@@ -28,7 +28,10 @@ fn cases(default: u32) -> u32 {
 fn render(diagnostics: &[Diagnostic]) {
     for d in diagnostics {
         let text = d.to_string();
-        assert!(text.contains(": error: ") || text.contains(": warning: "), "{text}");
+        assert!(
+            text.contains(": error: ") || text.contains(": warning: "),
+            "{text}"
+        );
     }
 }
 
@@ -40,7 +43,13 @@ fn exercise(file: &Arc<SourceFile>, domain: Option<&Domain>) {
         Ok((d, warnings)) => {
             render(&warnings);
             // A mutated domain can still be bound to an empty problem.
-            let p = SourceFile::new("p.pddl", format!("(define (problem p) (:domain {}) (:goal (and)))", d.name.text));
+            let p = SourceFile::new(
+                "p.pddl",
+                format!(
+                    "(define (problem p) (:domain {}) (:goal (and)))",
+                    d.name.text
+                ),
+            );
             if let Ok((p, _)) = lower_problem(&p) {
                 let _ = check_problem(&d, &p);
             }
@@ -120,7 +129,9 @@ fn corpus() -> &'static Corpus {
         };
         let mut folder_domain: Vec<(PathBuf, usize)> = Vec::new();
         for path in &paths {
-            let Ok(bytes) = std::fs::read(path) else { continue };
+            let Ok(bytes) = std::fs::read(path) else {
+                continue;
+            };
             if let Ok(file) = source_from_bytes(&path.display().to_string(), bytes.clone())
                 && let Ok((d, _)) = lower_domain(&file)
                 && let Some(folder) = path.parent()
@@ -143,14 +154,79 @@ fn corpus() -> &'static Corpus {
 }
 
 const TOKENS: &[&str] = &[
-    "(", "(", "(", ")", ")", ")", "define", "domain", "problem", "stream", ":requirements",
-    ":strips", ":typing", ":adl", ":fluents", ":durative-actions", ":types", ":constants",
-    ":predicates", ":functions", ":action", ":derived", ":parameters", ":precondition",
-    ":effect", ":domain", ":objects", ":init", ":goal", ":metric", "minimize", "(total-cost)",
-    ":stream", ":inputs", ":outputs", ":certified", ":rule", ":function", ":predicate", "and",
-    "or", "not", "imply", "exists", "forall", "when", "increase", "decrease", "=", ">",
-    "either", "-", "object", "number", "?x", "?y", "?", "a", "b", "on", "at", "start", "0",
-    "1", "-1", "2.5", "1e9", "nan", ";", "\n", "\"", "é", "\0",
+    "(",
+    "(",
+    "(",
+    ")",
+    ")",
+    ")",
+    "define",
+    "domain",
+    "problem",
+    "stream",
+    ":requirements",
+    ":strips",
+    ":typing",
+    ":adl",
+    ":fluents",
+    ":durative-actions",
+    ":types",
+    ":constants",
+    ":predicates",
+    ":functions",
+    ":action",
+    ":derived",
+    ":parameters",
+    ":precondition",
+    ":effect",
+    ":domain",
+    ":objects",
+    ":init",
+    ":goal",
+    ":metric",
+    "minimize",
+    "(total-cost)",
+    ":stream",
+    ":inputs",
+    ":outputs",
+    ":certified",
+    ":rule",
+    ":function",
+    ":predicate",
+    "and",
+    "or",
+    "not",
+    "imply",
+    "exists",
+    "forall",
+    "when",
+    "increase",
+    "decrease",
+    "=",
+    ">",
+    "either",
+    "-",
+    "object",
+    "number",
+    "?x",
+    "?y",
+    "?",
+    "a",
+    "b",
+    "on",
+    "at",
+    "start",
+    "0",
+    "1",
+    "-1",
+    "2.5",
+    "1e9",
+    "nan",
+    ";",
+    "\n",
+    "\"",
+    "é",
+    "\0",
 ];
 
 fn token_soup() -> impl Strategy<Value = String> {
@@ -181,7 +257,8 @@ enum Mutation {
 fn mutation() -> impl Strategy<Value = Mutation> {
     prop_oneof![
         (any::<usize>(), 1usize..16).prop_map(|(at, n)| Mutation::DeleteBytes(at, n)),
-        (any::<usize>(), prop::sample::select(TOKENS)).prop_map(|(at, t)| Mutation::InsertToken(at, t)),
+        (any::<usize>(), prop::sample::select(TOKENS))
+            .prop_map(|(at, t)| Mutation::InsertToken(at, t)),
         (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Mutation::SwapBytes(a, b)),
         (any::<usize>(), 1usize..64).prop_map(|(at, n)| Mutation::DuplicateRange(at, n)),
         (any::<usize>(), any::<u8>()).prop_map(|(at, b)| Mutation::FlipByte(at, b)),
@@ -218,7 +295,9 @@ fn apply(bytes: &mut Vec<u8>, m: &Mutation) {
 
 /// Token-level edits keep the file mostly well-formed, so they reach deeper checks.
 fn token_edit(text: &str, at: usize, op: u8, token: &str) -> String {
-    let mut tokens: Vec<&str> = text.split_inclusive(|c: char| c.is_whitespace() || c == '(' || c == ')').collect();
+    let mut tokens: Vec<&str> = text
+        .split_inclusive(|c: char| c.is_whitespace() || c == '(' || c == ')')
+        .collect();
     if tokens.is_empty() {
         return token.to_string();
     }

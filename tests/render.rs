@@ -679,7 +679,7 @@ fn png_exports_round_trip_with_distinct_label_colours_and_shading() {
 }
 
 #[test]
-fn shelf_example_shows_the_target_from_some_viewpoint_only() {
+fn shelf_example_counts_agree_and_occluders_hide_the_target() {
     let path = PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/problems/shelf/scene.toml"
@@ -706,5 +706,14 @@ fn shelf_example_shows_the_target_from_some_viewpoint_only() {
     let id = bare.insert(scene.target().unwrap().clone()).unwrap();
     bare.set_target(Some(id)).unwrap();
     let bare = PreparedScene::new(&bare).unwrap();
-    assert!(cameras.iter().all(|c| bare.count_target_pixels(c) > 0));
+    let bare_counts: Vec<usize> = cameras
+        .iter()
+        .map(|c| bare.count_target_pixels(c))
+        .collect();
+    assert!(bare_counts.iter().all(|&c| c > 0), "{bare_counts:?}");
+    // With them, the occluders hide at least part of it from some view.
+    assert!(
+        counts.iter().zip(&bare_counts).any(|(c, b)| c < b),
+        "{counts:?}"
+    );
 }

@@ -35,10 +35,22 @@ fn craig(a: f64, d: f64, alpha: f64, theta: f64) -> Matrix4<f64> {
     let (st, ct) = theta.sin_cos();
     let (sa, ca) = alpha.sin_cos();
     Matrix4::new(
-        ct, -st, 0.0, a, //
-        st * ca, ct * ca, -sa, -d * sa, //
-        st * sa, ct * sa, ca, d * ca, //
-        0.0, 0.0, 0.0, 1.0,
+        ct,
+        -st,
+        0.0,
+        a, //
+        st * ca,
+        ct * ca,
+        -sa,
+        -d * sa, //
+        st * sa,
+        ct * sa,
+        ca,
+        d * ca, //
+        0.0,
+        0.0,
+        0.0,
+        1.0,
     )
 }
 
@@ -79,13 +91,18 @@ fn panda_fk_matches_modified_dh_reference_on_1000_configurations() {
         let arm = random_arm(&mut rng);
         let mut q = arm.to_vec();
         q.push(rng.random_range(0.0..=0.04));
-        model.link_poses_into(&q, &mut poses).expect("valid configuration");
+        model
+            .link_poses_into(&q, &mut poses)
+            .expect("valid configuration");
         let (flange_ref, tcp_ref) = reference(&arm);
         worst = worst
             .max(max_abs_diff(&flange_ref, &poses[flange.0]))
             .max(max_abs_diff(&tcp_ref, &poses[tcp.0]));
     }
-    assert!(worst < 1e-6, "largest deviation from the DH reference: {worst:e}");
+    assert!(
+        worst < 1e-6,
+        "largest deviation from the DH reference: {worst:e}"
+    );
 }
 
 #[test]
@@ -160,11 +177,19 @@ fn jacobian_matches_finite_differences() {
             let angular = (p.rotation * m.rotation.inverse()).scaled_axis() / (2.0 * h);
             let column = jacobian.column(c);
             for r in 0..3 {
-                assert!((column[r] - linear[r]).abs() < 1e-6, "linear row {r} col {c}");
-                assert!((column[r + 3] - angular[r]).abs() < 1e-6, "angular row {r} col {c}");
+                assert!(
+                    (column[r] - linear[r]).abs() < 1e-6,
+                    "linear row {r} col {c}"
+                );
+                assert!(
+                    (column[r + 3] - angular[r]).abs() < 1e-6,
+                    "angular row {r} col {c}"
+                );
             }
         }
-        let full = model.link_pose(&[q.clone(), vec![0.0]].concat(), tcp).expect("fk");
+        let full = model
+            .link_pose(&[q.clone(), vec![0.0]].concat(), tcp)
+            .expect("fk");
         assert!((full.translation.vector - pose.translation.vector).norm() < 1e-12);
     }
 }

@@ -2,7 +2,7 @@
 //! filters and batch determinism.
 
 use imagine_tamp::robot::{
-    IkConfig, IkError, IkMode, IkSolver, IkBatchStats, RobotModel, derive_seed, ik::AcceptAll,
+    IkBatchStats, IkConfig, IkError, IkMode, IkSolver, RobotModel, derive_seed, ik::AcceptAll,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use rand::SeedableRng;
@@ -69,10 +69,12 @@ fn solution_independently_verified_and_inside_limits() {
 fn unreachable_target_fails_with_best_error() {
     let model = RobotModel::panda();
     let tcp = model.link_id("panda_hand_tcp").expect("tcp");
-    let solver = IkSolver::new(&model, tcp).expect("solver").with_config(IkConfig {
-        max_attempts: 5,
-        ..IkConfig::default()
-    });
+    let solver = IkSolver::new(&model, tcp)
+        .expect("solver")
+        .with_config(IkConfig {
+            max_attempts: 5,
+            ..IkConfig::default()
+        });
     let far = Isometry3::translation(2.0, 0.0, 0.5);
     match solver.solve(&far, 5) {
         Err(IkError::NoSolution {
@@ -92,12 +94,17 @@ fn unreachable_target_fails_with_best_error() {
 fn position_only_mode_ignores_orientation() {
     let model = RobotModel::panda();
     let tcp = model.link_id("panda_hand_tcp").expect("tcp");
-    let solver = IkSolver::new(&model, tcp).expect("solver").with_config(IkConfig {
-        mode: IkMode::PositionOnly,
-        ..IkConfig::default()
-    });
+    let solver = IkSolver::new(&model, tcp)
+        .expect("solver")
+        .with_config(IkConfig {
+            mode: IkMode::PositionOnly,
+            ..IkConfig::default()
+        });
     // Pointing straight up at this spot is not required in position-only mode.
-    let target = Isometry3::from_parts(Translation3::new(0.4, -0.2, 0.5), UnitQuaternion::identity());
+    let target = Isometry3::from_parts(
+        Translation3::new(0.4, -0.2, 0.5),
+        UnitQuaternion::identity(),
+    );
     let solution = solver.solve(&target, 3).expect("position is reachable");
     let reached = model.link_pose(&solution.q, tcp).expect("fk");
     assert!((reached.translation.vector - target.translation.vector).norm() <= 1e-3);
@@ -162,7 +169,10 @@ fn batch_is_deterministic_across_thread_counts() {
     assert_eq!(one, three);
     // And each entry equals a sequential solve with the derived seed.
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(17, 4));
-    assert_eq!(one[4], solver.solve_with(&targets[4], None, &AcceptAll, &mut rng));
+    assert_eq!(
+        one[4],
+        solver.solve_with(&targets[4], None, &AcceptAll, &mut rng)
+    );
     assert!(IkBatchStats::of(&one).solved >= 39);
 }
 

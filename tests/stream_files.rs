@@ -1,6 +1,9 @@
 //! Stream files: PDDLStream's example corpus, malformed files with exact positions, cross-checks
 //! against a domain, and optimistic instantiation of the tamp-pick-place example end to end.
 
+// The helpers below are only called from tests; clippy's in-test allowance does not reach them.
+#![allow(clippy::panic)]
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 

@@ -81,7 +81,11 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
             }
         }
     }
-    Ok(ExitCode::from(if failed { EXIT_BAD_INPUT } else { EXIT_OK }))
+    Ok(ExitCode::from(if failed {
+        EXIT_BAD_INPUT
+    } else {
+        EXIT_OK
+    }))
 }
 
 fn lower_file(path: &std::path::Path) -> Lowered {
@@ -112,7 +116,11 @@ fn lower_file(path: &std::path::Path) -> Lowered {
 
 /// The domain a problem or stream file named `name` belongs to: the one with that name, or
 /// the only domain given (with a note saying the names differ).
-fn find_domain<'a>(name: &str, domains: &[&'a Domain], domain_files: usize) -> Option<(&'a Domain, bool)> {
+fn find_domain<'a>(
+    name: &str,
+    domains: &[&'a Domain],
+    domain_files: usize,
+) -> Option<(&'a Domain, bool)> {
     if let Some(d) = domains.iter().find(|d| d.name.text == name) {
         return Some((d, true));
     }
@@ -123,7 +131,10 @@ fn find_domain<'a>(name: &str, domains: &[&'a Domain], domain_files: usize) -> O
 }
 
 fn count(diagnostics: &[Diagnostic], severity: Severity) -> usize {
-    diagnostics.iter().filter(|d| d.severity == severity).count()
+    diagnostics
+        .iter()
+        .filter(|d| d.severity == severity)
+        .count()
 }
 
 fn plural(n: usize, word: &str) -> String {

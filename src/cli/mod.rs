@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 mod check;
 mod plan;
 mod render;
+mod robot;
 mod validate;
 
 /// Exit status: success.
@@ -38,6 +39,8 @@ enum Command {
     Plan(plan::PlanArgs),
     /// Validate a plan file against a domain and problem (prints `valid, cost C`).
     Validate(validate::ValidateArgs),
+    /// Inspect a robot (URDF or `panda`): summary, forward kinematics (--fk) or IK (--ik).
+    Robot(robot::RobotArgs),
 }
 
 /// Runs the parsed command line.
@@ -47,5 +50,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Render(args) => render::run(args),
         Command::Plan(args) => plan::run(args),
         Command::Validate(args) => validate::run(args),
+        Command::Robot(args) => robot::run(args),
     }
 }

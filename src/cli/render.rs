@@ -11,7 +11,9 @@ use imagine_tamp::geometry::{FixtureKind, Scene};
 use imagine_tamp::render::viewpoints::{
     ViewpointLayout, ViewpointOptions, scene_viewpoints, target_point,
 };
-use imagine_tamp::render::{PreparedScene, RenderFilter, Viewpoint, segmentation_image, shaded_image};
+use imagine_tamp::render::{
+    PreparedScene, RenderFilter, Viewpoint, segmentation_image, shaded_image,
+};
 
 /// Arguments of `render`.
 #[derive(Debug, Args)]

@@ -98,7 +98,10 @@ pub fn detect_kind(file: &Arc<SourceFile>) -> Result<FileKind, Diagnostic> {
         _ => {
             return Err(lw.error(
                 first.span,
-                format!("missing `(define`: expected {shape}, found {}", describe(first)),
+                format!(
+                    "missing `(define`: expected {shape}, found {}",
+                    describe(first)
+                ),
             ));
         }
     };
@@ -131,7 +134,10 @@ mod tests {
     #[test]
     fn kinds_are_detected_by_header() {
         assert_eq!(kind("(define (domain d))").unwrap(), FileKind::Domain);
-        assert_eq!(kind("; c\n(DEFINE (Problem p) (:domain d))").unwrap(), FileKind::Problem);
+        assert_eq!(
+            kind("; c\n(DEFINE (Problem p) (:domain d))").unwrap(),
+            FileKind::Problem
+        );
         assert_eq!(kind("(define (stream s))").unwrap(), FileKind::Stream);
     }
 
@@ -139,7 +145,11 @@ mod tests {
     fn bad_headers_are_positioned() {
         let err = kind("\n\n(define (plan x))").unwrap_err();
         assert_eq!(err.line_col(), (3, 9));
-        assert!(err.message.starts_with("unknown file kind"), "{}", err.message);
+        assert!(
+            err.message.starts_with("unknown file kind"),
+            "{}",
+            err.message
+        );
         let err = kind("").unwrap_err();
         assert!(err.message.starts_with("empty file"));
         let err = kind("(domain x)").unwrap_err();

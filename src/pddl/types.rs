@@ -78,9 +78,10 @@ impl TypeTable {
     /// members of `either`s). Used to reject only arguments that can never match.
     pub fn overlaps(&self, a: &TypeRef, b: &TypeRef) -> bool {
         let bs = type_names(b);
-        type_names(a)
-            .into_iter()
-            .any(|x| bs.iter().any(|y| self.is_subtype(x, y) || self.is_subtype(y, x)))
+        type_names(a).into_iter().any(|x| {
+            bs.iter()
+                .any(|y| self.is_subtype(x, y) || self.is_subtype(y, x))
+        })
     }
 
     /// True if `name` is `object` or a declared type (or a parent mentioned in `:types`).
@@ -336,7 +337,10 @@ mod tests {
 
     #[test]
     fn cycles_and_unknown_parents_do_not_loop() {
-        let d = domain(&[("a", named("b")), ("b", named("a")), ("c", named("ghost"))], &[]);
+        let d = domain(
+            &[("a", named("b")), ("b", named("a")), ("c", named("ghost"))],
+            &[],
+        );
         let t = TypeTable::new(&d);
         assert!(t.is_subtype("a", "b") && t.is_subtype("b", "a"));
         assert!(t.is_subtype("c", "ghost"));

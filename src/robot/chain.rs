@@ -55,18 +55,21 @@ impl KinematicChain {
             return Err(KinematicsError::UnknownLink(name(tip)));
         }
         let path = model.path_from_root(tip);
-        let start = path
-            .iter()
-            .position(|&l| l == base)
-            .ok_or_else(|| KinematicsError::NotAncestor {
-                base: name(base),
-                tip: name(tip),
-            })?;
+        let start =
+            path.iter()
+                .position(|&l| l == base)
+                .ok_or_else(|| KinematicsError::NotAncestor {
+                    base: name(base),
+                    tip: name(tip),
+                })?;
         let mut joints = Vec::new();
         let mut variables: Vec<usize> = Vec::new();
         let mut accumulated = Isometry3::identity();
         for &link in &path[start + 1..] {
-            let Some(joint) = model.link(link).and_then(|l| l.parent_joint).and_then(|j| model.joint(j))
+            let Some(joint) = model
+                .link(link)
+                .and_then(|l| l.parent_joint)
+                .and_then(|j| model.joint(j))
             else {
                 continue;
             };
@@ -102,7 +105,12 @@ impl KinematicChain {
         let model_limits = model.joint_limits();
         let limits = variables
             .iter()
-            .map(|&v| model_limits.get(v).copied().unwrap_or((f64::NEG_INFINITY, f64::INFINITY)))
+            .map(|&v| {
+                model_limits
+                    .get(v)
+                    .copied()
+                    .unwrap_or((f64::NEG_INFINITY, f64::INFINITY))
+            })
             .collect();
         Ok(KinematicChain {
             base,

@@ -383,7 +383,10 @@ struct Descent {
 
 /// Position error (target − current) and rotation error as a world-frame rotation vector.
 #[inline]
-pub fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+pub fn pose_error(
+    target: &Isometry3<f64>,
+    current: &Isometry3<f64>,
+) -> (Vector3<f64>, Vector3<f64>) {
     let position = target.translation.vector - current.translation.vector;
     let rotation = (target.rotation * current.rotation.inverse()).scaled_axis();
     (position, rotation)
@@ -391,7 +394,12 @@ pub fn pose_error(target: &Isometry3<f64>, current: &Isometry3<f64>) -> (Vector3
 
 /// `step = Jᵀ (J Jᵀ + λ I)⁻¹ e`; false when the system is not positive definite.
 #[inline]
-fn damped_step(jacobian: &Matrix6xX<f64>, error: &Vector6<f64>, damping: f64, step: &mut [f64]) -> bool {
+fn damped_step(
+    jacobian: &Matrix6xX<f64>,
+    error: &Vector6<f64>,
+    damping: f64,
+    step: &mut [f64],
+) -> bool {
     let mut normal = Matrix6::<f64>::zeros();
     for k in 0..jacobian.ncols() {
         let column: Vector6<f64> = jacobian.fixed_view::<6, 1>(0, k).into_owned();

@@ -52,14 +52,21 @@ pub fn parse_obj(text: &str) -> Result<Vec<Point3<f64>>, String> {
         if fields.next() != Some("v") {
             continue;
         }
-        let coords: Vec<f64> = fields.take(3).map(str::parse).collect::<Result<_, _>>().map_err(
-            |e| format!("line {}: bad vertex coordinate: {e}", number + 1),
-        )?;
+        let coords: Vec<f64> = fields
+            .take(3)
+            .map(str::parse)
+            .collect::<Result<_, _>>()
+            .map_err(|e| format!("line {}: bad vertex coordinate: {e}", number + 1))?;
         match coords.as_slice() {
             [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => {
                 vertices.push(Point3::new(*x, *y, *z))
             }
-            _ => return Err(format!("line {}: a vertex needs three finite coordinates", number + 1)),
+            _ => {
+                return Err(format!(
+                    "line {}: a vertex needs three finite coordinates",
+                    number + 1
+                ));
+            }
         }
     }
     Ok(vertices)
@@ -77,7 +84,9 @@ pub fn parse_stl(bytes: &[u8]) -> Result<Vec<Point3<f64>>, String> {
     let text = std::str::from_utf8(bytes)
         .map_err(|_| "neither a binary STL (size mismatch) nor ASCII text".to_string())?;
     if !text.trim_start().starts_with("solid") {
-        return Err("not an STL file (no `solid` header, size does not match binary layout)".into());
+        return Err(
+            "not an STL file (no `solid` header, size does not match binary layout)".into(),
+        );
     }
     let mut vertices = Vec::new();
     for (number, line) in text.lines().enumerate() {
@@ -85,14 +94,21 @@ pub fn parse_stl(bytes: &[u8]) -> Result<Vec<Point3<f64>>, String> {
         if fields.next() != Some("vertex") {
             continue;
         }
-        let coords: Vec<f64> = fields.take(3).map(str::parse).collect::<Result<_, _>>().map_err(
-            |e| format!("line {}: bad vertex coordinate: {e}", number + 1),
-        )?;
+        let coords: Vec<f64> = fields
+            .take(3)
+            .map(str::parse)
+            .collect::<Result<_, _>>()
+            .map_err(|e| format!("line {}: bad vertex coordinate: {e}", number + 1))?;
         match coords.as_slice() {
             [x, y, z] if x.is_finite() && y.is_finite() && z.is_finite() => {
                 vertices.push(Point3::new(*x, *y, *z))
             }
-            _ => return Err(format!("line {}: a vertex needs three finite coordinates", number + 1)),
+            _ => {
+                return Err(format!(
+                    "line {}: a vertex needs three finite coordinates",
+                    number + 1
+                ));
+            }
         }
     }
     Ok(vertices)

@@ -290,7 +290,9 @@ impl RobotModel {
         let mut specs: Vec<Option<LinkSpec>> = link_specs.into_iter().map(Some).collect();
         let mut links: Vec<Link> = Vec::with_capacity(order.len());
         for &old in &order {
-            let spec = specs[old].take().ok_or_else(|| RobotError::Empty { file: file() })?;
+            let spec = specs[old]
+                .take()
+                .ok_or_else(|| RobotError::Empty { file: file() })?;
             links.push(Link {
                 name: spec.name,
                 parent_joint: parent_of[old].map(|j| JointId(new_joint_of[j])),
@@ -335,7 +337,9 @@ impl RobotModel {
                 return Err(invalid("a fixed joint cannot mimic another joint".into()));
             }
             let Some(&target_old) = joint_names.get(target.as_str()) else {
-                return Err(invalid(format!("mimics joint `{target}`, which is not defined")));
+                return Err(invalid(format!(
+                    "mimics joint `{target}`, which is not defined"
+                )));
             };
             let target_id = JointId(new_joint_of[target_old]);
             let target_joint = &joints[target_id.0];
@@ -483,7 +487,10 @@ impl RobotModel {
 
     /// Adds link pairs to the self-collision ignore list (pairs naming unknown links are skipped
     /// and returned).
-    pub fn add_self_collision_ignore<'a>(&mut self, pairs: &[(&'a str, &'a str)]) -> Vec<(&'a str, &'a str)> {
+    pub fn add_self_collision_ignore<'a>(
+        &mut self,
+        pairs: &[(&'a str, &'a str)],
+    ) -> Vec<(&'a str, &'a str)> {
         let mut unknown = Vec::new();
         for &(a, b) in pairs {
             match (self.link_id(a), self.link_id(b)) {
@@ -514,8 +521,7 @@ impl RobotModel {
     /// Whether every value lies within its limits (inclusive, with `tolerance`).
     pub fn within_limits(&self, q: &[f64], tolerance: f64) -> bool {
         q.len() == self.dof()
-            && q
-                .iter()
+            && q.iter()
                 .zip(&self.limits)
                 .all(|(v, (lo, hi))| *v >= lo - tolerance && *v <= hi + tolerance)
     }
@@ -529,12 +535,18 @@ impl RobotModel {
 
     /// A configuration inside the limits: 0 where 0 is allowed, else the nearest limit.
     pub fn neutral_configuration(&self) -> Vec<f64> {
-        self.limits.iter().map(|(lo, hi)| 0.0_f64.clamp(*lo, *hi)).collect()
+        self.limits
+            .iter()
+            .map(|(lo, hi)| 0.0_f64.clamp(*lo, *hi))
+            .collect()
     }
 
     /// A configuration drawn uniformly within the limits (continuous joints: within ±π).
     pub fn random_configuration<R: Rng + ?Sized>(&self, rng: &mut R) -> Vec<f64> {
-        self.limits.iter().map(|&(lo, hi)| sample_in(rng, lo, hi)).collect()
+        self.limits
+            .iter()
+            .map(|&(lo, hi)| sample_in(rng, lo, hi))
+            .collect()
     }
 
     /// World pose (root frame) of every link, indexed by `LinkId.0`.
@@ -586,7 +598,9 @@ impl RobotModel {
                 break;
             }
             path.push(l);
-            current = self.links[l.0].parent_joint.map(|j| self.joints[j.0].parent);
+            current = self.links[l.0]
+                .parent_joint
+                .map(|j| self.joints[j.0].parent);
         }
         path.reverse();
         path
@@ -594,9 +608,21 @@ impl RobotModel {
 }
 
 pub(crate) fn sample_in<R: Rng + ?Sized>(rng: &mut R, lo: f64, hi: f64) -> f64 {
-    let lo = if lo.is_finite() { lo } else { -std::f64::consts::PI };
-    let hi = if hi.is_finite() { hi } else { std::f64::consts::PI };
-    if hi > lo { rng.random_range(lo..=hi) } else { lo }
+    let lo = if lo.is_finite() {
+        lo
+    } else {
+        -std::f64::consts::PI
+    };
+    let hi = if hi.is_finite() {
+        hi
+    } else {
+        std::f64::consts::PI
+    };
+    if hi > lo {
+        rng.random_range(lo..=hi)
+    } else {
+        lo
+    }
 }
 
 fn validate_joint(

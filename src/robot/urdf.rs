@@ -153,7 +153,9 @@ impl UrdfLoader {
             if v.is_finite() && v > 0.0 {
                 Ok(v)
             } else {
-                Err(invalid(format!("{name} must be positive and finite, got {v}")))
+                Err(invalid(format!(
+                    "{name} must be positive and finite, got {v}"
+                )))
             }
         };
         let primitive = |shape| LinkGeometry {
@@ -223,8 +225,19 @@ impl UrdfLoader {
                     MeshPolicy::Require => return Err(problem),
                     MeshPolicy::FallbackToPrimitive => {
                         let radius = fallback_radius(&origin, context.child_offsets);
+                        let what = match &problem {
+                            RobotError::MeshNotFound {
+                                file,
+                                link,
+                                uri,
+                                tried,
+                            } => format!(
+                                "{file}: link `{link}`: mesh `{uri}` not found (looked in: {tried})"
+                            ),
+                            other => other.to_string(),
+                        };
                         warnings.push(format!(
-                            "{problem}; using a bounding sphere of radius {radius:.3} m instead"
+                            "{what}; using a bounding sphere of radius {radius:.3} m instead"
                         ));
                         let center = fallback_center(&origin, context.child_offsets);
                         LinkGeometry {
@@ -404,12 +417,18 @@ fn check_structure(text: &str, source: &str) -> Result<(), RobotError> {
     }
     for (index, link) in root.get_children("link", None).enumerate() {
         if link.get_attribute("name", None).is_none() {
-            return Err(malformed(format!("<link> number {} has no name", index + 1)));
+            return Err(malformed(format!(
+                "<link> number {} has no name",
+                index + 1
+            )));
         }
     }
     for (index, joint) in root.get_children("joint", None).enumerate() {
         let Some(name) = joint.get_attribute("name", None) else {
-            return Err(malformed(format!("<joint> number {} has no name", index + 1)));
+            return Err(malformed(format!(
+                "<joint> number {} has no name",
+                index + 1
+            )));
         };
         let Some(kind) = joint.get_attribute("type", None) else {
             return Err(malformed(format!("joint `{name}` has no type attribute")));

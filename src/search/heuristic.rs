@@ -107,6 +107,11 @@ impl Heuristic {
     pub fn evaluate(&mut self, state: &StateBits) -> f64 {
         self.state_facts.clear();
         self.state_facts.extend(state.iter().map(|a| a as u32));
+        for &(atom, fact) in &self.relaxed.negated {
+            if !state.contains(atom as usize) {
+                self.state_facts.push(fact);
+            }
+        }
         self.state_facts.push(self.relaxed.true_fact());
         match self.kind {
             HeuristicKind::Blind => 0.0,

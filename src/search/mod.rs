@@ -6,6 +6,7 @@
 //! enumerated best-first over a prefix tree in nondecreasing cost; the bound grows until K
 //! plans are found or none remain.
 
+pub mod axioms;
 pub mod error;
 pub mod heuristic;
 pub mod limits;
@@ -20,6 +21,7 @@ mod top_k;
 #[cfg(test)]
 mod test_tasks;
 
+pub use axioms::AxiomEvaluator;
 pub use error::SearchError;
 pub use heuristic::{Heuristic, HeuristicKind};
 pub use limits::{LimitReached, SearchLimits};

@@ -30,7 +30,12 @@ pub struct RelaxedOperator {
     pub origin: RelaxedOrigin,
 }
 
-/// The relaxed task over facts `0..atoms` plus the artificial `TRUE` and `GOAL` facts.
+/// The relaxed task over facts `0..atoms`, then one "atom is false" fact per fluent atom
+/// that occurs negated in a condition (made true by the operators that delete it), then
+/// the artificial `TRUE` and `GOAL` facts. Tracking negated atoms keeps goals such as
+/// `(not (ispoint p))` informative without losing admissibility: a real plan makes `¬a`
+/// true only by deleting `a`.
+
 #[derive(Clone, Debug)]
 pub struct RelaxedTask {
     /// Number of facts, artificial ones included.
@@ -48,6 +53,10 @@ pub struct RelaxedTask {
     /// True when some action effect is conditional (one action may then fire several
     /// relaxed operators, which LM-cut would charge twice).
     pub has_conditional_effects: bool,
+    /// `negated_fact[a]`: the fact standing for `¬a`, if `a` occurs negated.
+    pub negated_fact: Vec<Option<u32>>,
+    /// `(atom, fact)` for every tracked negated atom.
+    pub negated: Vec<(u32, u32)>,
 }
 
 impl RelaxedTask {
@@ -64,9 +73,48 @@ impl RelaxedTask {
     /// Builds the relaxation of `task`.
     pub fn new(task: &GroundTask) -> Self {
         let atoms = task.atoms.len();
-        let true_fact = atoms as u32;
-        let goal_fact = atoms as u32 + 1;
-        let num_facts = atoms + 2;
+        let mut negated_fact: Vec<Option<u32>> = vec![None; atoms];
+        let mut negated = Vec::new();
+        {
+            let mut note = |c: &crate::task::Conjunction| {
+                for a in &c.neg {
+                    let i = a.index();
+                    if !task.atoms[i].derived && negated_fact[i].is_none() {
+                        let f = (atoms + negated.len()) as u32;
+                        negated_fact[i] = Some(f);
+                        negated.push((a.0, f));
+                    }
+                }
+            };
+            note(&task.goal);
+            for action in &task.actions {
+                note(&action.precondition);
+                for e in &action.effects {
+                    note(&e.condition);
+                }
+            }
+            for ax in task.axiom_layers.iter().flatten() {
+                note(&ax.body);
+            }
+        }
+        let base_facts = atoms + negated.len();
+        let true_fact = base_facts as u32;
+        let goal_fact = base_facts as u32 + 1;
+        let num_facts = base_facts + 2;
+        let lits = |c: &crate::task::Conjunction| -> Vec<u32> {
+            c.pos
+                .iter()
+                .map(|a| a.0)
+                .chain(c.neg.iter().filter_map(|a| negated_fact[a.index()]))
+                .collect()
+        };
+        let adds = |e: &crate::task::CondEffect| -> Vec<u32> {
+            e.add
+                .iter()
+                .map(|a| a.0)
+                .chain(e.del.iter().filter_map(|a| negated_fact[a.index()]))
+                .collect()
+        };
         let norm = |v: &mut Vec<u32>| {
             v.sort_unstable();
             v.dedup();
@@ -78,21 +126,21 @@ impl RelaxedTask {
         let mut has_conditional_effects = false;
         for (i, action) in task.actions.iter().enumerate() {
             let cost = action_cost(task, action);
-            let base: Vec<u32> = action.precondition.pos.iter().map(|a| a.0).collect();
+            let base = lits(&action.precondition);
             let mut unconditional_add = Vec::new();
             for e in &action.effects {
                 if e.condition.is_empty() {
-                    unconditional_add.extend(e.add.iter().map(|a| a.0));
+                    unconditional_add.extend(adds(e));
                     continue;
                 }
                 has_conditional_effects = true;
-                if e.add.is_empty() {
+                let mut add = adds(e);
+                if add.is_empty() {
                     continue;
                 }
                 let mut pre = base.clone();
-                pre.extend(e.condition.pos.iter().map(|a| a.0));
+                pre.extend(lits(&e.condition));
                 norm(&mut pre);
-                let mut add: Vec<u32> = e.add.iter().map(|a| a.0).collect();
                 add.sort_unstable();
                 add.dedup();
                 ops.push(RelaxedOperator {
@@ -117,7 +165,7 @@ impl RelaxedTask {
         }
         for layer in &task.axiom_layers {
             for ax in layer {
-                let mut pre: Vec<u32> = ax.body.pos.iter().map(|a| a.0).collect();
+                let mut pre = lits(&ax.body);
                 norm(&mut pre);
                 ops.push(RelaxedOperator {
                     pre,
@@ -127,7 +175,7 @@ impl RelaxedTask {
                 });
             }
         }
-        let mut goal_pre: Vec<u32> = task.goal.pos.iter().map(|a| a.0).collect();
+        let mut goal_pre = lits(&task.goal);
         norm(&mut goal_pre);
         ops.push(RelaxedOperator {
             pre: goal_pre,
@@ -145,6 +193,8 @@ impl RelaxedTask {
             add_start,
             add_ops,
             has_conditional_effects,
+            negated_fact,
+            negated,
         }
     }
 

@@ -4,6 +4,7 @@
 
 use std::collections::BinaryHeap;
 
+use super::axioms::AxiomEvaluator;
 use super::heuristic::Heuristic;
 use super::limits::{Budget, LimitReached};
 use super::queue::{NodeEntry, within};
@@ -36,6 +37,7 @@ pub(crate) struct Transition {
 pub(crate) struct StateSpace<'t> {
     task: &'t GroundTask,
     successors: SuccessorGenerator,
+    axioms: AxiomEvaluator,
     heuristic: Heuristic,
     registry: StateRegistry,
     record_transitions: bool,
@@ -77,6 +79,7 @@ impl<'t> StateSpace<'t> {
         let mut space = StateSpace {
             task,
             successors: SuccessorGenerator::new(task),
+            axioms: AxiomEvaluator::new(task),
             heuristic,
             registry: StateRegistry::new(width.div_ceil(64)),
             record_transitions,
@@ -228,7 +231,7 @@ impl<'t> StateSpace<'t> {
         let task = self.task;
         for &a in &applicable {
             let action = &task.actions[a.index()];
-            apply_into(task, action, &self.current, &mut self.next);
+            apply_into(&mut self.axioms, action, &self.current, &mut self.next);
             self.generated += 1;
             let t = self.register_next();
             let cost = action_cost(task, action);

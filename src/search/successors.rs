@@ -1,6 +1,7 @@
 //! Successor generation: actions indexed by one positive precondition atom, so a state only
 //! looks at actions whose index atom it contains.
 
+use super::axioms::AxiomEvaluator;
 use crate::task::{ActionId, GroundAction, GroundTask, StateBits};
 
 /// Finds the actions applicable in a state without scanning every action.
@@ -88,8 +89,13 @@ impl SuccessorGenerator {
 }
 
 /// Writes the successor of `state` under `action` into `next` (same width), derived atoms
-/// completed. Equivalent to [`GroundTask::apply`] without allocating.
-pub fn apply_into(task: &GroundTask, action: &GroundAction, state: &StateBits, next: &mut StateBits) {
+/// completed by `axioms`. Equivalent to [`GroundTask::apply`] without allocating.
+pub fn apply_into(
+    axioms: &mut AxiomEvaluator,
+    action: &GroundAction,
+    state: &StateBits,
+    next: &mut StateBits,
+) {
     next.words_mut().copy_from_slice(state.words());
     // Conditions are read in the old state; every delete happens before any add.
     for e in &action.effects {
@@ -106,7 +112,7 @@ pub fn apply_into(task: &GroundTask, action: &GroundAction, state: &StateBits, n
             }
         }
     }
-    task.complete_derived(next);
+    axioms.complete(next);
 }
 
 /// The cost search charges for `action`: its cost in a task with costs, 1 otherwise.

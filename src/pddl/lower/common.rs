@@ -88,7 +88,12 @@ impl Lowerer {
 
     /// Remembers that `construct` (e.g. "`exists`") at `span` needs `requirement`; a
     /// warning is emitted later if the file does not declare it.
-    pub(crate) fn use_feature(&mut self, requirement: Requirement, span: Span, construct: &'static str) {
+    pub(crate) fn use_feature(
+        &mut self,
+        requirement: Requirement,
+        span: Span,
+        construct: &'static str,
+    ) {
         if !self.features.iter().any(|(r, _, _)| *r == requirement) {
             self.features.push((requirement, span, construct));
         }
@@ -236,7 +241,9 @@ pub(crate) fn parse_number(text: &str) -> Option<f64> {
     let body = text.strip_prefix(['-', '+']).unwrap_or(text);
     let well_formed = !body.is_empty()
         && body.chars().any(|c| c.is_ascii_digit())
-        && body.chars().all(|c| c.is_ascii_digit() || c == '.' || c == 'e' || c == '-' || c == '+')
+        && body
+            .chars()
+            .all(|c| c.is_ascii_digit() || c == '.' || c == 'e' || c == '-' || c == '+')
         && body.starts_with(|c: char| c.is_ascii_digit() || c == '.');
     if !well_formed {
         return None;
@@ -276,7 +283,11 @@ pub(crate) fn lower_type_ref(lw: &mut Lowerer, sx: &Sexpr) -> Lowered<TypeRef> {
                 return Err(expected(lw, sx, "a type name or `(either TYPE ...)`"));
             };
             if !head.is_atom("either") {
-                return Err(expected(lw, head, "`either` (a type list reads `(either TYPE ...)`)"));
+                return Err(expected(
+                    lw,
+                    head,
+                    "`either` (a type list reads `(either TYPE ...)`)",
+                ));
             }
             let mut names: Vec<Name> = Vec::new();
             for item in &items[1..] {
@@ -286,16 +297,18 @@ pub(crate) fn lower_type_ref(lw: &mut Lowerer, sx: &Sexpr) -> Lowered<TypeRef> {
                 }
             }
             match names.len() {
-                0 => Err(expected_at_end(lw, sx.span, "at least one type inside `either`")),
-                1 => Ok(names
-                    .pop()
-                    .map_or(TypeRef::Object, |n| {
-                        if n.text == crate::pddl::types::OBJECT {
-                            TypeRef::Object
-                        } else {
-                            TypeRef::Named(n)
-                        }
-                    })),
+                0 => Err(expected_at_end(
+                    lw,
+                    sx.span,
+                    "at least one type inside `either`",
+                )),
+                1 => Ok(names.pop().map_or(TypeRef::Object, |n| {
+                    if n.text == crate::pddl::types::OBJECT {
+                        TypeRef::Object
+                    } else {
+                        TypeRef::Named(n)
+                    }
+                })),
                 _ => Ok(TypeRef::Either(names)),
             }
         }
@@ -347,7 +360,11 @@ pub(crate) fn lower_typed_list(
 }
 
 /// A parameter list `(?x - t ?y)`: a list of typed variables, without duplicates.
-pub(crate) fn lower_parameters(lw: &mut Lowerer, sx: &Sexpr, what: &str) -> Lowered<Vec<Parameter>> {
+pub(crate) fn lower_parameters(
+    lw: &mut Lowerer,
+    sx: &Sexpr,
+    what: &str,
+) -> Lowered<Vec<Parameter>> {
     let items = expect_list(lw, sx, what)?;
     lower_parameter_list(lw, items)
 }
@@ -371,7 +388,9 @@ pub(crate) fn lower_parameter_list(lw: &mut Lowerer, items: &[Sexpr]) -> Lowered
 /// A term: a variable `?x` or a constant/object name.
 pub(crate) fn lower_term(lw: &Lowerer, sx: &Sexpr) -> Lowered<Term> {
     match sx.as_atom() {
-        Some(a) if is_variable(a) => expect_variable(lw, sx, "a variable or constant").map(Term::Variable),
+        Some(a) if is_variable(a) => {
+            expect_variable(lw, sx, "a variable or constant").map(Term::Variable)
+        }
         Some(_) => expect_symbol(lw, sx, "a variable or constant").map(Term::Constant),
         None => Err(expected(lw, sx, "a variable or constant")),
     }
@@ -421,25 +440,48 @@ pub(crate) fn lower_define<'s>(
     let items = match first.as_list() {
         Some(items) if items.first().is_some_and(|h| h.is_atom("define")) => items,
         _ => {
-            return Err(lw
-                .error(first.span, format!("missing `(define`: expected {shape}, found {}", describe(first))));
+            return Err(lw.error(
+                first.span,
+                format!(
+                    "missing `(define`: expected {shape}, found {}",
+                    describe(first)
+                ),
+            ));
         }
     };
     if let Some(extra) = top.get(1) {
         return Err(lw
-            .error(extra.span, format!("unexpected content after the `(define ...)`: {}", describe(extra)))
+            .error(
+                extra.span,
+                format!(
+                    "unexpected content after the `(define ...)`: {}",
+                    describe(extra)
+                ),
+            )
             .with_note("a file holds exactly one `(define ...)`"));
     }
     let Some(header) = items.get(1) else {
-        return Err(expected_at_end(lw, first.span, &format!("the {kind} name `({kind} NAME)`"))
-            .with_message(format!("missing {kind} name: expected `({kind} NAME)` after `define`")));
+        return Err(
+            expected_at_end(lw, first.span, &format!("the {kind} name `({kind} NAME)`"))
+                .with_message(format!(
+                    "missing {kind} name: expected `({kind} NAME)` after `define`"
+                )),
+        );
     };
     let header_items = match header.as_list() {
-        Some(h) if h.first().is_some_and(|w| w.as_atom().is_some_and(|a| !is_keyword(a))) => h,
+        Some(h)
+            if h.first()
+                .is_some_and(|w| w.as_atom().is_some_and(|a| !is_keyword(a))) =>
+        {
+            h
+        }
         _ => {
             return Err(lw.error(
                 header.span,
-                format!("missing {kind} name: expected `({kind} NAME)`, found {}", describe(header)),
+                format!(
+                    "missing {kind} name: expected `({kind} NAME)`, found {}",
+                    describe(header)
+                ),
             ));
         }
     };
@@ -456,7 +498,10 @@ pub(crate) fn lower_define<'s>(
         ));
     }
     let Some(name_sx) = header_items.get(1) else {
-        return Err(lw.error(header.span, format!("missing {kind} name: expected `({kind} NAME)`")));
+        return Err(lw.error(
+            header.span,
+            format!("missing {kind} name: expected `({kind} NAME)`"),
+        ));
     };
     let name = expect_symbol(lw, name_sx, &format!("a {kind} name"))?;
     if let Some(extra) = header_items.get(2) {
@@ -467,7 +512,11 @@ pub(crate) fn lower_define<'s>(
 
 /// A section `(:KEYWORD ...)`: its keyword (lower-cased, with the colon) and the items after
 /// it, or "expected a section `(:KEYWORD ...)`".
-pub(crate) fn section<'s>(lw: &Lowerer, sx: &'s Sexpr, in_what: &str) -> Lowered<(Name, &'s [Sexpr])> {
+pub(crate) fn section<'s>(
+    lw: &Lowerer,
+    sx: &'s Sexpr,
+    in_what: &str,
+) -> Lowered<(Name, &'s [Sexpr])> {
     let what = format!("a {in_what} section `(:KEYWORD ...)`");
     let items = expect_list(lw, sx, &what)?;
     match items.first().and_then(Sexpr::as_atom) {
@@ -477,6 +526,7 @@ pub(crate) fn section<'s>(lw: &Lowerer, sx: &'s Sexpr, in_what: &str) -> Lowered
 }
 
 /// One `:key value` pair of a keyword body (`:parameters (...) :effect (...)`).
+#[derive(Debug)]
 pub(crate) struct KeyValue<'s> {
     /// The keyword with its colon.
     pub(crate) key: Name,
@@ -499,7 +549,13 @@ pub(crate) fn key_values<'s>(
         let item = &items[i];
         let key = match item.as_atom() {
             Some(k) if is_keyword(k) => Name::new(k, item.span),
-            _ => return Err(expected(lw, item, &format!("a keyword ({})", one_of(allowed)))),
+            _ => {
+                return Err(expected(
+                    lw,
+                    item,
+                    &format!("a keyword ({})", one_of(allowed)),
+                ));
+            }
         };
         if !allowed.contains(&key.as_str()) {
             return Err(lw
@@ -514,10 +570,21 @@ pub(crate) fn key_values<'s>(
         let value = match items.get(i + 1) {
             Some(v) if !v.as_atom().is_some_and(is_keyword) => v,
             Some(v) => {
-                return Err(lw.error(v.span, format!("expected a value after `{}`, found {}", key.text, describe(v))));
+                return Err(lw.error(
+                    v.span,
+                    format!(
+                        "expected a value after `{}`, found {}",
+                        key.text,
+                        describe(v)
+                    ),
+                ));
             }
             None => {
-                return Err(expected_at_end(lw, parent, &format!("a value after `{}`", key.text)));
+                return Err(expected_at_end(
+                    lw,
+                    parent,
+                    &format!("a value after `{}`", key.text),
+                ));
             }
         };
         out.push(KeyValue { key, value });
@@ -694,7 +761,10 @@ pub(crate) fn check_term(
             let Some(ty) = scope.lookup(v.as_str()) else {
                 let d = lw.error(
                     v.span,
-                    format!("variable `{}` is not bound by a parameter or quantifier", v.text),
+                    format!(
+                        "variable `{}` is not bound by a parameter or quantifier",
+                        v.text
+                    ),
                 );
                 lw.report(d);
                 return;
@@ -728,7 +798,10 @@ pub(crate) fn check_term(
                         }
                     }
                     UnknownConstants::Error => {
-                        let d = lw.error(c.span, format!("undeclared {} `{}`", env.object_word, c.text));
+                        let d = lw.error(
+                            c.span,
+                            format!("undeclared {} `{}`", env.object_word, c.text),
+                        );
                         lw.report(d);
                     }
                 }
@@ -806,12 +879,23 @@ pub(crate) fn check_atom(
 ) {
     let Some(decl) = env.predicates.get(atom.predicate.as_str()) else {
         let d = lw
-            .error(atom.predicate.span, format!("undeclared predicate `{}`", atom.predicate.text))
+            .error(
+                atom.predicate.span,
+                format!("undeclared predicate `{}`", atom.predicate.text),
+            )
             .with_note("predicates must be declared in the domain's `(:predicates ...)`");
         lw.report(d);
         return;
     };
-    if !check_arity(lw, env, &atom.predicate, atom.span, &atom.args, &decl.params, decl.span) {
+    if !check_arity(
+        lw,
+        env,
+        &atom.predicate,
+        atom.span,
+        &atom.args,
+        &decl.params,
+        decl.span,
+    ) {
         return;
     }
     for (arg, param) in atom.args.iter().zip(&decl.params) {
@@ -831,7 +915,15 @@ pub(crate) fn check_function_term(
     let Some(decl) = env.functions.get(term.name.as_str()) else {
         return false;
     };
-    if check_arity(lw, env, &term.name, term.span, &term.args, &decl.params, decl.span) {
+    if check_arity(
+        lw,
+        env,
+        &term.name,
+        term.span,
+        &term.args,
+        &decl.params,
+        decl.span,
+    ) {
         for (arg, param) in term.args.iter().zip(&decl.params) {
             check_term(lw, env, scope, arg, Some(&param.ty), deferred);
         }
@@ -863,7 +955,11 @@ pub(crate) fn check_arity(
                 args.len()
             ),
         )
-        .with_note(format!("`{}` is declared at {}", name.text, env.declared_at(decl_span)));
+        .with_note(format!(
+            "`{}` is declared at {}",
+            name.text,
+            env.declared_at(decl_span)
+        ));
     lw.report(d);
     false
 }
@@ -901,10 +997,12 @@ mod tests {
     #[test]
     fn typed_list_errors_point_at_the_culprit() {
         let (mut lw, sx) = items("(?x - )");
-        let err = lower_typed_list(&mut lw, sx[0].as_list().unwrap(), ListOf::Variables).unwrap_err();
+        let err =
+            lower_typed_list(&mut lw, sx[0].as_list().unwrap(), ListOf::Variables).unwrap_err();
         assert_eq!(err.message, "expected a type after `-`, found end of list");
         let (mut lw, sx) = items("(?x y)");
-        let err = lower_typed_list(&mut lw, sx[0].as_list().unwrap(), ListOf::Variables).unwrap_err();
+        let err =
+            lower_typed_list(&mut lw, sx[0].as_list().unwrap(), ListOf::Variables).unwrap_err();
         assert_eq!(err.message, "expected a variable `?name`, found `y`");
         assert_eq!(err.line_col(), (1, 5));
     }
@@ -926,8 +1024,12 @@ mod tests {
         let err = key_values(&lw, list, sx[0].span, &[":a"], "part").unwrap_err();
         assert_eq!(err.message, "unknown part `:b`");
         let (lw, sx) = items("(:a)");
-        let err = key_values(&lw, sx[0].as_list().unwrap(), sx[0].span, &[":a"], "part").unwrap_err();
-        assert_eq!(err.message, "expected a value after `:a`, found end of list");
+        let err =
+            key_values(&lw, sx[0].as_list().unwrap(), sx[0].span, &[":a"], "part").unwrap_err();
+        assert_eq!(
+            err.message,
+            "expected a value after `:a`, found end of list"
+        );
     }
 
     #[test]

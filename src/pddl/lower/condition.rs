@@ -15,7 +15,10 @@ use super::common::{
 /// `(at start ...)`, `(at end ...)`, `(over all ...)`: temporal annotations. A plain atom
 /// `(at obj loc)` never has a list as its last argument, which tells them apart.
 pub(crate) fn is_temporal(items: &[Sexpr]) -> bool {
-    let timed = match (items.first().and_then(Sexpr::as_atom), items.get(1).and_then(Sexpr::as_atom)) {
+    let timed = match (
+        items.first().and_then(Sexpr::as_atom),
+        items.get(1).and_then(Sexpr::as_atom),
+    ) {
         (Some("at"), Some("start" | "end")) | (Some("over"), Some("all")) => true,
         _ => false,
     };
@@ -84,7 +87,11 @@ pub(crate) fn lower_condition(lw: &mut Lowerer, sx: &Sexpr) -> Lowered<Condition
         }
         "exists" | "forall" => {
             let [params, body] = exactly::<2>(lw, sx, word, args)?;
-            let params = lower_parameters(lw, params, &format!("a variable list `(?x - TYPE ...)` after `{word}`"))?;
+            let params = lower_parameters(
+                lw,
+                params,
+                &format!("a variable list `(?x - TYPE ...)` after `{word}`"),
+            )?;
             let body = lower_condition(lw, body)?;
             if word == "exists" {
                 lw.use_feature(Requirement::ExistentialPreconditions, head.span, "`exists`");
@@ -98,12 +105,20 @@ pub(crate) fn lower_condition(lw: &mut Lowerer, sx: &Sexpr) -> Lowered<Condition
             let [a, b] = exactly::<2>(lw, sx, word, args)?;
             if a.as_list().is_some() || b.as_list().is_some() {
                 // `(= (f ?x) 3)` compares a numeric fluent; `(= (f ?x) ?y)` an object fluent.
-                let numeric = [a, b]
+                let numeric = [a, b].iter().any(|t| {
+                    t.as_list().is_some_and(|l| {
+                        l.first()
+                            .is_some_and(|h| matches!(h.as_atom(), Some("+" | "-" | "*" | "/")))
+                    })
+                }) || [a, b]
                     .iter()
-                    .any(|t| t.as_list().is_some_and(|l| l.first().is_some_and(|h| matches!(h.as_atom(), Some("+" | "-" | "*" | "/")))))
-                    || [a, b].iter().any(|t| t.as_atom().and_then(super::common::parse_number).is_some())
+                    .any(|t| t.as_atom().and_then(super::common::parse_number).is_some())
                     || (a.as_list().is_some() && b.as_list().is_some());
-                let requirement = if numeric { "numeric-fluents" } else { "object-fluents" };
+                let requirement = if numeric {
+                    "numeric-fluents"
+                } else {
+                    "object-fluents"
+                };
                 return Err(lw.unsupported(head.span, requirement));
             }
             lw.use_feature(Requirement::Equality, head.span, "`=`");
@@ -138,10 +153,15 @@ fn exactly<'s, const N: usize>(
             _ => "",
         };
         let operands = if N == 1 { "operand" } else { "operands" };
-        let found = args.get(N).map_or(String::new(), |x| format!("; unexpected {}", describe(x)));
+        let found = args
+            .get(N)
+            .map_or(String::new(), |x| format!("; unexpected {}", describe(x)));
         lw.error(
             sx.span,
-            format!("`{word}` expects {N} {operands}, found {}{found}", args.len()),
+            format!(
+                "`{word}` expects {N} {operands}, found {}{found}",
+                args.len()
+            ),
         )
         .with_note(format!("expected {shape}"))
     })
@@ -220,13 +240,19 @@ mod tests {
         assert_eq!(err.line_col(), (1, 7));
         assert_eq!(lw.numeric_fluent_uses, 1);
         let (_, c) = lower("(= (loc ?a) ?b)");
-        assert_eq!(c.unwrap_err().message, "unsupported requirement :object-fluents");
+        assert_eq!(
+            c.unwrap_err().message,
+            "unsupported requirement :object-fluents"
+        );
     }
 
     #[test]
     fn temporal_annotations_differ_from_an_at_predicate() {
         let (_, c) = lower("(at start (p))");
-        assert_eq!(c.unwrap_err().message, "unsupported requirement :durative-actions");
+        assert_eq!(
+            c.unwrap_err().message,
+            "unsupported requirement :durative-actions"
+        );
         let (_, c) = lower("(at start end)");
         assert!(matches!(c.unwrap().kind, ConditionKind::Atom(_)));
     }
@@ -235,7 +261,10 @@ mod tests {
     fn wrong_operand_counts_say_what_was_expected() {
         let (_, c) = lower("(not (p) (q))");
         let err = c.unwrap_err();
-        assert_eq!(err.message, "`not` expects 1 operand, found 2; unexpected `(q)`");
+        assert_eq!(
+            err.message,
+            "`not` expects 1 operand, found 2; unexpected `(q)`"
+        );
         assert_eq!(err.notes, ["expected `(not CONDITION)`"]);
     }
 }

@@ -5,8 +5,8 @@ use std::collections::HashSet;
 use std::sync::Arc;
 
 use crate::pddl::ast::{
-    Action, Condition, ConditionKind, Domain, Effect, EffectKind, FunctionDecl, Name,
-    ObjectDecl, Parameter, PredicateDecl, Requirement, TypeDecl, TypeRef,
+    Action, Condition, ConditionKind, Domain, Effect, EffectKind, FunctionDecl, Name, ObjectDecl,
+    Parameter, PredicateDecl, Requirement, TypeDecl, TypeRef,
 };
 use crate::pddl::diagnostic::{Diagnostic, Diagnostics};
 use crate::pddl::sexpr::{self, Sexpr};
@@ -15,9 +15,9 @@ use crate::pddl::types::{OBJECT, TypeTable, type_names};
 
 use super::common::{
     Env, KeyValue, ListOf, Lowered, Lowerer, Scope, UnknownConstants, check_condition,
-    check_parameter_types, check_type_declared, expect_list, expect_symbol, expected,
-    key_values, lower_condition, lower_define, lower_parameter_list, lower_parameters, lower_typed_list, one_of,
-    section, split_glued_variables,
+    check_parameter_types, check_type_declared, expect_list, expect_symbol, expected, key_values,
+    lower_condition, lower_define, lower_parameter_list, lower_parameters, lower_typed_list,
+    one_of, section, split_glued_variables,
 };
 use super::effect::{EffectFindings, TOTAL_COST, check_effect, lower_effect};
 use super::requirements::{Declared, finish_requirements, lower_requirements};
@@ -103,12 +103,21 @@ fn lower_section(
     seen: &mut Vec<Name>,
 ) -> Lowered<()> {
     let (keyword, items) = section(lw, sx, "domain")?;
-    let once = [":requirements", ":types", ":constants", ":predicates", ":functions"];
+    let once = [
+        ":requirements",
+        ":types",
+        ":constants",
+        ":predicates",
+        ":functions",
+    ];
     if once.contains(&keyword.as_str()) {
         if let Some(first) = seen.iter().find(|k| k.text == keyword.text) {
             let note = format!("first given at {}", lw.position(first.span));
             return Err(lw
-                .error(keyword.span, format!("duplicate section `{}`", keyword.text))
+                .error(
+                    keyword.span,
+                    format!("duplicate section `{}`", keyword.text),
+                )
                 .with_note(note));
         }
         seen.push(keyword.clone());
@@ -131,7 +140,11 @@ fn lower_section(
         ":functions" => lower_functions(lw, items, domain),
         ":action" => {
             let action = lower_action(lw, sx, items)?;
-            if let Some(first) = domain.actions.iter().find(|a| a.name.text == action.name.text) {
+            if let Some(first) = domain
+                .actions
+                .iter()
+                .find(|a| a.name.text == action.name.text)
+            {
                 let first = first.name.clone();
                 duplicate(lw, "action", &action.name, &first);
             } else {
@@ -140,14 +153,21 @@ fn lower_section(
             Ok(())
         }
         ":derived" => {
-            lw.use_feature(Requirement::DerivedPredicates, keyword.span, "`(:derived ...)`");
+            lw.use_feature(
+                Requirement::DerivedPredicates,
+                keyword.span,
+                "`(:derived ...)`",
+            );
             lower_derived(lw, sx, items, domain)
         }
         ":durative-action" => Err(lw.unsupported(keyword.span, "durative-actions")),
         ":process" | ":event" => Err(lw.unsupported(keyword.span, "time")),
         ":constraints" => Err(lw.unsupported(keyword.span, "constraints")),
         _ => Err(lw
-            .error(keyword.span, format!("unknown domain section `{}`", keyword.text))
+            .error(
+                keyword.span,
+                format!("unknown domain section `{}`", keyword.text),
+            )
             .with_note(format!("expected one of {}", one_of(&DOMAIN_SECTIONS)))),
     }
 }
@@ -174,7 +194,10 @@ fn lower_types(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lowere
                 let d = Diagnostic::warning(
                     &lw.file,
                     name.span,
-                    format!("type `{}` is declared again with another parent; it gets both", name.text),
+                    format!(
+                        "type `{}` is declared again with another parent; it gets both",
+                        name.text
+                    ),
                 )
                 .with_note(note);
                 lw.report(d);
@@ -218,7 +241,11 @@ fn lower_predicates(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> L
     for sx in items {
         let list = expect_list(lw, sx, "a predicate declaration `(NAME ?x - TYPE ...)`")?;
         let Some(head) = list.first() else {
-            return Err(expected(lw, sx, "a predicate declaration `(NAME ?x - TYPE ...)`"));
+            return Err(expected(
+                lw,
+                sx,
+                "a predicate declaration `(NAME ?x - TYPE ...)`",
+            ));
         };
         let name = expect_symbol(lw, head, "a predicate name")?;
         let typed = lower_typed_list(lw, &list[1..], ListOf::Variables)?;
@@ -228,14 +255,21 @@ fn lower_predicates(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> L
             if params.iter().any(|p| p.var.text == var.text) {
                 lw.warn(
                     var.span,
-                    format!("variable `{}` appears twice in the declaration of `{}`", var.text, name.text),
+                    format!(
+                        "variable `{}` appears twice in the declaration of `{}`",
+                        var.text, name.text
+                    ),
                 );
             }
             params.push(Parameter { var, ty });
         }
         if let Some(first) = domain.predicates.iter().find(|p| p.name.text == name.text) {
             let same = first.params.len() == params.len()
-                && first.params.iter().zip(&params).all(|(a, b)| same_type(&a.ty, &b.ty));
+                && first
+                    .params
+                    .iter()
+                    .zip(&params)
+                    .all(|(a, b)| same_type(&a.ty, &b.ty));
             let first = first.name.clone();
             if same {
                 // An exact repeat (seen in PDDLStream examples) changes nothing.
@@ -301,7 +335,11 @@ fn lower_functions(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lo
 
 fn lower_action(lw: &mut Lowerer, sx: &Sexpr, items: &[Sexpr]) -> Lowered<Action> {
     let Some(name_sx) = items.first() else {
-        return Err(super::common::expected_at_end(lw, sx.span, "an action name"));
+        return Err(super::common::expected_at_end(
+            lw,
+            sx.span,
+            "an action name",
+        ));
     };
     let name = expect_symbol(lw, name_sx, "an action name")?;
     let parts = key_values(lw, &items[1..], sx.span, &ACTION_PARTS, "action part")?;
@@ -330,16 +368,31 @@ fn lower_action(lw: &mut Lowerer, sx: &Sexpr, items: &[Sexpr]) -> Lowered<Action
     Ok(action)
 }
 
-fn lower_derived(lw: &mut Lowerer, sx: &Sexpr, items: &[Sexpr], domain: &mut Domain) -> Lowered<()> {
+fn lower_derived(
+    lw: &mut Lowerer,
+    sx: &Sexpr,
+    items: &[Sexpr],
+    domain: &mut Domain,
+) -> Lowered<()> {
     let shape = "`(:derived (PREDICATE ?x ...) CONDITION)`";
     let [head, body] = items else {
         return Err(lw
-            .error(sx.span, format!("`:derived` expects a head and a body, found {} item(s)", items.len()))
+            .error(
+                sx.span,
+                format!(
+                    "`:derived` expects a head and a body, found {} item(s)",
+                    items.len()
+                ),
+            )
             .with_note(format!("expected {shape}")));
     };
     let head_items = expect_list(lw, head, "a derived predicate head `(PREDICATE ?x ...)`")?;
     let Some(pred) = head_items.first() else {
-        return Err(expected(lw, head, "a derived predicate head `(PREDICATE ?x ...)`"));
+        return Err(expected(
+            lw,
+            head,
+            "a derived predicate head `(PREDICATE ?x ...)`",
+        ));
     };
     let predicate = expect_symbol(lw, pred, "a predicate name")?;
     let params = lower_parameter_list(lw, &head_items[1..])?;
@@ -357,7 +410,11 @@ fn lower_derived(lw: &mut Lowerer, sx: &Sexpr, items: &[Sexpr], domain: &mut Dom
 fn check_domain(lw: &mut Lowerer, domain: &mut Domain) {
     // Some domains (PDDLStream examples) define a derived predicate by its rule alone.
     for rule in &domain.derived {
-        if !domain.predicates.iter().any(|p| p.name.text == rule.predicate.text) {
+        if !domain
+            .predicates
+            .iter()
+            .any(|p| p.name.text == rule.predicate.text)
+        {
             lw.warn(
                 rule.predicate.span,
                 format!(
@@ -385,7 +442,11 @@ fn check_domain(lw: &mut Lowerer, domain: &mut Domain) {
     }
     // Derived heads take their types from the predicate declaration.
     for rule in &mut domain.derived {
-        let Some(decl) = domain.predicates.iter().find(|p| p.name.text == rule.predicate.text) else {
+        let Some(decl) = domain
+            .predicates
+            .iter()
+            .find(|p| p.name.text == rule.predicate.text)
+        else {
             continue;
         };
         if decl.params.len() == rule.params.len() {
@@ -407,7 +468,11 @@ fn check_domain(lw: &mut Lowerer, domain: &mut Domain) {
         &domain.file,
     );
     env.unknown_constants = UnknownConstants::Defer;
-    let derived: HashSet<&str> = domain.derived.iter().map(|d| d.predicate.as_str()).collect();
+    let derived: HashSet<&str> = domain
+        .derived
+        .iter()
+        .map(|d| d.predicate.as_str())
+        .collect();
     let mut deferred: Vec<Name> = Vec::new();
     let mut findings = EffectFindings::default();
     for action in &domain.actions {
@@ -546,7 +611,10 @@ fn check_type_hierarchy(lw: &mut Lowerer, domain: &Domain, types: &TypeTable) {
         if in_cycle {
             let d = lw.error(
                 decl.name.span,
-                format!("type `{}` is its own ancestor (cycle in `(:types ...)`)", decl.name.text),
+                format!(
+                    "type `{}` is its own ancestor (cycle in `(:types ...)`)",
+                    decl.name.text
+                ),
             );
             lw.report(d);
         }
@@ -567,7 +635,15 @@ pub(crate) fn check_action(
     let mut scope = Scope::new();
     scope.bind(&action.params);
     check_condition(lw, env, &mut scope, &action.precondition, deferred);
-    check_effect(lw, env, derived, &mut scope, &action.effect, deferred, findings);
+    check_effect(
+        lw,
+        env,
+        derived,
+        &mut scope,
+        &action.effect,
+        deferred,
+        findings,
+    );
 }
 
 /// Checks one derived-predicate rule: its head against the declaration, then its body.
@@ -579,7 +655,10 @@ pub(crate) fn check_derived(
 ) {
     let Some(decl) = env.predicates.get(rule.predicate.as_str()) else {
         let d = lw
-            .error(rule.predicate.span, format!("undeclared predicate `{}`", rule.predicate.text))
+            .error(
+                rule.predicate.span,
+                format!("undeclared predicate `{}`", rule.predicate.text),
+            )
             .with_note("derived predicates must also be declared in `(:predicates ...)`");
         lw.report(d);
         return;
@@ -589,7 +668,15 @@ pub(crate) fn check_derived(
         .iter()
         .map(|p| crate::pddl::ast::Term::Variable(p.var.clone()))
         .collect();
-    if !super::common::check_arity(lw, env, &rule.predicate, rule.predicate.span, &args, &decl.params, decl.span) {
+    if !super::common::check_arity(
+        lw,
+        env,
+        &rule.predicate,
+        rule.predicate.span,
+        &args,
+        &decl.params,
+        decl.span,
+    ) {
         return;
     }
     check_parameter_types(lw, env.types, &rule.params);

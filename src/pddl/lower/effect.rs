@@ -30,7 +30,11 @@ pub(crate) fn lower_effect(lw: &mut Lowerer, sx: &Sexpr) -> Lowered<Effect> {
         });
     };
     let Some(word) = head.as_atom() else {
-        return Err(expected(lw, head, "a predicate name or `and`, `not`, `forall`, `when`"));
+        return Err(expected(
+            lw,
+            head,
+            "a predicate name or `and`, `not`, `forall`, `when`",
+        ));
     };
     let args = &items[1..];
     let kind = match word {
@@ -41,12 +45,24 @@ pub(crate) fn lower_effect(lw: &mut Lowerer, sx: &Sexpr) -> Lowered<Effect> {
         ),
         "not" => {
             let [inner] = operands::<1>(lw, sx, "`(not ATOM)`", args)?;
-            EffectKind::Delete(lower_atom(lw, inner, "an atom `(PREDICATE ...)` after `not`")?)
+            EffectKind::Delete(lower_atom(
+                lw,
+                inner,
+                "an atom `(PREDICATE ...)` after `not`",
+            )?)
         }
         "forall" => {
             let [params, body] = operands::<2>(lw, sx, "`(forall (VARIABLES) EFFECT)`", args)?;
-            lw.use_feature(Requirement::ConditionalEffects, head.span, "`forall` in an effect");
-            let params = lower_parameters(lw, params, "a variable list `(?x - TYPE ...)` after `forall`")?;
+            lw.use_feature(
+                Requirement::ConditionalEffects,
+                head.span,
+                "`forall` in an effect",
+            );
+            let params = lower_parameters(
+                lw,
+                params,
+                "a variable list `(?x - TYPE ...)` after `forall`",
+            )?;
             EffectKind::Forall(params, Box::new(lower_effect(lw, body)?))
         }
         "when" => {
@@ -63,7 +79,11 @@ pub(crate) fn lower_effect(lw: &mut Lowerer, sx: &Sexpr) -> Lowered<Effect> {
             if !is_total_cost {
                 return Err(lw.unsupported(head.span, "numeric-fluents"));
             }
-            lw.use_feature(Requirement::ActionCosts, head.span, "`(increase (total-cost) ...)`");
+            lw.use_feature(
+                Requirement::ActionCosts,
+                head.span,
+                "`(increase (total-cost) ...)`",
+            );
             EffectKind::IncreaseCost(lower_cost(lw, amount)?)
         }
         "decrease" | "assign" | "scale-up" | "scale-down" => {
@@ -84,14 +104,21 @@ fn lower_cost(lw: &mut Lowerer, sx: &Sexpr) -> Lowered<CostExpr> {
                 sx.span,
                 format!("action cost must be a non-negative number, found `{text}`"),
             )),
-            None => Err(expected(lw, sx, "a number or a function `(F ...)` as the cost")),
+            None => Err(expected(
+                lw,
+                sx,
+                "a number or a function `(F ...)` as the cost",
+            )),
         };
     }
     let is_arithmetic = sx
         .head()
         .is_some_and(|h| matches!(h, "+" | "-" | "*" | "/"));
     if is_arithmetic {
-        let at = sx.as_list().and_then(|l| l.first()).map_or(sx.span, |h| h.span);
+        let at = sx
+            .as_list()
+            .and_then(|l| l.first())
+            .map_or(sx.span, |h| h.span);
         return Err(lw.unsupported(at, "numeric-fluents"));
     }
     let term = lower_function_term(lw, sx, "a number or a function `(F ...)` as the cost")?;
@@ -116,7 +143,10 @@ fn operands<'s, const N: usize>(
             .map_or(String::new(), |x| format!("; unexpected {}", describe(x)));
         lw.error(
             sx.span,
-            format!("`{word}` expects {N} {operands}, found {}{found}", args.len()),
+            format!(
+                "`{word}` expects {N} {operands}, found {}{found}",
+                args.len()
+            ),
         )
         .with_note(format!("expected {shape}"))
     })
@@ -150,7 +180,10 @@ pub(crate) fn check_effect<'a>(
                 let d = lw
                     .error(
                         atom.predicate.span,
-                        format!("derived predicate `{}` cannot be changed by an effect", atom.predicate.text),
+                        format!(
+                            "derived predicate `{}` cannot be changed by an effect",
+                            atom.predicate.text
+                        ),
                     )
                     .with_note("derived predicates are defined by `(:derived ...)` rules only");
                 lw.report(d);
@@ -206,9 +239,14 @@ mod tests {
         let EffectKind::And(parts) = e.unwrap().kind else {
             panic!("not an and")
         };
-        assert!(matches!(parts[2].kind, EffectKind::IncreaseCost(CostExpr::Number(v, _)) if v == 3.0));
+        assert!(
+            matches!(parts[2].kind, EffectKind::IncreaseCost(CostExpr::Number(v, _)) if v == 3.0)
+        );
         let (_, e) = lower("(increase (total-cost) (dist ?a ?b))");
-        assert!(matches!(e.unwrap().kind, EffectKind::IncreaseCost(CostExpr::Function(_))));
+        assert!(matches!(
+            e.unwrap().kind,
+            EffectKind::IncreaseCost(CostExpr::Function(_))
+        ));
     }
 
     #[test]
@@ -218,9 +256,17 @@ mod tests {
             e.unwrap_err().message,
             "action cost must be a non-negative number, found `-1`"
         );
-        for text in ["(decrease (fuel ?a) 1)", "(increase (fuel ?a) 1)", "(increase (total-cost) (+ 1 2))"] {
+        for text in [
+            "(decrease (fuel ?a) 1)",
+            "(increase (fuel ?a) 1)",
+            "(increase (total-cost) (+ 1 2))",
+        ] {
             let (_, e) = lower(text);
-            assert_eq!(e.unwrap_err().message, "unsupported requirement :numeric-fluents", "{text}");
+            assert_eq!(
+                e.unwrap_err().message,
+                "unsupported requirement :numeric-fluents",
+                "{text}"
+            );
         }
     }
 }

@@ -14,9 +14,9 @@ use crate::pddl::types::TypeTable;
 
 use super::common::{
     Env, ListOf, Lowered, Lowerer, Scope, UnknownConstants, check_atom, check_condition,
-    check_function_term, check_type_declared, describe, expect_symbol, expected,
-    expected_at_end, lower_atom, lower_condition, lower_define, lower_function_term,
-    lower_typed_list, one_of, parse_number, section, split_glued_variables,
+    check_function_term, check_type_declared, describe, expect_symbol, expected, expected_at_end,
+    lower_atom, lower_condition, lower_define, lower_function_term, lower_typed_list, one_of,
+    parse_number, section, split_glued_variables,
 };
 use super::condition::is_temporal;
 use super::domain::{check_action, check_derived};
@@ -24,7 +24,14 @@ use super::effect::{EffectFindings, TOTAL_COST};
 use super::requirements::{Declared, finish_requirements, lower_requirements};
 
 /// The sections a problem may have.
-const PROBLEM_SECTIONS: [&str; 6] = [":domain", ":requirements", ":objects", ":init", ":goal", ":metric"];
+const PROBLEM_SECTIONS: [&str; 6] = [
+    ":domain",
+    ":requirements",
+    ":objects",
+    ":init",
+    ":goal",
+    ":metric",
+];
 
 /// Reads a problem file and checks what it can without its domain: syntax, duplicate
 /// objects, ground initial facts, numbers. `Ok` carries the warnings.
@@ -66,6 +73,8 @@ fn lower_syntax(lw: &mut Lowerer, top: &[Sexpr]) -> Lowered<Problem> {
             lw.report(d);
         }
     }
+    // Problems rarely repeat the domain's requirements; features are judged in the domain.
+    lw.features.clear();
     finish_requirements(lw, &declared);
     let header = frame.head();
     let domain_name = match parts.domain_name {
@@ -73,7 +82,10 @@ fn lower_syntax(lw: &mut Lowerer, top: &[Sexpr]) -> Lowered<Problem> {
         None => {
             if !lw.has_errors() {
                 let d = lw
-                    .error(header, "missing `(:domain NAME)`: the problem does not name its domain")
+                    .error(
+                        header,
+                        "missing `(:domain NAME)`: the problem does not name its domain",
+                    )
                     .with_note("expected `(:domain NAME)` after `(problem NAME)`");
                 lw.report(d);
             }
@@ -106,13 +118,21 @@ fn lower_syntax(lw: &mut Lowerer, top: &[Sexpr]) -> Lowered<Problem> {
     })
 }
 
-fn lower_section(lw: &mut Lowerer, sx: &Sexpr, parts: &mut Parts, declared: &mut Declared) -> Lowered<()> {
+fn lower_section(
+    lw: &mut Lowerer,
+    sx: &Sexpr,
+    parts: &mut Parts,
+    declared: &mut Declared,
+) -> Lowered<()> {
     let (keyword, items) = section(lw, sx, "problem")?;
     if PROBLEM_SECTIONS.contains(&keyword.as_str()) {
         if let Some(first) = parts.seen.iter().find(|k| k.text == keyword.text) {
             let note = format!("first given at {}", lw.position(first.span));
             return Err(lw
-                .error(keyword.span, format!("duplicate section `{}`", keyword.text))
+                .error(
+                    keyword.span,
+                    format!("duplicate section `{}`", keyword.text),
+                )
                 .with_note(note));
         }
         parts.seen.push(keyword.clone());
@@ -154,7 +174,11 @@ fn lower_section(lw: &mut Lowerer, sx: &Sexpr, parts: &mut Parts, declared: &mut
         ":goal" => {
             let [goal] = items else {
                 return Err(match items.get(1) {
-                    Some(extra) => expected(lw, extra, "a single goal condition (combine several with `and`)"),
+                    Some(extra) => expected(
+                        lw,
+                        extra,
+                        "a single goal condition (combine several with `and`)",
+                    ),
                     None => expected_at_end(lw, sx.span, "a goal condition"),
                 });
             };
@@ -167,7 +191,10 @@ fn lower_section(lw: &mut Lowerer, sx: &Sexpr, parts: &mut Parts, declared: &mut
         }
         ":constraints" => Err(lw.unsupported(keyword.span, "constraints")),
         _ => Err(lw
-            .error(keyword.span, format!("unknown problem section `{}`", keyword.text))
+            .error(
+                keyword.span,
+                format!("unknown problem section `{}`", keyword.text),
+            )
             .with_note(format!("expected one of {}", one_of(&PROBLEM_SECTIONS)))),
     }
 }
@@ -182,11 +209,21 @@ fn lower_init_item(lw: &mut Lowerer, item: &Sexpr, parts: &mut Parts) -> Lowered
         Some("=") => {
             let [_, function, value] = list else {
                 return Err(lw
-                    .error(item.span, format!("`=` expects 2 operands, found {}", list.len().saturating_sub(1)))
+                    .error(
+                        item.span,
+                        format!(
+                            "`=` expects 2 operands, found {}",
+                            list.len().saturating_sub(1)
+                        ),
+                    )
                     .with_note("expected `(= (FUNCTION OBJECT ...) NUMBER)`"));
             };
             if function.as_list().is_none() {
-                return Err(expected(lw, function, "a function application `(FUNCTION OBJECT ...)`"));
+                return Err(expected(
+                    lw,
+                    function,
+                    "a function application `(FUNCTION OBJECT ...)`",
+                ));
             }
             let function = lower_function_term(lw, function, "a function application")?;
             ground(lw, &function.args)?;
@@ -194,7 +231,10 @@ fn lower_init_item(lw: &mut Lowerer, item: &Sexpr, parts: &mut Parts) -> Lowered
                 Some(text) => match parse_number(text) {
                     Some(v) => v,
                     // `1.5.2` or `-x` was meant as a number; a name would be an object fluent.
-                    None if text.starts_with(|c: char| c.is_ascii_digit() || matches!(c, '-' | '+' | '.')) => {
+                    None if text.starts_with(|c: char| {
+                        c.is_ascii_digit() || matches!(c, '-' | '+' | '.')
+                    }) =>
+                    {
                         return Err(expected(lw, value, "a number"));
                     }
                     None => return Err(lw.unsupported(value.span, "object-fluents")),
@@ -204,7 +244,10 @@ fn lower_init_item(lw: &mut Lowerer, item: &Sexpr, parts: &mut Parts) -> Lowered
             if number < 0.0 {
                 return Err(lw.error(
                     value.span,
-                    format!("initial value must be a non-negative number, found `{}`", lw.file.slice(value.span)),
+                    format!(
+                        "initial value must be a non-negative number, found `{}`",
+                        lw.file.slice(value.span)
+                    ),
                 ));
             }
             parts.init_values.push(InitValue {
@@ -224,7 +267,14 @@ fn lower_init_item(lw: &mut Lowerer, item: &Sexpr, parts: &mut Parts) -> Lowered
                 "negative initial fact ignored: facts not listed in `:init` are false anyway",
             );
         }
-        Some("at") if list.len() == 3 && list.get(1).and_then(Sexpr::as_atom).and_then(parse_number).is_some() => {
+        Some("at")
+            if list.len() == 3
+                && list
+                    .get(1)
+                    .and_then(Sexpr::as_atom)
+                    .and_then(parse_number)
+                    .is_some() =>
+        {
             return Err(lw.unsupported(item.span.head(), "timed-initial-literals"));
         }
         _ if is_temporal(list) => return Err(lw.unsupported(item.span.head(), "durative-actions")),
@@ -242,7 +292,10 @@ fn ground(lw: &Lowerer, args: &[Term]) -> Lowered<()> {
     match args.iter().find(|t| matches!(t, Term::Variable(_))) {
         Some(v) => Err(lw.error(
             v.name().span,
-            format!("variable `{}` in `:init`: initial facts must be ground", v.name().text),
+            format!(
+                "variable `{}` in `:init`: initial facts must be ground",
+                v.name().text
+            ),
         )),
         None => Ok(()),
     }
@@ -252,11 +305,20 @@ fn ground(lw: &Lowerer, args: &[Term]) -> Lowered<()> {
 fn lower_metric(lw: &mut Lowerer, sx: &Sexpr, items: &[Sexpr]) -> Lowered<Metric> {
     let [direction, expression] = items else {
         return Err(lw
-            .error(sx.span, format!("`:metric` expects a direction and an expression, found {} item(s)", items.len()))
+            .error(
+                sx.span,
+                format!(
+                    "`:metric` expects a direction and an expression, found {} item(s)",
+                    items.len()
+                ),
+            )
             .with_note("expected `(:metric minimize (total-cost))`"));
     };
-    let mentions_violation = |sx: &Sexpr| sx.as_list().is_some_and(|l| l.iter().any(|x| x.head() == Some("is-violated")))
-        || sx.head() == Some("is-violated");
+    let mentions_violation = |sx: &Sexpr| {
+        sx.as_list()
+            .is_some_and(|l| l.iter().any(|x| x.head() == Some("is-violated")))
+            || sx.head() == Some("is-violated")
+    };
     match direction.as_atom() {
         Some("minimize") => {}
         Some("maximize") => return Err(lw.unsupported(direction.span, "numeric-fluents")),
@@ -274,10 +336,12 @@ fn lower_metric(lw: &mut Lowerer, sx: &Sexpr, items: &[Sexpr]) -> Lowered<Metric
     if expression.as_list().is_some() {
         Err(lw.unsupported(expression.span, "numeric-fluents"))
     } else {
-        Err(expected(lw, expression, "`(total-cost)`").with_note(format!(
-            "the only supported metric is `(:metric minimize (total-cost))`, found {}",
-            describe(expression)
-        )))
+        Err(
+            expected(lw, expression, "`(total-cost)`").with_note(format!(
+                "the only supported metric is `(:metric minimize (total-cost))`, found {}",
+                describe(expression)
+            )),
+        )
     }
 }
 
@@ -298,7 +362,11 @@ pub fn check_problem(domain: &Domain, problem: &Problem) -> Result<Vec<Diagnosti
     let types = TypeTable::new(domain);
     for object in &problem.objects {
         check_type_declared(&mut lw, &types, &object.ty);
-        if let Some(constant) = domain.constants.iter().find(|c| c.name.text == object.name.text) {
+        if let Some(constant) = domain
+            .constants
+            .iter()
+            .find(|c| c.name.text == object.name.text)
+        {
             let first = format!(
                 "{}:{}",
                 domain.file.name(),
@@ -306,7 +374,10 @@ pub fn check_problem(domain: &Domain, problem: &Problem) -> Result<Vec<Diagnosti
             );
             lw.warn(
                 object.name.span,
-                format!("`{}` is already a domain constant; its first declaration is kept", object.name.text),
+                format!(
+                    "`{}` is already a domain constant; its first declaration is kept",
+                    object.name.text
+                ),
             );
             if let Some(last) = lw.diagnostics.pop() {
                 lw.report(last.with_note(format!("declared at {first}")));
@@ -379,7 +450,11 @@ fn recheck_domain(domain: &Domain, problem: &Problem, types: &TypeTable) -> Vec<
     env.unknown_constants = UnknownConstants::Error;
     env.object_word = "constant";
     let mut dl = Lowerer::new(&domain.file);
-    let derived: HashSet<&str> = domain.derived.iter().map(|d| d.predicate.as_str()).collect();
+    let derived: HashSet<&str> = domain
+        .derived
+        .iter()
+        .map(|d| d.predicate.as_str())
+        .collect();
     let mut unused: Vec<Name> = Vec::new();
     let mut findings = EffectFindings::default();
     for action in &domain.actions {

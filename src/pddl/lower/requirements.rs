@@ -70,10 +70,18 @@ const ADL: [Requirement; 7] = [
 
 /// Lowers the flags of one `(:requirements ...)` section into `declared`. Unsupported and
 /// unknown flags are reported (each on its own, they cannot cascade); lowering continues.
-pub(crate) fn lower_requirements(lw: &mut Lowerer, items: &[Sexpr], declared: &mut Declared) -> Lowered<()> {
+pub(crate) fn lower_requirements(
+    lw: &mut Lowerer,
+    items: &[Sexpr],
+    declared: &mut Declared,
+) -> Lowered<()> {
     for item in items {
         let Some(word) = item.as_atom().filter(|w| w.starts_with(':')) else {
-            return Err(expected(lw, item, "a requirement keyword such as `:strips`"));
+            return Err(expected(
+                lw,
+                item,
+                "a requirement keyword such as `:strips`",
+            ));
         };
         if let Some(requirement) = Requirement::from_keyword(word) {
             declared.push(requirement, item.span);
@@ -177,7 +185,10 @@ mod tests {
     fn unsupported_and_unknown_flags_are_errors() {
         let (lw, _) = lower("(:durative-actions :typing :frobnicate)");
         assert_eq!(lw.diagnostics.len(), 2);
-        assert_eq!(lw.diagnostics[0].message, "unsupported requirement :durative-actions");
+        assert_eq!(
+            lw.diagnostics[0].message,
+            "unsupported requirement :durative-actions"
+        );
         assert_eq!(lw.diagnostics[1].message, "unknown requirement :frobnicate");
     }
 
@@ -189,6 +200,9 @@ mod tests {
         let (mut lw, d) = lower("(:fluents)");
         lw.numeric_fluent_uses = 1;
         finish_requirements(&mut lw, &d);
-        assert_eq!(lw.diagnostics[0].message, "unsupported requirement :fluents");
+        assert_eq!(
+            lw.diagnostics[0].message,
+            "unsupported requirement :fluents"
+        );
     }
 }
