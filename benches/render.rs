@@ -22,7 +22,7 @@ use imagine_tamp::render::{Camera, Execution, PreparedScene};
 use parry3d::bounding_volume::BoundingVolume;
 use parry3d::math::Pose as ParryPose;
 use parry3d::partitioning::{Bvh, BvhBuildStrategy};
-use parry3d::query::{Ray, RayCast};
+use parry3d::query::Ray;
 
 fn shelf_scene() -> Scene {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("problems/shelf/scene.toml");

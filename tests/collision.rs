@@ -1,6 +1,8 @@
 //! Collision queries: analytic distances, sphere chains against a wall, self-collision ignore
 //! lists, held objects and signed-distance gradients.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::f64::consts::FRAC_PI_2;
 
 use imagine_tamp::geometry::collision::{

@@ -2,6 +2,8 @@
 //! preferences) are rejected with a positioned `unsupported requirement`, and PDDLStream
 //! example domains lower unless they really use durative actions or numeric fluents.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::path::{Path, PathBuf};
 
 use imagine_tamp::pddl::{Diagnostics, check_problem, lower_domain, lower_problem, read_source};

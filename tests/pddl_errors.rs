@@ -3,6 +3,8 @@
 //! points a caret at the culprit. Also: binary input, pathological nesting, very long lines,
 //! and the warnings that keep real-world files working.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::path::PathBuf;
 use std::sync::Arc;
 

@@ -5,6 +5,7 @@
 //! deliberately different from the renderer's: each box face, cylinder cap and capsule
 //! piece is intersected on its own and its hit kept only if it lies on the face. It knows
 //! nothing of culling, bounds or tie-breaks beyond "nearest hit, earlier object on a tie".
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::PathBuf;
 

@@ -1,6 +1,8 @@
 //! Forward kinematics and Jacobians of the shipped Panda against an independent
 //! implementation of Franka's published modified-DH table.
 
+#![allow(clippy::expect_used)] // test helpers outside #[test] functions
+
 use imagine_tamp::robot::{KinematicChain, RobotModel};
 use nalgebra::{DVector, Isometry3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};

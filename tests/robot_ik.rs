@@ -1,6 +1,8 @@
 //! IK on the shipped Panda: cold-start success on reachable targets, limits, modes,
 //! filters and batch determinism.
 
+#![allow(clippy::expect_used)] // test helpers outside #[test] functions
+
 use imagine_tamp::robot::{
     IkBatchStats, IkConfig, IkError, IkMode, IkSolver, RobotModel, derive_seed, ik::AcceptAll,
 };

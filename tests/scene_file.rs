@@ -1,6 +1,8 @@
 //! Scene files: the shipped examples round-trip, and every bad value is reported with its key
 //! path and position.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::path::{Path, PathBuf};
 
 use imagine_tamp::geometry::{Scene, SceneError, Shape};

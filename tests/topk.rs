@@ -2,7 +2,7 @@
 //! smallest costs among all loop-free plans (found by depth-first search), and every plan
 //! must be valid, loop-free, distinct and in nondecreasing cost.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use imagine_tamp::pddl::{check_problem, lower_domain, lower_problem, read_source};
@@ -27,10 +27,54 @@ fn load(domain: &Path, problem: &Path) -> GroundTask {
     ground(&d, &p).expect("grounds")
 }
 
-/// Costs of all loop-free plans of cost ≤ `bound`, sorted.
+/// Exact goal distance of every reachable state: breadth-first over the whole state space,
+/// then Bellman-Ford-style relaxation (independent of the planner's code).
+fn goal_distances(task: &GroundTask) -> HashMap<StateBits, f64> {
+    let init = task.initial_state();
+    let mut states = vec![init.clone()];
+    let mut index = HashMap::from([(init, 0usize)]);
+    let mut edges = Vec::new();
+    let mut i = 0;
+    while i < states.len() {
+        let s = states[i].clone();
+        for a in &task.actions {
+            if task.applicable(a, &s) {
+                let t = task.apply(a, &s);
+                let next = states.len();
+                let j = *index.entry(t.clone()).or_insert(next);
+                if j == next {
+                    states.push(t);
+                }
+                edges.push((i, j, action_cost(task, a)));
+            }
+        }
+        i += 1;
+    }
+    let mut dist: Vec<f64> = states
+        .iter()
+        .map(|s| if task.is_goal(s) { 0.0 } else { f64::INFINITY })
+        .collect();
+    loop {
+        let mut changed = false;
+        for &(s, t, c) in &edges {
+            if dist[t] + c < dist[s] {
+                dist[s] = dist[t] + c;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    index.into_iter().map(|(s, i)| (s, dist[i])).collect()
+}
+
+/// Costs of all loop-free plans of cost ≤ `bound`, sorted, by depth-first search (pruned
+/// only where even the shortest completion exceeds the bound).
 fn brute_force_costs(task: &GroundTask, bound: f64) -> Vec<f64> {
     fn dfs(
         task: &GroundTask,
+        dist: &HashMap<StateBits, f64>,
         state: &StateBits,
         g: f64,
         bound: f64,
@@ -41,22 +85,23 @@ fn brute_force_costs(task: &GroundTask, bound: f64) -> Vec<f64> {
             out.push(g);
         }
         for a in &task.actions {
-            let g2 = g + action_cost(task, a);
-            if g2 > bound + 1e-9 || !task.applicable(a, state) {
+            if !task.applicable(a, state) {
                 continue;
             }
             let next = task.apply(a, state);
-            if !path.insert(next.clone()) {
+            let g2 = g + action_cost(task, a);
+            if g2 + dist[&next] > bound + 1e-9 || !path.insert(next.clone()) {
                 continue;
             }
-            dfs(task, &next, g2, bound, path, out);
+            dfs(task, dist, &next, g2, bound, path, out);
             path.remove(&next);
         }
     }
+    let dist = goal_distances(task);
     let init = task.initial_state();
     let mut path = HashSet::from([init.clone()]);
     let mut out = Vec::new();
-    dfs(task, &init, 0.0, bound, &mut path, &mut out);
+    dfs(task, &dist, &init, 0.0, bound, &mut path, &mut out);
     out.sort_by(f64::total_cmp);
     out
 }

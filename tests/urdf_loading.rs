@@ -1,6 +1,8 @@
 //! URDF loading: simulator-shaped Panda and iiwa files, present and missing meshes,
 //! and the structural errors a user can make.
 
+#![allow(clippy::expect_used)] // test helpers outside #[test] functions
+
 use std::path::PathBuf;
 
 use imagine_tamp::robot::{

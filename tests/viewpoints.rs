@@ -1,5 +1,6 @@
 //! Viewpoint generators: frontal grids for shelves, hemispheres for tabletops, the layout
 //! choice from the scene, and reach filtering.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::Path;
 

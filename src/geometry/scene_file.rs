@@ -247,9 +247,10 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-fn children<'a, 'i>(
-    value: &'a DeValue<'i>,
-) -> Vec<(Segment, Option<Range<usize>>, &'a Spanned<DeValue<'i>>)> {
+/// A child of a TOML value: its path segment, its key's span (tables only) and the value.
+type Child<'a, 'i> = (Segment, Option<Range<usize>>, &'a Spanned<DeValue<'i>>);
+
+fn children<'a, 'i>(value: &'a DeValue<'i>) -> Vec<Child<'a, 'i>> {
     match value {
         DeValue::Table(table) => table
             .iter()

@@ -104,7 +104,7 @@ fn encode(id: ObjectId) -> u32 {
 }
 
 fn decode(raw: u32) -> Option<ObjectId> {
-    (raw != BACKGROUND).then(|| ObjectId(raw))
+    (raw != BACKGROUND).then_some(ObjectId(raw))
 }
 
 impl PreparedScene {

@@ -91,3 +91,19 @@ impl IkSolver {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::derive_seed;
+
+    #[test]
+    fn derived_seeds_differ_per_index_and_base() {
+        let seeds: Vec<u64> = (0..1000).map(|i| derive_seed(7, i)).collect();
+        let mut unique = seeds.clone();
+        unique.sort_unstable();
+        unique.dedup();
+        assert_eq!(unique.len(), seeds.len());
+        assert_ne!(derive_seed(7, 0), derive_seed(8, 0));
+        assert_eq!(derive_seed(7, 3), seeds[3]);
+    }
+}

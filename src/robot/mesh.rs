@@ -162,3 +162,56 @@ pub fn convex_hull_points(points: &[Point3<f64>]) -> Vec<Point3<f64>> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn obj_vertices_are_read_and_bad_coordinates_reported_with_line() {
+        let points = parse_obj("# c\nv 1 2 3\nvn 0 0 1\nv -1 0 0.5\nf 1 2 1\n").expect("valid");
+        assert_eq!(
+            points,
+            vec![Point3::new(1.0, 2.0, 3.0), Point3::new(-1.0, 0.0, 0.5)]
+        );
+        let err = parse_obj("v 1 2 3\nv 1 x 3\n").expect_err("bad number");
+        assert!(err.starts_with("line 2"), "{err}");
+        assert!(parse_obj("v 1 2\n").is_err());
+    }
+
+    #[test]
+    fn ascii_stl_is_read_and_garbage_rejected() {
+        let text = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n\
+                    vertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+        assert_eq!(parse_stl(text.as_bytes()).expect("valid").len(), 3);
+        assert!(parse_stl(b"not a mesh at all").is_err());
+    }
+
+    #[test]
+    fn binary_stl_starting_with_solid_is_read_as_binary() {
+        let mut bytes = b"solid but binary".to_vec();
+        bytes.resize(80, b' ');
+        bytes.extend_from_slice(&1u32.to_le_bytes());
+        bytes.extend_from_slice(&[0u8; 12]);
+        for v in [[0.0f32, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 2.0, 0.0]] {
+            for c in v {
+                bytes.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        bytes.extend_from_slice(&[0, 0]);
+        let points = parse_stl(&bytes).expect("binary");
+        assert_eq!(points[2], Point3::new(0.0, 2.0, 0.0));
+    }
+
+    #[test]
+    fn hull_drops_interior_points() {
+        let mut points: Vec<Point3<f64>> = [-1.0, 1.0]
+            .iter()
+            .flat_map(|&x| [-1.0, 1.0].map(move |y| (x, y)))
+            .flat_map(|(x, y)| [-1.0, 1.0].map(move |z| Point3::new(x, y, z)))
+            .collect();
+        points.push(Point3::origin());
+        points.push(Point3::new(0.2, 0.1, -0.3));
+        assert_eq!(convex_hull_points(&points).len(), 8);
+    }
+}

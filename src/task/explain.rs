@@ -342,7 +342,8 @@ mod tests {
       (:action go
         :parameters (?a ?b - room)
         :precondition (and (at ?a) (door ?a ?b) (open ?b) (not (alarm)))
-        :effect (and (at ?b) (not (at ?a)))))";
+        :effect (and (at ?b) (not (at ?a))))
+      (:action trip :parameters () :precondition (and) :effect (alarm)))";
 
     fn explain(problem: &str) -> Explanation {
         let (d, _) = lower_domain(&SourceFile::new("d.pddl", DOMAIN)).unwrap();
@@ -401,7 +402,8 @@ mod tests {
 
     #[test]
     fn relaxed_reachable_goal_points_at_interaction() {
-        // The goal is reachable ignoring the negative precondition (not (alarm)).
+        // The goal is reachable ignoring the negative precondition (not (alarm)); the alarm
+        // is on from the start and nothing switches it off.
         let e = explain(
             "(define (problem p) (:domain keys)
               (:objects hall vault - room k - key)

@@ -122,7 +122,7 @@ impl Lowerer {
 pub(crate) fn split_glued_variables(lw: &mut Lowerer, items: &mut Vec<Sexpr>) {
     let glued = |sx: &Sexpr| {
         sx.as_atom()
-            .is_some_and(|a| a.len() > 1 && a[1..].contains('?') && !is_keyword(a))
+            .is_some_and(|a| a.bytes().skip(1).any(|b| b == b'?') && !is_keyword(a))
     };
     if items.iter().any(glued) {
         let mut out = Vec::with_capacity(items.len() + 1);
@@ -249,13 +249,6 @@ pub(crate) fn parse_number(text: &str) -> Option<f64> {
         return None;
     }
     text.parse::<f64>().ok().filter(|v| v.is_finite())
-}
-
-/// A finite number, or "expected WHAT, found …".
-pub(crate) fn expect_number(lw: &Lowerer, sx: &Sexpr, what: &str) -> Lowered<f64> {
-    sx.as_atom()
-        .and_then(parse_number)
-        .ok_or_else(|| expected(lw, sx, what))
 }
 
 /// What a typed list declares: variables (`?x - t`) or names (`a b - t`).

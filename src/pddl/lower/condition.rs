@@ -15,13 +15,13 @@ use super::common::{
 /// `(at start ...)`, `(at end ...)`, `(over all ...)`: temporal annotations. A plain atom
 /// `(at obj loc)` never has a list as its last argument, which tells them apart.
 pub(crate) fn is_temporal(items: &[Sexpr]) -> bool {
-    let timed = match (
-        items.first().and_then(Sexpr::as_atom),
-        items.get(1).and_then(Sexpr::as_atom),
-    ) {
-        (Some("at"), Some("start" | "end")) | (Some("over"), Some("all")) => true,
-        _ => false,
-    };
+    let timed = matches!(
+        (
+            items.first().and_then(Sexpr::as_atom),
+            items.get(1).and_then(Sexpr::as_atom),
+        ),
+        (Some("at"), Some("start" | "end")) | (Some("over"), Some("all"))
+    );
     timed && items.len() == 3 && items.get(2).is_some_and(|x| x.as_list().is_some())
 }
 

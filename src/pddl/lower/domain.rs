@@ -1,7 +1,7 @@
 //! Domain files: `(define (domain NAME) (:requirements ...) (:types ...) (:constants ...)
 //! (:predicates ...) (:functions ...) (:action ...) (:derived ...))`.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 use crate::pddl::ast::{
@@ -85,8 +85,16 @@ fn lower_syntax(lw: &mut Lowerer, top: &[Sexpr]) -> Lowered<Domain> {
     };
     let mut declared = Declared::default();
     let mut seen_sections: Vec<Name> = Vec::new();
+    let mut index = Index::default();
     for sx in sections {
-        if let Err(d) = lower_section(lw, sx, &mut domain, &mut declared, &mut seen_sections) {
+        if let Err(d) = lower_section(
+            lw,
+            sx,
+            &mut domain,
+            &mut declared,
+            &mut seen_sections,
+            &mut index,
+        ) {
             lw.report(d);
         }
     }
@@ -95,12 +103,23 @@ fn lower_syntax(lw: &mut Lowerer, top: &[Sexpr]) -> Lowered<Domain> {
     Ok(domain)
 }
 
+/// Positions of declarations by name, so duplicate checks stay linear in big domains.
+#[derive(Default)]
+struct Index {
+    types: HashMap<String, usize>,
+    constants: HashMap<String, usize>,
+    predicates: HashMap<String, usize>,
+    functions: HashMap<String, usize>,
+    actions: HashMap<String, usize>,
+}
+
 fn lower_section(
     lw: &mut Lowerer,
     sx: &Sexpr,
     domain: &mut Domain,
     declared: &mut Declared,
     seen: &mut Vec<Name>,
+    index: &mut Index,
 ) -> Lowered<()> {
     let (keyword, items) = section(lw, sx, "domain")?;
     let once = [
@@ -124,30 +143,40 @@ fn lower_section(
     }
     match keyword.as_str() {
         ":requirements" => lower_requirements(lw, items, declared),
-        ":types" => lower_types(lw, items, domain),
+        ":types" => lower_types(lw, items, domain, index),
         ":constants" => {
             for (name, ty) in lower_typed_list(lw, items, ListOf::Names)? {
-                if let Some(first) = domain.constants.iter().find(|c| c.name.text == name.text) {
+                if let Some(first) = index
+                    .constants
+                    .get(&name.text)
+                    .map(|&i| &domain.constants[i])
+                {
                     let first = first.name.clone();
                     duplicate(lw, "constant", &name, &first);
                 } else {
+                    index
+                        .constants
+                        .insert(name.text.clone(), domain.constants.len());
                     domain.constants.push(ObjectDecl { name, ty });
                 }
             }
             Ok(())
         }
-        ":predicates" => lower_predicates(lw, items, domain),
-        ":functions" => lower_functions(lw, items, domain),
+        ":predicates" => lower_predicates(lw, items, domain, index),
+        ":functions" => lower_functions(lw, items, domain, index),
         ":action" => {
             let action = lower_action(lw, sx, items)?;
-            if let Some(first) = domain
+            if let Some(first) = index
                 .actions
-                .iter()
-                .find(|a| a.name.text == action.name.text)
+                .get(&action.name.text)
+                .map(|&i| &domain.actions[i])
             {
                 let first = first.name.clone();
                 duplicate(lw, "action", &action.name, &first);
             } else {
+                index
+                    .actions
+                    .insert(action.name.text.clone(), domain.actions.len());
                 domain.actions.push(action);
             }
             Ok(())
@@ -172,7 +201,12 @@ fn lower_section(
     }
 }
 
-fn lower_types(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lowered<()> {
+fn lower_types(
+    lw: &mut Lowerer,
+    items: &[Sexpr],
+    domain: &mut Domain,
+    index: &mut Index,
+) -> Lowered<()> {
     for (name, parent) in lower_typed_list(lw, items, ListOf::Names)? {
         if name.text == OBJECT {
             if parent != TypeRef::Object {
@@ -181,7 +215,7 @@ fn lower_types(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lowere
             }
             continue;
         }
-        if let Some(i) = domain.types.iter().position(|t| t.name.text == name.text) {
+        if let Some(&i) = index.types.get(&name.text) {
             let first = &domain.types[i];
             if same_type(&first.parent, &parent) {
                 let first = first.name.clone();
@@ -205,6 +239,7 @@ fn lower_types(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lowere
             }
             continue;
         }
+        index.types.insert(name.text.clone(), domain.types.len());
         domain.types.push(TypeDecl { name, parent });
     }
     Ok(())
@@ -237,7 +272,12 @@ fn merge_parents(a: &TypeRef, b: &TypeRef) -> TypeRef {
     }
 }
 
-fn lower_predicates(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lowered<()> {
+fn lower_predicates(
+    lw: &mut Lowerer,
+    items: &[Sexpr],
+    domain: &mut Domain,
+    index: &mut Index,
+) -> Lowered<()> {
     for sx in items {
         let list = expect_list(lw, sx, "a predicate declaration `(NAME ?x - TYPE ...)`")?;
         let Some(head) = list.first() else {
@@ -263,7 +303,11 @@ fn lower_predicates(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> L
             }
             params.push(Parameter { var, ty });
         }
-        if let Some(first) = domain.predicates.iter().find(|p| p.name.text == name.text) {
+        if let Some(first) = index
+            .predicates
+            .get(&name.text)
+            .map(|&i| &domain.predicates[i])
+        {
             let same = first.params.len() == params.len()
                 && first
                     .params
@@ -286,6 +330,9 @@ fn lower_predicates(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> L
             }
             continue;
         }
+        index
+            .predicates
+            .insert(name.text.clone(), domain.predicates.len());
         domain.predicates.push(PredicateDecl {
             name,
             params,
@@ -297,7 +344,12 @@ fn lower_predicates(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> L
 
 /// `(:functions (f ?x - t) (g) - number ...)`: function skeletons, optionally typed
 /// `- number`; any other result type is an object fluent.
-fn lower_functions(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lowered<()> {
+fn lower_functions(
+    lw: &mut Lowerer,
+    items: &[Sexpr],
+    domain: &mut Domain,
+    index: &mut Index,
+) -> Lowered<()> {
     let mut i = 0;
     while i < items.len() {
         let sx = &items[i];
@@ -318,10 +370,17 @@ fn lower_functions(lw: &mut Lowerer, items: &[Sexpr], domain: &mut Domain) -> Lo
         };
         let name = expect_symbol(lw, head, "a function name")?;
         let params = lower_parameter_list(lw, &list[1..])?;
-        if let Some(first) = domain.functions.iter().find(|f| f.name.text == name.text) {
+        if let Some(first) = index
+            .functions
+            .get(&name.text)
+            .map(|&i| &domain.functions[i])
+        {
             let first = first.name.clone();
             duplicate(lw, "function", &name, &first);
         } else {
+            index
+                .functions
+                .insert(name.text.clone(), domain.functions.len());
             domain.functions.push(FunctionDecl {
                 name,
                 params,
@@ -548,7 +607,7 @@ fn close_derived_body(lw: &mut Lowerer, rule: &mut crate::pddl::ast::DerivedPred
 
 /// Collects the variables of `condition` not in `bound` (first occurrence of each).
 fn free_variables<'a>(condition: &'a Condition, bound: &mut Vec<&'a str>, out: &mut Vec<Name>) {
-    let mut term = |t: &crate::pddl::ast::Term, bound: &Vec<&'a str>, out: &mut Vec<Name>| {
+    let term = |t: &crate::pddl::ast::Term, bound: &Vec<&'a str>, out: &mut Vec<Name>| {
         if let crate::pddl::ast::Term::Variable(v) = t
             && !bound.contains(&v.as_str())
             && !out.iter().any(|o| o.text == v.text)

@@ -1,7 +1,7 @@
 //! Problem files: `(define (problem NAME) (:domain NAME) (:requirements ...) (:objects ...)
 //! (:init ...) (:goal ...) (:metric minimize (total-cost)))`, and their check against a domain.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::sync::Arc;
 
 use crate::pddl::ast::{
@@ -56,6 +56,7 @@ pub fn lower_problem(file: &Arc<SourceFile>) -> Result<(Problem, Vec<Diagnostic>
 struct Parts {
     domain_name: Option<Name>,
     objects: Vec<ObjectDecl>,
+    object_index: HashMap<String, usize>,
     init: Vec<crate::pddl::ast::Atom>,
     init_values: Vec<InitValue>,
     goal: Option<Condition>,
@@ -151,13 +152,20 @@ fn lower_section(
         ":requirements" => lower_requirements(lw, items, declared),
         ":objects" => {
             for (name, ty) in lower_typed_list(lw, items, ListOf::Names)? {
-                if let Some(first) = parts.objects.iter().find(|o| o.name.text == name.text) {
+                if let Some(first) = parts
+                    .object_index
+                    .get(&name.text)
+                    .map(|&i| &parts.objects[i])
+                {
                     let note = format!("first declared at {}", lw.position(first.name.span));
                     let d = lw
                         .error(name.span, format!("duplicate object `{}`", name.text))
                         .with_note(note);
                     lw.report(d);
                 } else {
+                    parts
+                        .object_index
+                        .insert(name.text.clone(), parts.objects.len());
                     parts.objects.push(ObjectDecl { name, ty });
                 }
             }
@@ -360,13 +368,14 @@ pub fn check_problem(domain: &Domain, problem: &Problem) -> Result<Vec<Diagnosti
         );
     }
     let types = TypeTable::new(domain);
+    let constants: HashMap<&str, &ObjectDecl> = domain
+        .constants
+        .iter()
+        .map(|c| (c.name.as_str(), c))
+        .collect();
     for object in &problem.objects {
         check_type_declared(&mut lw, &types, &object.ty);
-        if let Some(constant) = domain
-            .constants
-            .iter()
-            .find(|c| c.name.text == object.name.text)
-        {
+        if let Some(constant) = constants.get(object.name.as_str()) {
             let first = format!(
                 "{}:{}",
                 domain.file.name(),

@@ -38,6 +38,7 @@ impl RayInterval {
 
     /// Whether the ray misses the solid.
     #[inline]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x >= 0)` also rejects NaN, on purpose
     pub fn is_empty(&self) -> bool {
         // Written so that NaN bounds count as a miss.
         !(self.enter <= self.exit)

@@ -18,6 +18,7 @@ pub fn ray_cylinder(o: &Vec3f, d: &Vec3f, radius: f32, half_height: f32) -> RayI
 
 /// Interval inside the infinite cylinder of `radius` around the `z` axis.
 #[inline]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x >= 0)` also rejects NaN, on purpose
 pub(crate) fn infinite_cylinder(o: &Vec3f, d: &Vec3f, radius: f32) -> RayInterval {
     let a = d.x * d.x + d.y * d.y;
     let b = o.x * d.x + o.y * d.y;

@@ -8,6 +8,7 @@ use super::{RayInterval, Vec3f};
 /// but the cross-product form does not cancel catastrophically in `f32` when the camera is
 /// far from a small sphere, which keeps silhouettes exact.
 #[inline]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(x >= 0)` also rejects NaN, on purpose
 pub fn ray_sphere(o: &Vec3f, d: &Vec3f, radius: f32) -> RayInterval {
     let a = d.dot(d);
     let b = o.dot(d);

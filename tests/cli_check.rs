@@ -1,0 +1,87 @@
+//! `imagine-tamp check`: summaries on stdout, diagnostics on stderr, exit 0 / 2.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_imagine-tamp");
+
+fn data(name: &str) -> String {
+    format!("{}/tests/data/malformed/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn check(files: &[String]) -> Output {
+    Command::new(BIN).arg("check").args(files).output().unwrap()
+}
+
+#[test]
+fn a_good_domain_and_problem_pass_with_one_summary_line_each() {
+    let dir = std::env::temp_dir().join(format!("imagine-tamp-cli-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let problem = dir.join("p.pddl");
+    std::fs::write(
+        &problem,
+        "(define (problem p) (:domain base) (:objects a b - block s - place)\n  (:init (at a s) (clear a) (= (dist s table) 2))\n  (:goal (at a table)) (:metric minimize (total-cost)))\n",
+    )
+    .unwrap();
+    // Problem first: pairing is by name, not by argument order.
+    let out = check(&[problem.display().to_string(), data("x00-base-domain.pddl")]);
+    std::fs::remove_dir_all(&dir).unwrap();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(out.status.code(), Some(0), "{stdout}");
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 2, "{stdout}");
+    assert!(
+        lines[0].starts_with("ok    ")
+            && lines[0].ends_with("(problem p for domain base: 3 objects, 3 initial facts)"),
+        "{stdout}"
+    );
+    assert!(
+        lines[1].ends_with("x00-base-domain.pddl (domain base: 1 action, 3 predicates)"),
+        "{stdout}"
+    );
+}
+
+#[test]
+fn errors_go_to_stderr_with_positions_and_exit_2() {
+    let out = check(&[
+        data("x00-base-domain.pddl"),
+        data("x04-object-type-mismatch.pddl"),
+        data("d22-wrong-arity.pddl"),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stdout.lines().next().unwrap().starts_with("ok    "),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("error ") && stdout.contains("x04-object-type-mismatch.pddl (1 error)"),
+        "{stdout}"
+    );
+    assert!(stderr.contains("x04-object-type-mismatch.pddl:4:16: error: type mismatch: `shelf` has type `place`, expected `block`"), "{stderr}");
+    assert!(
+        stderr.contains("d22-wrong-arity.pddl:8:18: error: wrong number of arguments for `on`"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn unreadable_and_unknown_files_are_reported() {
+    let out = check(&[
+        "/nonexistent/dir/x.pddl".to_string(),
+        data("d01-empty.pddl"),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        stdout.contains("cannot read /nonexistent/dir/x.pddl"),
+        "{stdout}"
+    );
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stderr.contains("d01-empty.pddl:1:1: error: empty file"),
+        "{stderr}"
+    );
+}
