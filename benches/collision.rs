@@ -1,5 +1,5 @@
-//! Collision checking of a 61-sphere robot against the 15-body shelf scene (10 occluders,
-//! the target, 5 shelf boxes... see `problems/shelf/scene.toml`).
+//! Collision checking of a 61-sphere robot against the 16-body shelf scene (10 occluders,
+//! the target and 5 shelf boxes; `problems/shelf/scene.toml`).
 
 use std::hint::black_box;
 use std::path::Path;

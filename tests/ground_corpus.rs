@@ -3,6 +3,8 @@
 //! state holds exactly the init facts, and applying the plan's ground actions with
 //! `GroundTask::apply` reaches the goal.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test helpers outside #[test] functions
+
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 

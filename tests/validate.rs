@@ -1,6 +1,8 @@
 //! Plan validation on the example domains and on small hand-written ADL domains, through the
 //! library and through `imagine-tamp validate`.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test helpers outside #[test] functions
+
 use std::path::Path;
 use std::process::Command;
 use std::sync::Arc;

@@ -66,6 +66,21 @@ impl ConvexMesh {
             .iter()
             .fold(Vector3::zeros(), |acc, p| acc + p.coords)
             / vertices.len() as f64;
+        // Parry returns a flat, two-sided hull for coplanar input: reject it by its volume.
+        let volume: f64 = triangles
+            .iter()
+            .filter_map(|t| {
+                let [a, b, c] = t.map(|i| vertices.get(i as usize).map(|v| v.coords - centroid));
+                Some(a?.dot(&b?.cross(&c?)) / 6.0)
+            })
+            .sum::<f64>()
+            .abs();
+        let extent = local_aabb.half_extents().max() * 2.0;
+        if volume <= 1e-9 * extent.powi(3) {
+            return Err(MeshError::DegenerateHull {
+                reason: "the points are coplanar or collinear".into(),
+            });
+        }
         let mut planes = Vec::with_capacity(triangles.len());
         for tri in &triangles {
             let [a, b, c] = tri.map(|i| vertices.get(i as usize).copied());

@@ -1,11 +1,10 @@
 //! Grounding: a lowered domain and problem become a [`GroundTask`].
 //!
-//! The pipeline: [normalise](super::normalize) (NNF, quantifiers, fresh derived predicates,
-//! flattened effects) → [stratify](super::axioms) the derived predicates → explore
-//! [relaxed reachability](super::reachability) from the initial state, instantiating only
-//! the actions and axioms whose positive conditions can be reached → [number the reachable
-//! atoms and build the actions](super::instantiate), sorted by name so the same input
-//! always gives the same task.
+//! The pipeline: normalise (negation normal form, quantifiers, fresh derived predicates,
+//! flattened effects) → stratify the derived predicates → explore relaxed reachability from
+//! the initial state, instantiating only the actions and axioms whose positive conditions
+//! can be reached → number the reachable atoms and build the actions, sorted by name so the
+//! same input always gives the same task.
 
 use std::sync::Arc;
 

@@ -424,7 +424,7 @@ impl Grounder<'_> {
                     }
                 }
             };
-            if !(value >= 0.0) || !value.is_finite() {
+            if value.is_nan() || value < 0.0 || value.is_infinite() {
                 return Err(GroundError::NegativeCost {
                     action: action.pddl(),
                     value,

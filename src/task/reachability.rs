@@ -297,6 +297,9 @@ fn constraints_ok(rule: &Rule, binding: &[u32]) -> bool {
     check(&rule.eq, true) && check(&rule.neq, false)
 }
 
+/// An argument index key: (argument position, object).
+type ArgKey = (u32, u32);
+
 /// Calls `emit` with every complete binding extending `binding` that satisfies the body
 /// atoms listed in `remaining` (against processed facts), the constraints and the types.
 pub(crate) fn join(
@@ -338,7 +341,8 @@ fn join_with(
         return;
     }
     // The most constrained atom next: most bound arguments, then fewest candidates.
-    let mut best: Option<(usize, usize, Option<(u32, u32)>)> = None;
+    // (slot in `remaining`, candidate count, index key (position, object) to scan).
+    let mut best: Option<(usize, usize, Option<ArgKey>)> = None;
     let mut best_bound = 0usize;
     for (slot, &i) in remaining.iter().enumerate() {
         let Some(atom) = rule.body.get(i) else {
