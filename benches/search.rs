@@ -1,6 +1,8 @@
 //! Parse + ground + search: `-k 1` and `-k 100` on blocksworld 6-0 (the top-K corpus) and
 //! `-k 1` on a few IPC pairs. Skips the corpora when `../shared` is absent.
 
+#![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)]
+
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};

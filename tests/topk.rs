@@ -2,13 +2,13 @@
 //! smallest costs among all loop-free plans (found by depth-first search), and every plan
 //! must be valid, loop-free, distinct and in nondecreasing cost.
 
+#![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)]
+
 use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use imagine_tamp::pddl::{check_problem, lower_domain, lower_problem, read_source};
-use imagine_tamp::search::{
-    Plan, SearchConfig, SearchStatus, action_cost, plan_cost, search,
-};
+use imagine_tamp::search::{Plan, SearchConfig, SearchStatus, action_cost, plan_cost, search};
 use imagine_tamp::task::{
     AtomId, CondEffect, Conjunction, GroundAction, GroundAtom, GroundTask, StateBits, ground,
 };
@@ -115,7 +115,11 @@ fn check_plans(task: &GroundTask, plans: &[Plan]) {
     }
     for p in plans {
         assert!(seen.insert(p.pddl(task)), "duplicate plan");
-        assert_eq!(plan_cost(task, &p.actions), Ok(p.cost), "plan invalid or miscosted");
+        assert_eq!(
+            plan_cost(task, &p.actions),
+            Ok(p.cost),
+            "plan invalid or miscosted"
+        );
         let mut state = task.initial_state();
         let mut visited = HashSet::from([state.clone()]);
         for a in &p.actions {

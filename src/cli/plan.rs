@@ -16,8 +16,7 @@ use imagine_tamp::pddl::{
     read_source,
 };
 use imagine_tamp::search::{
-    HeuristicChoice, HeuristicKind, SearchConfig, SearchLimits, SearchResult, SearchStatus,
-    search,
+    HeuristicChoice, HeuristicKind, SearchConfig, SearchLimits, SearchResult, SearchStatus, search,
 };
 use imagine_tamp::task::optimistic::{OptimisticOptions, idle_streams, instantiate};
 use imagine_tamp::task::validate::format_cost;
@@ -129,9 +128,9 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         if let (Some(m), Some(obj)) = (&cut_message, out.as_object_mut()) {
             obj.insert("message".into(), Value::String(m.clone()));
         }
-        println!("{out}");
+        emit(&format!("{out}\n"))?;
     } else {
-        print_text(&loaded, &result, total);
+        emit(&text_report(&loaded, &result, total))?;
     }
     if let Some(e) = &explanation {
         eprintln!("no plan exists.\n{e}");
@@ -146,21 +145,34 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     }))
 }
 
-fn print_text(loaded: &Loaded, result: &SearchResult, total: Duration) {
+/// Writes `text` to stdout; a closed pipe (`| head`) is not an error.
+fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    match std::io::stdout().lock().write_all(text.as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
+    }
+}
+
+fn text_report(loaded: &Loaded, result: &SearchResult, total: Duration) -> String {
+    use std::fmt::Write;
     let task = &loaded.task;
+    let mut out = String::new();
     for (i, plan) in result.plans.iter().enumerate() {
-        println!(
+        let _ = writeln!(
+            out,
             "; plan {}: cost {}, length {}",
             i + 1,
             format_cost(plan.cost),
             plan.len()
         );
         for a in plan.pddl(task) {
-            println!("{a}");
+            let _ = writeln!(out, "{a}");
         }
     }
     let s = &result.stats;
-    println!(
+    let _ = writeln!(
+        out,
         "; status: {}; ground actions {}, expanded {}, generated {}, states {}, heuristic {}, \
          ground {:.3} s, search {:.3} s, total {:.3} s",
         result.status,
@@ -173,6 +185,7 @@ fn print_text(loaded: &Loaded, result: &SearchResult, total: Duration) {
         s.time.as_secs_f64(),
         total.as_secs_f64()
     );
+    out
 }
 
 /// A cost as a JSON integer when it is a whole number.
@@ -277,8 +290,8 @@ fn load(args: &PlanArgs) -> Result<Loaded, Vec<LoadFailure>> {
         problem = optimistic.problem;
     }
     let t = Instant::now();
-    let task = ground(&domain, &problem)
-        .map_err(|e| vec![LoadFailure::Diagnostic(e.to_diagnostic())])?;
+    let task =
+        ground(&domain, &problem).map_err(|e| vec![LoadFailure::Diagnostic(e.to_diagnostic())])?;
     Ok(Loaded {
         domain,
         problem,

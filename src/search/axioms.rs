@@ -201,7 +201,10 @@ mod tests {
             for _ in 0..10 {
                 // Layer 0: positive fluents, negated fluents, positive layer-0 atoms.
                 let head = layer0[rng.random_range(0..4)];
-                let pos = vec![fluents[rng.random_range(0..6)], layer0[rng.random_range(0..4)]];
+                let pos = vec![
+                    fluents[rng.random_range(0..6)],
+                    layer0[rng.random_range(0..4)],
+                ];
                 let neg = vec![fluents[rng.random_range(0..6)]];
                 b.axiom(0, head, Conjunction { pos, neg });
             }
@@ -211,7 +214,14 @@ mod tests {
                 let pos = vec![layer1[rng.random_range(0..3)]];
                 let neg = vec![layer0[rng.random_range(0..4)]];
                 b.axiom(1, head, Conjunction { pos, neg });
-                b.axiom(1, head, Conjunction { pos: vec![fluents[rng.random_range(0..6)]], neg: vec![] });
+                b.axiom(
+                    1,
+                    head,
+                    Conjunction {
+                        pos: vec![fluents[rng.random_range(0..6)]],
+                        neg: vec![],
+                    },
+                );
             }
             let task = b.build();
             let mut eval = AxiomEvaluator::new(&task);

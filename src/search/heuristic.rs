@@ -17,24 +17,16 @@ pub enum HeuristicKind {
     /// The costliest precondition chain in the relaxation; handles conditional effects and
     /// axioms.
     HMax,
-    /// Landmark-cut; admissible only without conditional effects.
+    /// Landmark-cut. With conditional effects each action's cost is split among its
+    /// relaxed operators (admissible cost partitioning) and the result is maxed with h_max.
     LmCut,
 }
 
 impl HeuristicKind {
-    /// The strongest admissible estimate for `task`: LM-cut unless an action has a
-    /// conditional effect (one action firing several relaxed effects would be charged once
-    /// per effect, overestimating), then h_max.
-    pub fn automatic(task: &GroundTask) -> Self {
-        let conditional = task
-            .actions
-            .iter()
-            .any(|a| a.effects.iter().any(|e| !e.condition.is_empty()));
-        if conditional {
-            HeuristicKind::HMax
-        } else {
-            HeuristicKind::LmCut
-        }
+    /// The default estimate for `task`: LM-cut, the most informed admissible estimate
+    /// here, with or without conditional effects.
+    pub fn automatic(_task: &GroundTask) -> Self {
+        HeuristicKind::LmCut
     }
 
     /// The name used in statistics (`blind`, `hmax`, `lmcut`).
@@ -174,10 +166,24 @@ impl Heuristic {
     /// LM-cut: repeatedly find a cut of operators separating the state from the goal in the
     /// h_max justification graph, charge its cheapest operator, and discount the cut.
     fn lmcut(&mut self) -> f64 {
+        // With conditional effects, h_max under full costs is admissible too and may beat
+        // LM-cut under the partitioned costs.
+        let floor = if self.relaxed.has_conditional_effects {
+            for (c, op) in self.op_cost.iter_mut().zip(&self.relaxed.ops) {
+                *c = op.cost;
+            }
+            let h = self.hmax();
+            if h == f64::INFINITY {
+                return h;
+            }
+            h
+        } else {
+            0.0
+        };
         for (c, op) in self.op_cost.iter_mut().zip(&self.relaxed.ops) {
-            *c = op.cost;
+            *c = op.shared_cost;
         }
-        let mut total = 0.0;
+        let mut total: f64 = 0.0;
         let goal = self.relaxed.goal_fact();
         loop {
             // The goal is popped before facts of equal cost are expanded, so operators that
@@ -188,7 +194,7 @@ impl Heuristic {
                 return f64::INFINITY;
             }
             if h <= 0.0 {
-                return total;
+                return total.max(floor);
             }
             let r = &self.relaxed;
             // Goal zone: facts from which the goal is reached through zero-cost operators
@@ -248,7 +254,7 @@ impl Heuristic {
                 for &o in &self.cut {
                     self.in_cut[o as usize] = false;
                 }
-                return total.max(h);
+                return (total + h).max(floor);
             }
             total += m;
             for &o in &self.cut {

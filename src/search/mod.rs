@@ -17,9 +17,9 @@ pub mod registry;
 pub mod relaxed;
 mod state_space;
 pub mod successors;
-mod top_k;
 #[cfg(test)]
 mod test_tasks;
+mod top_k;
 
 pub use axioms::AxiomEvaluator;
 pub use error::SearchError;

@@ -14,10 +14,10 @@ use crate::task::{ActionId, Conjunction, GroundTask};
 /// The heuristic to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum HeuristicChoice {
-    /// [`HeuristicKind::automatic`]: LM-cut, or h_max with conditional effects.
+    /// [`HeuristicKind::automatic`].
     #[default]
     Auto,
-    /// A fixed choice (LM-cut is refused, falling back to h_max, on conditional effects).
+    /// A fixed choice.
     Fixed(HeuristicKind),
 }
 
@@ -62,11 +62,6 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
     let budget = Budget::new(config.limits.clone());
     let kind = match config.heuristic {
         HeuristicChoice::Auto => HeuristicKind::automatic(task),
-        HeuristicChoice::Fixed(HeuristicKind::LmCut)
-            if HeuristicKind::automatic(task) != HeuristicKind::LmCut =>
-        {
-            HeuristicKind::HMax
-        }
         HeuristicChoice::Fixed(k) => k,
     };
     let heuristic = Heuristic::new(task, kind);
@@ -119,14 +114,7 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
             Err(cut) => return finish(&space, stats, best, SearchStatus::Cut(cut)),
         };
         let dist = goal_distances(&space);
-        let round = enumerate(
-            &space,
-            &dist,
-            bound,
-            config.k,
-            labels.as_deref(),
-            &budget,
-        );
+        let round = enumerate(&space, &dist, bound, config.k, labels.as_deref(), &budget);
         stats.prefixes = round.prefixes;
         if round.plans.len() >= best.len() {
             best = round
@@ -188,15 +176,18 @@ fn validate(task: &GroundTask) -> Result<(), SearchError> {
             atoms: n,
         });
     }
-    let check = |c: &Conjunction, context: &dyn Fn() -> String| {
-        match c.pos.iter().chain(&c.neg).find(|a| a.index() >= n) {
-            Some(a) => Err(SearchError::AtomOutOfRange {
-                context: context(),
-                atom: a.0,
-                atoms: n,
-            }),
-            None => Ok(()),
-        }
+    let check = |c: &Conjunction, context: &dyn Fn() -> String| match c
+        .pos
+        .iter()
+        .chain(&c.neg)
+        .find(|a| a.index() >= n)
+    {
+        Some(a) => Err(SearchError::AtomOutOfRange {
+            context: context(),
+            atom: a.0,
+            atoms: n,
+        }),
+        None => Ok(()),
     };
     check(&task.goal, &|| "the goal".to_string())?;
     for a in &task.actions {

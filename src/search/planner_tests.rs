@@ -3,9 +3,9 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::search::heuristic::Heuristic;
 use crate::search::test_tasks::{TaskBuilder, pos};
 use crate::search::*;
-use crate::search::heuristic::Heuristic;
 use crate::task::{CondEffect, Conjunction, GroundTask, StateBits};
 
 fn solve(task: &GroundTask, k: usize) -> SearchResult {
@@ -64,9 +64,18 @@ fn check_plans(task: &GroundTask, plans: &[Plan]) {
         assert!(w[0].cost <= w[1].cost + 1e-9, "costs out of order");
     }
     for p in plans {
-        assert!(seen.insert(p.pddl(task)), "duplicate plan {:?}", p.pddl(task));
+        assert!(
+            seen.insert(p.pddl(task)),
+            "duplicate plan {:?}",
+            p.pddl(task)
+        );
         let cost = plan_cost(task, &p.actions).expect("plan must be valid");
-        assert!((cost - p.cost).abs() < 1e-9, "reported cost {} != {}", p.cost, cost);
+        assert!(
+            (cost - p.cost).abs() < 1e-9,
+            "reported cost {} != {}",
+            p.cost,
+            cost
+        );
         let mut state = task.initial_state();
         let mut visited = vec![state.clone()];
         for a in &p.actions {
@@ -94,7 +103,11 @@ fn detour_task(costs: bool) -> GroundTask {
 
 #[test]
 fn cheapest_plan_is_found_with_costs_and_shortest_without() {
-    for kind in [HeuristicKind::Blind, HeuristicKind::HMax, HeuristicKind::LmCut] {
+    for kind in [
+        HeuristicKind::Blind,
+        HeuristicKind::HMax,
+        HeuristicKind::LmCut,
+    ] {
         let r = with_heuristic(&detour_task(true), 1, kind);
         assert_eq!(r.status, SearchStatus::Found);
         assert_eq!(r.plans[0].cost, 3.0, "{kind}");
@@ -130,30 +143,45 @@ fn zero_cost_cycles_terminate_and_stay_optimal() {
 }
 
 #[test]
-fn conditional_effects_are_applied_and_use_hmax() {
+fn conditional_effects_are_applied_under_every_heuristic() {
     // `press` adds `done` only when the light is on.
     let mut b = TaskBuilder::new();
-    let [light, done, hand] = ["light", "done", "hand"].map(|n| b.atom(n));
+    let [light, done, hand, pressed] = ["light", "done", "hand", "pressed"].map(|n| b.atom(n));
     b.action("switch", &[hand], &[light], &[], 1.0);
     b.action_with(
         "press",
         pos(&[hand]),
-        vec![CondEffect {
-            condition: pos(&[light]),
-            add: vec![done],
-            del: vec![],
-        }],
+        vec![
+            CondEffect {
+                condition: Conjunction::default(),
+                add: vec![pressed],
+                del: vec![],
+            },
+            CondEffect {
+                condition: pos(&[light]),
+                add: vec![done],
+                del: vec![],
+            },
+        ],
         1.0,
     );
     b.init(&[hand]).goal(pos(&[done]));
     let task = b.build();
-    assert_eq!(HeuristicKind::automatic(&task), HeuristicKind::HMax);
-    let r = solve(&task, 1);
-    assert_eq!(r.stats.heuristic, Some(HeuristicKind::HMax));
-    assert_eq!(r.plans[0].pddl(&task), vec!["(switch)", "(press)"]);
-    // Asking for LM-cut falls back to h_max here.
-    let r = with_heuristic(&task, 1, HeuristicKind::LmCut);
-    assert_eq!(r.stats.heuristic, Some(HeuristicKind::HMax));
+    for kind in [
+        HeuristicKind::Blind,
+        HeuristicKind::HMax,
+        HeuristicKind::LmCut,
+    ] {
+        let r = with_heuristic(&task, 1, kind);
+        assert_eq!(
+            r.plans[0].pddl(&task),
+            vec!["(switch)", "(press)"],
+            "{kind}"
+        );
+    }
+    // Two operators share `press`'s cost, so LM-cut alone would give 1.5; h_max gives 2.
+    let mut h = Heuristic::new(&task, HeuristicKind::LmCut);
+    assert_eq!(h.evaluate(&task.initial_state()), 2.0);
 }
 
 #[test]
@@ -181,7 +209,11 @@ fn derived_goals_and_negation_as_failure() {
         neg: vec![blocked],
     });
     let task = b.build();
-    for kind in [HeuristicKind::Blind, HeuristicKind::HMax, HeuristicKind::LmCut] {
+    for kind in [
+        HeuristicKind::Blind,
+        HeuristicKind::HMax,
+        HeuristicKind::LmCut,
+    ] {
         let res = with_heuristic(&task, 1, kind);
         assert_eq!(res.plans[0].len(), 3, "{kind}");
         check_plans(&task, &res.plans);
@@ -255,7 +287,10 @@ fn state_limit_cuts_instead_of_claiming_no_plan() {
         ..SearchConfig::default()
     };
     let r = search(&task, &config).expect("valid task");
-    assert!(matches!(r.status, SearchStatus::Cut(LimitReached::States(1))));
+    assert!(matches!(
+        r.status,
+        SearchStatus::Cut(LimitReached::States(1))
+    ));
     assert!(r.plans.is_empty());
 }
 
@@ -293,7 +328,8 @@ fn actions_printing_alike_give_one_plan() {
     assert_eq!(r.status, SearchStatus::AllPlansFound);
 }
 
-/// A seeded random STRIPS task over `n` atoms (some negative preconditions, costs 1..3).
+/// A seeded random task over `n` atoms: some negative preconditions and conditional
+/// effects, costs 1..3.
 fn random_task(rng: &mut ChaCha8Rng, n: usize, actions: usize, costs: bool) -> GroundTask {
     let mut b = TaskBuilder::new();
     let atoms: Vec<_> = (0..n).map(|i| b.atom(&format!("p{i}"))).collect();
@@ -304,24 +340,52 @@ fn random_task(rng: &mut ChaCha8Rng, n: usize, actions: usize, costs: bool) -> G
         v
     };
     for i in 0..actions {
-        let pre = { let m = rng.random_range(0..3); pick(rng, m) };
-        let neg = if rng.random_bool(0.2) { pick(rng, 1) } else { vec![] };
-        let add = { let m = rng.random_range(1..3); pick(rng, m) };
-        let del = { let m = rng.random_range(0..3); pick(rng, m) };
-        let cost = if costs { rng.random_range(1..4) as f64 } else { 1.0 };
+        let pre = {
+            let m = rng.random_range(0..3);
+            pick(rng, m)
+        };
+        let neg = if rng.random_bool(0.2) {
+            pick(rng, 1)
+        } else {
+            vec![]
+        };
+        let add = {
+            let m = rng.random_range(1..3);
+            pick(rng, m)
+        };
+        let del = {
+            let m = rng.random_range(0..3);
+            pick(rng, m)
+        };
+        let cost = if costs {
+            rng.random_range(1..4) as f64
+        } else {
+            1.0
+        };
+        let mut effects = vec![CondEffect {
+            condition: Conjunction::default(),
+            add,
+            del,
+        }];
+        if rng.random_bool(0.3) {
+            effects.push(CondEffect {
+                condition: pos(&pick(rng, 1)),
+                add: pick(rng, 1),
+                del: pick(rng, 1),
+            });
+        }
         b.action_with(
             &format!("a{i}"),
             Conjunction { pos: pre, neg },
-            vec![CondEffect {
-                condition: Conjunction::default(),
-                add,
-                del,
-            }],
+            effects,
             cost,
         );
     }
     let init = pick(rng, 2);
-    let goal = { let m = rng.random_range(1..4); pick(rng, m) };
+    let goal = {
+        let m = rng.random_range(1..4);
+        pick(rng, m)
+    };
     b.init(&init).goal(pos(&goal));
     if costs {
         b.costs();

@@ -90,10 +90,26 @@ mod tests {
     #[test]
     fn node_entries_pop_lowest_f_then_deepest() {
         let mut heap = BinaryHeap::new();
-        heap.push(NodeEntry { f: 3.0, g: 1.0, id: 0 });
-        heap.push(NodeEntry { f: 2.0, g: 0.0, id: 1 });
-        heap.push(NodeEntry { f: 2.0, g: 2.0, id: 2 });
-        heap.push(NodeEntry { f: 2.0, g: 2.0, id: 3 });
+        heap.push(NodeEntry {
+            f: 3.0,
+            g: 1.0,
+            id: 0,
+        });
+        heap.push(NodeEntry {
+            f: 2.0,
+            g: 0.0,
+            id: 1,
+        });
+        heap.push(NodeEntry {
+            f: 2.0,
+            g: 2.0,
+            id: 2,
+        });
+        heap.push(NodeEntry {
+            f: 2.0,
+            g: 2.0,
+            id: 3,
+        });
         let order: Vec<u32> = std::iter::from_fn(|| heap.pop().map(|e| e.id)).collect();
         assert_eq!(order, vec![2, 3, 1, 0]);
     }

@@ -24,8 +24,12 @@ pub struct RelaxedOperator {
     pub pre: Vec<u32>,
     /// Facts reached.
     pub add: Vec<u32>,
-    /// Cost.
+    /// Cost: the action's cost.
     pub cost: f64,
+    /// The action's cost shared evenly among the operators its effects became, so that
+    /// charging every operator one action fires costs no more than the action: a cost
+    /// partition, which keeps LM-cut admissible with conditional effects.
+    pub shared_cost: f64,
     /// Where it came from.
     pub origin: RelaxedOrigin,
 }
@@ -126,6 +130,7 @@ impl RelaxedTask {
         let mut has_conditional_effects = false;
         for (i, action) in task.actions.iter().enumerate() {
             let cost = action_cost(task, action);
+            let first_op = ops.len();
             let base = lits(&action.precondition);
             let mut unconditional_add = Vec::new();
             for e in &action.effects {
@@ -147,6 +152,7 @@ impl RelaxedTask {
                     pre,
                     add,
                     cost,
+                    shared_cost: cost,
                     origin: RelaxedOrigin::Action(i as u32),
                 });
             }
@@ -159,8 +165,15 @@ impl RelaxedTask {
                     pre,
                     add: unconditional_add,
                     cost,
+                    shared_cost: cost,
                     origin: RelaxedOrigin::Action(i as u32),
                 });
+            }
+            let made = ops.len() - first_op;
+            if made > 1 {
+                for op in &mut ops[first_op..] {
+                    op.shared_cost = cost / made as f64;
+                }
             }
         }
         for layer in &task.axiom_layers {
@@ -171,6 +184,7 @@ impl RelaxedTask {
                     pre,
                     add: vec![ax.head.0],
                     cost: 0.0,
+                    shared_cost: 0.0,
                     origin: RelaxedOrigin::Axiom,
                 });
             }
@@ -181,6 +195,7 @@ impl RelaxedTask {
             pre: goal_pre,
             add: vec![goal_fact],
             cost: 0.0,
+            shared_cost: 0.0,
             origin: RelaxedOrigin::Goal,
         });
         let (pre_start, pre_ops) = index(num_facts, &ops, |op| &op.pre);

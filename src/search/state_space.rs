@@ -109,7 +109,11 @@ impl<'t> StateSpace<'t> {
         let h = space.h[id.index()];
         space.initial_h = h;
         if h.is_finite() {
-            space.open.push(NodeEntry { f: h, g: 0.0, id: id.0 });
+            space.open.push(NodeEntry {
+                f: h,
+                g: 0.0,
+                id: id.0,
+            });
         }
         space
     }

@@ -67,10 +67,9 @@ impl SuccessorGenerator {
     pub fn applicable(&self, task: &GroundTask, state: &StateBits, out: &mut Vec<ActionId>) {
         let start = out.len();
         for atom in state.iter() {
-            let (Some(&lo), Some(&hi)) = (
-                self.bucket_start.get(atom),
-                self.bucket_start.get(atom + 1),
-            ) else {
+            let (Some(&lo), Some(&hi)) =
+                (self.bucket_start.get(atom), self.bucket_start.get(atom + 1))
+            else {
                 continue;
             };
             for &id in &self.bucket_actions[lo as usize..hi as usize] {

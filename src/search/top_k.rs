@@ -60,7 +60,11 @@ pub(crate) fn goal_distances(space: &StateSpace<'_>) -> Vec<f64> {
             let d = f + c;
             if d < dist[s as usize] {
                 dist[s as usize] = d;
-                heap.push(NodeEntry { f: d, g: 0.0, id: s });
+                heap.push(NodeEntry {
+                    f: d,
+                    g: 0.0,
+                    id: s,
+                });
             }
         }
     }
