@@ -297,10 +297,6 @@ fn corpus() -> Option<PathBuf> {
 /// without the stream predicates' derived rules and is not paired).
 const CORPUS_STREAMS: &[(&str, &[&str])] = &[
     (
-        "advanced/defer/stream.pddl",
-        &["advanced/defer/domain.pddl"],
-    ),
-    (
         "advanced/exogenous/stream.pddl",
         &["advanced/exogenous/domain.pddl"],
     ),
@@ -308,7 +304,6 @@ const CORPUS_STREAMS: &[(&str, &[&str])] = &[
         "advanced/fluent/stream.pddl",
         &["advanced/fluent/domain.pddl"],
     ),
-    ("cashpoint/stream.pddl", &["cashpoint/domain0.pddl"]),
     (
         "continuous_tamp/stream.pddl",
         &["continuous_tamp/domain.pddl"],
@@ -325,47 +320,10 @@ const CORPUS_STREAMS: &[(&str, &[&str])] = &[
         "continuous_tamp/rmmp/stream.pddl",
         &["continuous_tamp/rmmp/domain.pddl"],
     ),
-    (
-        "continuous_tamp/unfactored/stream.pddl",
-        &["continuous_tamp/unfactored/domain.pddl"],
-    ),
-    (
-        "discrete_belief/stream.pddl",
-        &["discrete_belief/domain.pddl"],
-    ),
     ("discrete_tamp/stream.pddl", &["discrete_tamp/domain.pddl"]),
-    (
-        "discrete_tamp/push/stream.pddl",
-        &["discrete_tamp/push/domain.pddl"],
-    ),
     ("kitchen/stream.pddl", &["kitchen/domain.pddl"]),
     ("motion/stream.pddl", &["motion/domain.pddl"]),
-    ("pybullet/kuka/stream.pddl", &["pybullet/kuka/domain.pddl"]),
     ("pybullet/namo/stream.pddl", &["pybullet/namo/domain.pddl"]),
-    ("pybullet/pr2/stream.pddl", &["pybullet/pr2/domain.pddl"]),
-    (
-        "pybullet/pr2_belief/stream.pddl",
-        &["pybullet/pr2_belief/domain.pddl"],
-    ),
-    (
-        "pybullet/pr2_rovers/stream.pddl",
-        &["pybullet/pr2_rovers/domain.pddl"],
-    ),
-    (
-        "pybullet/retired/pr2_rel/stream.pddl",
-        &["pybullet/retired/pr2_rel/domain.pddl"],
-    ),
-    (
-        "pybullet/tamp/stream.pddl",
-        &[
-            "pybullet/tamp/domain.pddl",
-            "pybullet/tamp/domain_cond_eff.pddl",
-        ],
-    ),
-    (
-        "pybullet/turtlebot_rovers/stream.pddl",
-        &["pybullet/turtlebot_rovers/domain.pddl"],
-    ),
     ("retired/drake/stream.pddl", &["retired/drake/domain.pddl"]),
 ];
 
@@ -381,7 +339,7 @@ const CORPUS_REJECTED: &[(&str, usize, usize, &str)] = &[
     ),
     (
         "continuous_tamp/optimizer/optimizer.pddl",
-        28,
+        26,
         3,
         "unsupported stream construct :optimizer (PDDLStream optimizers are not supported)",
     ),
@@ -393,9 +351,9 @@ const CORPUS_REJECTED: &[(&str, usize, usize, &str)] = &[
     ),
     (
         "pybullet/retired/pr2_frame/stream.pddl",
-        26,
-        64,
-        "expected a declaration, found `:`",
+        27,
+        31,
+        "`?t` of test predicate `btrajcollision` appears in no `:domain` fact",
     ),
 ];
 
@@ -420,6 +378,113 @@ fn corpus_stream_files_lower_and_fit_their_domains() {
                 panic!("{stream_path} must fit {domain_path}:\n{e}");
             }
         }
+    }
+}
+
+/// Corpus stream files that lower but do not fit their domain, with the first error.
+/// These mention facts their domain never declares (e.g. `advanced/defer`'s `(Region ?r)`,
+/// supplied by PDDLStream's Python problem code): PDDLStream accepts such facts silently,
+/// the cross-check rejects them by design, at the first use.
+const CORPUS_MISFITS: &[(&str, &str, usize, usize, &str)] = &[
+    (
+        "advanced/defer/stream.pddl",
+        "advanced/defer/domain.pddl",
+        4,
+        29,
+        "undeclared predicate `region`",
+    ),
+    (
+        "cashpoint/stream.pddl",
+        "cashpoint/domain0.pddl",
+        5,
+        34,
+        "undeclared predicate `cash`",
+    ),
+    (
+        "continuous_tamp/unfactored/stream.pddl",
+        "continuous_tamp/unfactored/domain.pddl",
+        4,
+        14,
+        "undeclared predicate `placeable`",
+    ),
+    (
+        "discrete_belief/stream.pddl",
+        "discrete_belief/domain.pddl",
+        4,
+        11,
+        "undeclared predicate `dist`",
+    ),
+    (
+        "discrete_tamp/push/stream.pddl",
+        "discrete_tamp/push/domain.pddl",
+        14,
+        30,
+        "undeclared predicate `goalpose`",
+    ),
+    (
+        "pybullet/kuka/stream.pddl",
+        "pybullet/kuka/domain.pddl",
+        10,
+        14,
+        "undeclared predicate `graspable`",
+    ),
+    (
+        "pybullet/pr2/stream.pddl",
+        "pybullet/pr2/domain.pddl",
+        10,
+        14,
+        "undeclared predicate `graspable`",
+    ),
+    (
+        "pybullet/pr2_belief/stream.pddl",
+        "pybullet/pr2_belief/domain.pddl",
+        7,
+        35,
+        "undeclared predicate `observable`",
+    ),
+    (
+        "pybullet/pr2_rovers/stream.pddl",
+        "pybullet/pr2_rovers/domain.pddl",
+        6,
+        17,
+        "undeclared predicate `reachable`",
+    ),
+    (
+        "pybullet/retired/pr2_rel/stream.pddl",
+        "pybullet/retired/pr2_rel/domain.pddl",
+        3,
+        11,
+        "undeclared predicate `bconf`",
+    ),
+    (
+        "pybullet/turtlebot_rovers/stream.pddl",
+        "pybullet/turtlebot_rovers/domain.pddl",
+        27,
+        49,
+        "undeclared predicate `imagerange`",
+    ),
+    (
+        "pybullet/tamp/stream.pddl",
+        "pybullet/tamp/domain.pddl",
+        10,
+        14,
+        "undeclared predicate `graspable`",
+    ),
+];
+
+#[test]
+fn corpus_stream_files_that_misfit_their_domain_are_rejected_precisely() {
+    let Some(base) = corpus() else { return };
+    for &(stream_path, domain_path, line, col, message) in CORPUS_MISFITS {
+        let (streams, _) = lower_stream(&source(&base, stream_path)).expect("lowers");
+        let (domain, _) = lower_domain(&source(&base, domain_path)).expect("domain lowers");
+        let err = match check_streams(&domain, &streams) {
+            Ok(_) => panic!("{stream_path}: accepted, expected `{message}`"),
+            Err(e) => e,
+        };
+        let d = first_error(&err);
+        assert_eq!(d.message, message, "{stream_path}:\n{d}");
+        assert_eq!(d.line_col(), (line, col), "{stream_path}:\n{d}");
     }
 }
 
@@ -455,6 +520,7 @@ fn corpus_stream_lists_cover_every_file() {
     let manifest = std::fs::read_to_string(base.join("../MANIFEST.csv")).expect("manifest");
     let mut listed: Vec<&str> = CORPUS_STREAMS.iter().map(|(p, _)| *p).collect();
     listed.extend(CORPUS_REJECTED.iter().map(|(p, ..)| *p));
+    listed.extend(CORPUS_MISFITS.iter().map(|(p, ..)| *p));
     listed.push("pybullet/turtlebots/stream.pddl");
     let mut in_manifest = 0;
     for line in manifest.lines() {

@@ -66,12 +66,27 @@ impl Requirement {
     pub const ALL: [(Requirement, &'static str); 12] = [
         (Requirement::Strips, ":strips"),
         (Requirement::Typing, ":typing"),
-        (Requirement::NegativePreconditions, ":negative-preconditions"),
-        (Requirement::DisjunctivePreconditions, ":disjunctive-preconditions"),
+        (
+            Requirement::NegativePreconditions,
+            ":negative-preconditions",
+        ),
+        (
+            Requirement::DisjunctivePreconditions,
+            ":disjunctive-preconditions",
+        ),
         (Requirement::Equality, ":equality"),
-        (Requirement::ExistentialPreconditions, ":existential-preconditions"),
-        (Requirement::UniversalPreconditions, ":universal-preconditions"),
-        (Requirement::QuantifiedPreconditions, ":quantified-preconditions"),
+        (
+            Requirement::ExistentialPreconditions,
+            ":existential-preconditions",
+        ),
+        (
+            Requirement::UniversalPreconditions,
+            ":universal-preconditions",
+        ),
+        (
+            Requirement::QuantifiedPreconditions,
+            ":quantified-preconditions",
+        ),
         (Requirement::ConditionalEffects, ":conditional-effects"),
         (Requirement::Adl, ":adl"),
         (Requirement::DerivedPredicates, ":derived-predicates"),

@@ -91,7 +91,13 @@ impl fmt::Display for Diagnostic {
             1
         }
         .min(shown.chars().count().saturating_sub(caret_col).max(1));
-        write!(f, "{:gutter$} | {}{}", "", " ".repeat(caret_col), "^".repeat(width))?;
+        write!(
+            f,
+            "{:gutter$} | {}{}",
+            "",
+            " ".repeat(caret_col),
+            "^".repeat(width)
+        )?;
         for note in &self.notes {
             write!(f, "\n{:gutter$} = {note}", "")?;
         }
@@ -106,7 +112,9 @@ fn window(line: &str, col: usize, max: usize) -> (&str, usize) {
     if chars.len() <= max {
         return (line, col.min(chars.len()));
     }
-    let first = col.saturating_sub(max / 2).min(chars.len().saturating_sub(max));
+    let first = col
+        .saturating_sub(max / 2)
+        .min(chars.len().saturating_sub(max));
     let last = (first + max).min(chars.len());
     let start_byte = chars[first].0;
     let end_byte = chars.get(last).map_or(line.len(), |c| c.0);
@@ -161,7 +169,10 @@ mod tests {
         let d = Diagnostic::error(&file, Span::new(24, 26), "undeclared thing")
             .with_note("expected something else");
         let text = d.to_string();
-        assert!(text.starts_with("d.pddl:2:17: error: undeclared thing\n"), "{text}");
+        assert!(
+            text.starts_with("d.pddl:2:17: error: undeclared thing\n"),
+            "{text}"
+        );
         assert!(text.contains("2 |   (:predicates (on ?x)))"), "{text}");
         assert!(text.contains("  |                 ^^"), "{text}");
         assert!(text.ends_with("= expected something else"), "{text}");

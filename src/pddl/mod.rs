@@ -3,16 +3,16 @@
 
 pub mod ast;
 pub mod diagnostic;
+pub mod load;
+pub mod lower;
 pub mod sexpr;
 pub mod source;
 pub mod stream_file;
 pub mod types;
-pub mod load;
-pub mod lower;
 
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
-pub use source::{Location, SourceFile, Span};
-pub use types::{TypeTable, Universe};
 pub use load::{FileKind, LoadError, detect_kind, read_source};
 pub use lower::{check_problem, lower_domain, lower_problem};
+pub use source::{Location, SourceFile, Span};
 pub use stream_file::{check_streams, check_streams_with_problem, lower_stream};
+pub use types::{TypeTable, Universe};

@@ -33,7 +33,10 @@ impl Span {
     pub fn head(self) -> Span {
         Span {
             start: self.start,
-            end: self.start.saturating_add(1).min(self.end.max(self.start + 1)),
+            end: self
+                .start
+                .saturating_add(1)
+                .min(self.end.max(self.start + 1)),
         }
     }
 }
@@ -104,7 +107,10 @@ impl SourceFile {
             .get(start..offset)
             .map_or(offset - start, |s| s.chars().count())
             + 1;
-        LineCol { line: line + 1, col }
+        LineCol {
+            line: line + 1,
+            col,
+        }
     }
 
     /// The text of 1-based line `line`, without its line terminator.
@@ -135,7 +141,11 @@ pub struct Location {
 impl Location {
     /// `file:line:col` of the span's start.
     pub fn describe(&self) -> String {
-        format!("{}:{}", self.file.name(), self.file.line_col(self.span.start))
+        format!(
+            "{}:{}",
+            self.file.name(),
+            self.file.line_col(self.span.start)
+        )
     }
 }
 

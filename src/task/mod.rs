@@ -13,12 +13,12 @@ mod reachability;
 pub mod state;
 pub mod validate;
 
-pub use ground_task::{
-    ActionId, AtomId, Axiom, CondEffect, Conjunction, GroundAction, GroundAtom, GroundTask,
-};
 pub use error::GroundError;
 pub use explain::{Blocker, DeadAction, Explanation, explain_unsolvable};
 pub use ground::ground;
+pub use ground_task::{
+    ActionId, AtomId, Axiom, CondEffect, Conjunction, GroundAction, GroundAtom, GroundTask,
+};
 pub use plan_file::{Plan, PlanFileError, PlanStep, parse_plan};
 pub use state::StateBits;
 pub use validate::{FailureReason, PlanFailure, ValidationReport, validate};
