@@ -62,6 +62,15 @@ impl Lowerer {
         self.diagnostics.push(diagnostic);
     }
 
+    /// Reports `duplicate WHAT `name`` at `name`, noting where `first` declared it.
+    pub(crate) fn duplicate(&mut self, what: &str, name: &Name, first: &Name) {
+        let note = format!("first declared at {}", self.position(first.span));
+        let d = self
+            .error(name.span, format!("duplicate {what} `{}`", name.text))
+            .with_note(note);
+        self.report(d);
+    }
+
     /// Records a warning at `span`.
     pub(crate) fn warn(&mut self, span: Span, message: impl Into<String>) {
         let warning = Diagnostic::warning(&self.file, span, message);

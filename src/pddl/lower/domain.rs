@@ -57,15 +57,6 @@ pub fn lower_domain(file: &Arc<SourceFile>) -> Result<(Domain, Vec<Diagnostic>),
     }
 }
 
-/// What was declared so far, for duplicate detection with a note at the first declaration.
-fn duplicate(lw: &mut Lowerer, what: &str, name: &Name, first: &Name) {
-    let note = format!("first declared at {}", lw.position(first.span));
-    let d = lw
-        .error(name.span, format!("duplicate {what} `{}`", name.text))
-        .with_note(note);
-    lw.report(d);
-}
-
 /// The syntactic pass. A malformed section is reported and skipped; the frame errors
 /// (missing `define`, name) stop everything.
 fn lower_syntax(lw: &mut Lowerer, top: &[Sexpr]) -> Lowered<Domain> {
@@ -152,7 +143,7 @@ fn lower_section(
                     .map(|&i| &domain.constants[i])
                 {
                     let first = first.name.clone();
-                    duplicate(lw, "constant", &name, &first);
+                    lw.duplicate("constant", &name, &first);
                 } else {
                     index
                         .constants
@@ -172,7 +163,7 @@ fn lower_section(
                 .map(|&i| &domain.actions[i])
             {
                 let first = first.name.clone();
-                duplicate(lw, "action", &action.name, &first);
+                lw.duplicate("action", &action.name, &first);
             } else {
                 index
                     .actions
@@ -219,7 +210,7 @@ fn lower_types(
             let first = &domain.types[i];
             if same_type(&first.parent, &parent) {
                 let first = first.name.clone();
-                duplicate(lw, "type", &name, &first);
+                lw.duplicate("type", &name, &first);
             } else {
                 // Real domains refine a type in a later group (`area - object` ...
                 // `area - surface`): the type gets every parent named, `object` aside.
@@ -326,7 +317,7 @@ fn lower_predicates(
                 .with_note(note);
                 lw.report(d);
             } else {
-                duplicate(lw, "predicate", &name, &first);
+                lw.duplicate("predicate", &name, &first);
             }
             continue;
         }
@@ -376,7 +367,7 @@ fn lower_functions(
             .map(|&i| &domain.functions[i])
         {
             let first = first.name.clone();
-            duplicate(lw, "function", &name, &first);
+            lw.duplicate("function", &name, &first);
         } else {
             index
                 .functions

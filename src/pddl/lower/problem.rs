@@ -157,11 +157,8 @@ fn lower_section(
                     .get(&name.text)
                     .map(|&i| &parts.objects[i])
                 {
-                    let note = format!("first declared at {}", lw.position(first.name.span));
-                    let d = lw
-                        .error(name.span, format!("duplicate object `{}`", name.text))
-                        .with_note(note);
-                    lw.report(d);
+                    let first = first.name.clone();
+                    lw.duplicate("object", &name, &first);
                 } else {
                     parts
                         .object_index
