@@ -9,4 +9,6 @@ pub mod pddl;
 pub mod render;
 pub mod robot;
 pub mod search;
+pub mod streams;
 pub mod task;
+pub(crate) mod toml_source;

@@ -1,14 +1,11 @@
 //! The scene file format (TOML, see `docs/scene-format.md`): serde structs, validation with
 //! key paths and `line:column` positions, and writing a scene back.
 
-use std::fmt;
-use std::ops::Range;
 use std::path::Path;
 
+use crate::toml_source::{Check, KeyPath, TomlDocument, TomlProblem, invalid};
 use nalgebra::{Point3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
-use toml::Spanned;
-use toml::de::{DeTable, DeValue};
 
 use super::camera::CameraSettings;
 use super::colour::Colour;
@@ -185,170 +182,27 @@ enum RawScale {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Key paths and their positions in the text.
-
-#[derive(Clone, Debug)]
-enum Segment {
-    Key(String),
-    Index(usize),
-}
-
-/// A path of keys and array indices, displayed as `objects[3].size.radius`.
-#[derive(Clone, Debug, Default)]
-struct KeyPath(Vec<Segment>);
-
-impl KeyPath {
-    fn key(&self, key: &str) -> Self {
-        let mut p = self.clone();
-        p.0.push(Segment::Key(key.to_owned()));
-        p
-    }
-    fn index(&self, index: usize) -> Self {
-        let mut p = self.clone();
-        p.0.push(Segment::Index(index));
-        p
-    }
-}
-
-impl fmt::Display for KeyPath {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (i, segment) in self.0.iter().enumerate() {
-            match segment {
-                Segment::Key(k) if i == 0 => write!(f, "{k}")?,
-                Segment::Key(k) => write!(f, ".{k}")?,
-                Segment::Index(n) => write!(f, "[{n}]")?,
-            }
-        }
-        Ok(())
-    }
-}
-
-/// A validation failure before it is given a position.
-struct Invalid {
-    path: KeyPath,
-    message: String,
-}
-
-type Check<T> = Result<T, Invalid>;
-
-fn invalid(path: &KeyPath, message: impl Into<String>) -> Invalid {
-    Invalid {
-        path: path.clone(),
-        message: message.into(),
-    }
-}
-
-/// Byte offset → 1-based `(line, column)` (column in characters).
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = text.get(..offset).unwrap_or(text);
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
-}
-
-/// A child of a TOML value: its path segment, its key's span (tables only) and the value.
-type Child<'a, 'i> = (Segment, Option<Range<usize>>, &'a Spanned<DeValue<'i>>);
-
-fn children<'a, 'i>(value: &'a DeValue<'i>) -> Vec<Child<'a, 'i>> {
-    match value {
-        DeValue::Table(table) => table
-            .iter()
-            .map(|(k, v)| (Segment::Key(k.get_ref().to_string()), Some(k.span()), v))
-            .collect(),
-        DeValue::Array(array) => array
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (Segment::Index(i), None, v))
-            .collect(),
-        _ => Vec::new(),
-    }
-}
-
-/// The deepest key path whose key or value covers `offset`.
-fn path_at(root: &DeValue<'_>, offset: usize) -> KeyPath {
-    fn covers(range: &Range<usize>, offset: usize) -> bool {
-        range.start <= offset && offset < range.end.max(range.start + 1)
-    }
-    fn walk(value: &DeValue<'_>, offset: usize, path: &mut Vec<Segment>) -> bool {
-        for (segment, key_span, child) in children(value) {
-            path.push(segment);
-            // Array-of-table items may not span their keys, so look inside them regardless.
-            if walk(child.get_ref(), offset, path)
-                || key_span.as_ref().is_some_and(|s| covers(s, offset))
-                || covers(&child.span(), offset)
-            {
-                return true;
-            }
-            path.pop();
-        }
-        false
-    }
-    let mut path = Vec::new();
-    walk(root, offset, &mut path);
-    KeyPath(path)
-}
-
-/// The span of the deepest existing prefix of `path`.
-fn span_of(root: &Spanned<DeTable<'_>>, path: &KeyPath) -> Range<usize> {
-    let mut span = root.span();
-    let mut table: Option<&DeTable<'_>> = Some(root.get_ref());
-    let mut array: Option<&[Spanned<DeValue<'_>>]> = None;
-    for segment in &path.0 {
-        let next = match (segment, table, array) {
-            (Segment::Key(k), Some(t), _) => t.get(k.as_str()),
-            (Segment::Index(i), _, Some(a)) => a.get(*i),
-            _ => None,
-        };
-        let Some(next) = next else { break };
-        span = next.span();
-        table = next.get_ref().as_table();
-        array = next.get_ref().as_array().map(|a| &a[..]);
-    }
-    span
-}
-
-// ---------------------------------------------------------------------------------------------
 // Parsing.
 
 pub(crate) fn parse_scene(text: &str, origin: &str, base_dir: &Path) -> Result<Scene, SceneError> {
-    let located = |offset: Option<usize>| match offset {
-        Some(o) => {
-            let (line, column) = line_column(text, o);
-            format!("{origin}:{line}:{column}")
-        }
-        None => origin.to_owned(),
-    };
-    let table = DeTable::parse(text).map_err(|e| SceneError::Syntax {
-        location: located(e.span().map(|s| s.start)),
-        message: e.message().trim().to_owned(),
-    })?;
-    let root_value = DeValue::Table(table.get_ref().clone());
-    let raw = RawScene::deserialize(toml::de::Deserializer::from(table.clone())).map_err(|e| {
-        let offset = e.span().map(|s| s.start);
-        let key = offset.map(|o| path_at(&root_value, o)).unwrap_or_default();
-        let message = e.message().trim().to_owned();
-        if key.0.is_empty() {
-            SceneError::Syntax {
-                location: located(offset),
-                message,
-            }
-        } else {
-            SceneError::Invalid {
-                location: located(offset),
-                key: key.to_string(),
-                message,
-            }
-        }
-    })?;
-    build_scene(raw, base_dir).map_err(|e| {
-        let span = span_of(&table, &e.path);
-        SceneError::Invalid {
-            location: located(Some(span.start)),
-            key: e.path.to_string(),
-            message: e.message,
-        }
-    })
+    let document = TomlDocument::parse(text, origin).map_err(scene_error)?;
+    let raw: RawScene = document.deserialize().map_err(scene_error)?;
+    build_scene(raw, base_dir).map_err(|e| scene_error(document.problem(e)))
+}
+
+fn scene_error(problem: TomlProblem) -> SceneError {
+    match problem {
+        TomlProblem::Syntax { location, message } => SceneError::Syntax { location, message },
+        TomlProblem::Invalid {
+            location,
+            key,
+            message,
+        } => SceneError::Invalid {
+            location,
+            key,
+            message,
+        },
+    }
 }
 
 fn finite(path: &KeyPath, value: f64) -> Check<f64> {

@@ -171,4 +171,7 @@ pub enum KinematicsError {
         /// The requested tip link.
         tip: String,
     },
+    /// A joint trajectory breaks one of its invariants.
+    #[error("invalid trajectory: {0}")]
+    InvalidTrajectory(String),
 }

@@ -1,0 +1,157 @@
+//! What a stream call may look at: the scene hypothesis, the robot, fluents and parameters.
+//!
+//! Streams get their geometric context through this typed value, never through globals, so
+//! the same stream can price a hypothetical scene (an occluder already moved) and refine the
+//! real one, and tests can hand it any scene they like.
+
+use crate::geometry::collision::CollisionWorld;
+use crate::geometry::{Pose, Scene};
+use crate::render::viewpoints::{CameraMount, ViewpointOptions};
+use crate::robot::{IkSolver, LinkId, RobotModel};
+
+use super::value::Value;
+
+/// The robot as streams see it.
+#[derive(Debug, Clone)]
+pub struct RobotContext {
+    /// The kinematic model.
+    pub model: RobotModel,
+    /// An IK solver for the tool link.
+    pub ik: IkSolver,
+    /// The tool (TCP) link the solver targets.
+    pub tool_link: LinkId,
+    /// World pose of the robot's base.
+    pub world_from_base: Pose,
+    /// The current configuration.
+    pub conf: Vec<f64>,
+    /// Where the camera sits on the tool link.
+    pub camera_mount: CameraMount,
+}
+
+impl RobotContext {
+    /// The context of `model` at configuration `conf`, with the IK solver for `tool_link`.
+    pub fn new(
+        model: RobotModel,
+        tool_link: LinkId,
+        world_from_base: Pose,
+        conf: Vec<f64>,
+    ) -> Result<Self, crate::robot::KinematicsError> {
+        let ik = IkSolver::new(&model, tool_link)?;
+        Ok(RobotContext {
+            model,
+            ik,
+            tool_link,
+            world_from_base,
+            conf,
+            camera_mount: CameraMount::default(),
+        })
+    }
+}
+
+/// A fluent fact handed to streams that declare `:fluents`: the predicate and its arguments'
+/// values in the state where the stream's output will be used.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FluentFact {
+    /// The predicate's name (lower case).
+    pub predicate: String,
+    /// Its arguments' values.
+    pub args: Vec<Value>,
+}
+
+/// Tunable parameters shared by the built-in streams; the names follow the paper.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StreamParams {
+    /// λ_vis: weight of the visibility term in c_view.
+    pub lambda_vis: f64,
+    /// λ_effort: weight of the reach-effort term in c_view.
+    pub lambda_effort: f64,
+    /// σ_pix: pixel scale of c_vis = exp(−n_vis/σ_pix).
+    pub sigma_pix: f64,
+    /// d_max: workspace distance normalising the viewpoint reach effort, metres.
+    pub d_max: f64,
+    /// Side of the square segmentation renders used for visibility (64 in the paper).
+    pub render_size: u32,
+    /// Viewpoint layouts (frontal grid for shelves, hemisphere otherwise).
+    pub viewpoints: ViewpointOptions,
+    /// How many candidates a sampler draws per call before giving up.
+    pub samples_per_call: usize,
+    /// Cost of an action with no IK-feasible parameter (the paper's "high penalty").
+    pub infeasible_penalty: f64,
+    /// Joint-space resolution of dense collision checks, radians.
+    pub collision_resolution: f64,
+}
+
+impl Default for StreamParams {
+    fn default() -> Self {
+        StreamParams {
+            lambda_vis: 2.5,
+            lambda_effort: 1.0,
+            sigma_pix: 50.0,
+            d_max: 1.5,
+            render_size: 64,
+            viewpoints: ViewpointOptions::default(),
+            samples_per_call: 16,
+            infeasible_penalty: 10.0,
+            collision_resolution: 0.005,
+        }
+    }
+}
+
+/// Everything a stream call may read. Fields a purely symbolic run lacks are `None`; a stream
+/// that needs them answers [`super::StreamError::MissingContext`].
+#[derive(Debug, Clone, Copy)]
+pub struct StreamContext<'a> {
+    /// The planning scene (imagined geometry plus the ghost target).
+    pub scene: Option<&'a Scene>,
+    /// Its collision world, kept in step with `scene`.
+    pub collision: Option<&'a CollisionWorld>,
+    /// The robot.
+    pub robot: Option<&'a RobotContext>,
+    /// Fluent facts, for streams that declare `:fluents`.
+    pub fluents: &'a [FluentFact],
+    /// Parameters.
+    pub params: &'a StreamParams,
+    /// The seed every random choice of the call derives from.
+    pub seed: u64,
+}
+
+impl<'a> StreamContext<'a> {
+    /// A context with no geometry: enough for symbolic streams and tests.
+    pub fn symbolic(params: &'a StreamParams, seed: u64) -> Self {
+        StreamContext {
+            scene: None,
+            collision: None,
+            robot: None,
+            fluents: &[],
+            params,
+            seed,
+        }
+    }
+
+    /// The same context over another scene and collision world (a hypothetical state).
+    pub fn with_scene(self, scene: &'a Scene, collision: &'a CollisionWorld) -> Self {
+        StreamContext {
+            scene: Some(scene),
+            collision: Some(collision),
+            ..self
+        }
+    }
+
+    /// The same context with the robot.
+    pub fn with_robot(self, robot: &'a RobotContext) -> Self {
+        StreamContext {
+            robot: Some(robot),
+            ..self
+        }
+    }
+
+    /// The same context with fluent facts.
+    pub fn with_fluents(self, fluents: &'a [FluentFact]) -> Self {
+        StreamContext { fluents, ..self }
+    }
+
+    /// The same context with another seed.
+    pub fn with_seed(self, seed: u64) -> Self {
+        StreamContext { seed, ..self }
+    }
+}

@@ -1,0 +1,369 @@
+//! A plugin's stream as a host [`Stream`]: values converted both ways, calls under the
+//! stream's time limit, and every failure worded with the plugin's file and the stream.
+
+use std::sync::Arc;
+
+use imagine_tamp_plugin_sdk::abi;
+
+use super::super::context::StreamContext;
+use super::super::error::StreamError;
+use super::super::kind::{StreamArity, StreamKind};
+use super::super::output::StreamOutput;
+use super::super::stream::{Stream, StreamInstance};
+use super::super::value::Value;
+use super::calls::{self, CallFailure, InstanceHandle};
+use super::codec::WireValues;
+use super::context_view::WireContext;
+use super::error::PluginLoadError;
+use super::library::{PluginLibrary, PluginStreamInfo};
+use super::sink::TupleOutcome;
+use super::timeout::CallLimiter;
+
+/// One stream of a loaded plugin, bound to a declared name.
+#[derive(Debug)]
+pub struct PluginStream {
+    library: Arc<PluginLibrary>,
+    info: PluginStreamInfo,
+    declared: String,
+    limiter: CallLimiter,
+}
+
+impl PluginStream {
+    /// The stream `stream` of `library`, bound as `declared`, its calls run by `limiter`.
+    pub fn new(
+        library: Arc<PluginLibrary>,
+        stream: &str,
+        declared: &str,
+        limiter: CallLimiter,
+    ) -> Result<PluginStream, PluginLoadError> {
+        let info = library.stream(stream)?.clone();
+        Ok(PluginStream {
+            library,
+            info,
+            declared: declared.to_string(),
+            limiter,
+        })
+    }
+
+    /// The library it comes from.
+    pub fn library(&self) -> &Arc<PluginLibrary> {
+        &self.library
+    }
+
+    /// What the plugin says about it.
+    pub fn info(&self) -> &PluginStreamInfo {
+        &self.info
+    }
+
+    /// The name it is bound to.
+    pub fn declared(&self) -> &str {
+        &self.declared
+    }
+
+    /// Abandoned calls of this stream still running past their limit.
+    pub fn hung_calls(&self) -> usize {
+        self.limiter.hung_calls()
+    }
+
+    fn single_output(&self) -> bool {
+        self.info.kind != StreamKind::Sampler
+    }
+
+    /// Words a failure as a [`StreamError`] naming the plugin's file and the stream.
+    fn error(&self, failure: CallFailure) -> StreamError {
+        let plugin = self.library.path().display().to_string();
+        let stream = self.declared.clone();
+        // When the declared name differs from the plugin's own, say which one ran.
+        let own = if self.declared == self.info.name {
+            String::new()
+        } else {
+            format!("its stream `{}` ", self.info.name)
+        };
+        let plugin_error = |reason: String| StreamError::Plugin {
+            plugin: plugin.clone(),
+            stream: stream.clone(),
+            reason: format!("{own}{reason}"),
+        };
+        match failure {
+            CallFailure::Status(abi::STATUS_FAILED, message) => StreamError::Failed {
+                stream: stream.clone(),
+                reason: format!("plugin {plugin}: {own}{message}"),
+            },
+            CallFailure::Status(abi::STATUS_BAD_INPUT, message) => {
+                plugin_error(format!("rejected its inputs: {message}"))
+            }
+            CallFailure::Status(abi::STATUS_INTERNAL, message) => {
+                plugin_error(format!("internal error: {message}"))
+            }
+            CallFailure::Status(status, message) => {
+                plugin_error(format!("returned unknown status {status}: {message}"))
+            }
+            CallFailure::Malformed(reason) => {
+                plugin_error(format!("returned an invalid output: {reason}"))
+            }
+            CallFailure::TimedOut(limit) => StreamError::TimedOut {
+                // The variant has no field for the plugin; the name carries it.
+                stream: format!("{stream}` of plugin `{plugin}"),
+                seconds: limit.as_secs_f64(),
+            },
+            CallFailure::Refused(reason) => plugin_error(reason),
+            CallFailure::Internal(reason) => plugin_error(format!("host error: {reason}")),
+        }
+    }
+
+    /// Checks an output's shape against what the plugin declared.
+    fn checked(&self, output: StreamOutput) -> Result<StreamOutput, CallFailure> {
+        let expected = self.info.arity.outputs;
+        if output.values.len() != expected {
+            return Err(CallFailure::Malformed(format!(
+                "{} values where the stream has {expected} outputs",
+                output.values.len()
+            )));
+        }
+        if self.info.kind == StreamKind::Cost && output.cost.is_none() {
+            return Err(CallFailure::Malformed(
+                "a cost stream's output has no cost (set_cost was not called)".into(),
+            ));
+        }
+        Ok(output)
+    }
+
+    fn check_width(&self, inputs: &[Value]) -> Result<(), StreamError> {
+        let expected = self.info.arity.inputs;
+        if inputs.len() == expected {
+            return Ok(());
+        }
+        Err(StreamError::Plugin {
+            plugin: self.library.path().display().to_string(),
+            stream: self.declared.clone(),
+            reason: format!(
+                "given {} inputs, the plugin's stream `{}` takes {expected}",
+                inputs.len(),
+                self.info.name
+            ),
+        })
+    }
+
+    /// The host's default batch: one instance per tuple.
+    fn evaluate_each(
+        &self,
+        inputs: &[Vec<Value>],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
+        inputs
+            .iter()
+            .map(|tuple| {
+                let mut instance = self.instantiate(tuple, ctx)?;
+                let mut outputs = Vec::new();
+                while outputs.len() < max_outputs {
+                    match instance.next(ctx)? {
+                        Some(output) => outputs.push(output),
+                        None => break,
+                    }
+                }
+                Ok(outputs)
+            })
+            .collect()
+    }
+
+    fn tuple_result(&self, outcome: TupleOutcome) -> Result<Vec<StreamOutput>, StreamError> {
+        let outputs = match outcome {
+            TupleOutcome::Outputs(outputs) => outputs,
+            TupleOutcome::Status(status, message) => {
+                return Err(self.error(CallFailure::Status(status, message)));
+            }
+            TupleOutcome::Malformed(reason) => {
+                return Err(self.error(CallFailure::Malformed(reason)));
+            }
+        };
+        if self.single_output() && outputs.len() > 1 {
+            return Err(self.error(CallFailure::Malformed(format!(
+                "a {} gave {} outputs for one input tuple",
+                self.info.kind.name(),
+                outputs.len()
+            ))));
+        }
+        outputs
+            .into_iter()
+            .map(|o| self.checked(o).map_err(|f| self.error(f)))
+            .collect()
+    }
+}
+
+/// Where an instance is in its life. Instantiation is deferred to the first `next`, so a
+/// function call crosses the ABI (and, under a time limit, the thread boundary) once.
+enum InstanceState {
+    Pending(Box<(WireValues, WireContext)>),
+    Live(InstanceHandle),
+    Done,
+}
+
+struct PluginInstance<'s> {
+    stream: &'s PluginStream,
+    state: InstanceState,
+}
+
+/// One `next` of an instance, instantiating it first if need be and destroying it once it
+/// can give nothing more. Returns the handle if the instance lives on.
+fn step(
+    library: &PluginLibrary,
+    index: u32,
+    state: InstanceState,
+    single_output: bool,
+) -> (
+    Option<InstanceHandle>,
+    Result<Option<StreamOutput>, CallFailure>,
+) {
+    let handle = match state {
+        InstanceState::Done => return (None, Ok(None)),
+        InstanceState::Live(handle) => handle,
+        InstanceState::Pending(pending) => {
+            let (inputs, ctx) = &*pending;
+            match calls::instantiate(library, index, inputs, ctx) {
+                Ok(handle) => handle,
+                Err(e) => return (None, Err(e)),
+            }
+        }
+    };
+    let result = calls::next(library, &handle);
+    if matches!(result, Ok(Some(_))) && !single_output {
+        (Some(handle), result)
+    } else {
+        calls::destroy(library, handle);
+        (None, result)
+    }
+}
+
+impl StreamInstance for PluginInstance<'_> {
+    fn next(&mut self, _ctx: &StreamContext<'_>) -> Result<Option<StreamOutput>, StreamError> {
+        let state = std::mem::replace(&mut self.state, InstanceState::Done);
+        if matches!(state, InstanceState::Done) {
+            return Ok(None);
+        }
+        let stream = self.stream;
+        let library = Arc::clone(&stream.library);
+        let late = Arc::clone(&stream.library);
+        let index = stream.info.index;
+        let single = stream.single_output();
+        let outcome = stream.limiter.run(
+            move || step(&library, index, state, single),
+            // An abandoned call that returns after all still owns its instance.
+            move |(handle, _)| {
+                if let Some(handle) = handle {
+                    calls::destroy(&late, handle);
+                }
+            },
+        );
+        let (handle, result) = outcome.map_err(|f| stream.error(f))?;
+        if let Some(handle) = handle {
+            self.state = InstanceState::Live(handle);
+        }
+        match result {
+            Ok(Some(output)) => stream
+                .checked(output)
+                .map(Some)
+                .map_err(|f| stream.error(f)),
+            Ok(None) => Ok(None),
+            Err(f) => Err(stream.error(f)),
+        }
+    }
+}
+
+impl Drop for PluginInstance<'_> {
+    fn drop(&mut self) {
+        let InstanceState::Live(handle) = std::mem::replace(&mut self.state, InstanceState::Done)
+        else {
+            return;
+        };
+        let library = Arc::clone(&self.stream.library);
+        // A destroy past the limit is abandoned like any call; nothing is left to clean.
+        let _ = self
+            .stream
+            .limiter
+            .run(move || calls::destroy(&library, handle), |()| {});
+    }
+}
+
+impl Stream for PluginStream {
+    fn name(&self) -> &str {
+        &self.info.name
+    }
+
+    fn kind(&self) -> StreamKind {
+        self.info.kind
+    }
+
+    fn arity(&self) -> StreamArity {
+        self.info.arity
+    }
+
+    fn description(&self) -> &str {
+        &self.info.description
+    }
+
+    fn instantiate<'s>(
+        &'s self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+    ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
+        self.check_width(inputs)?;
+        let pending = Box::new((WireValues::encode(inputs), WireContext::new(ctx)));
+        Ok(Box::new(PluginInstance {
+            stream: self,
+            state: InstanceState::Pending(pending),
+        }))
+    }
+
+    fn evaluate_batch(
+        &self,
+        inputs: &[Vec<Value>],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
+        if !self.info.has_batch {
+            return self.evaluate_each(inputs, ctx, max_outputs);
+        }
+        let widths: Vec<Result<(), StreamError>> =
+            inputs.iter().map(|t| self.check_width(t)).collect();
+        let valid: Vec<&Vec<Value>> = inputs
+            .iter()
+            .zip(&widths)
+            .filter(|(_, w)| w.is_ok())
+            .map(|(t, _)| t)
+            .collect();
+        let tuples = valid.len();
+        let mut outcomes = if tuples == 0 {
+            Vec::new().into_iter()
+        } else {
+            let wire = WireValues::encode(valid.into_iter().flatten());
+            let wire_ctx = WireContext::new(ctx);
+            let library = Arc::clone(&self.library);
+            let index = self.info.index;
+            let outcome = self.limiter.run(
+                move || {
+                    calls::evaluate_batch(&library, index, &wire, tuples, &wire_ctx, max_outputs)
+                },
+                |_| {},
+            );
+            match outcome.and_then(|r| r) {
+                Ok(outcomes) => outcomes
+                    .into_iter()
+                    .map(|o| self.tuple_result(o))
+                    .collect::<Vec<_>>()
+                    .into_iter(),
+                Err(failure) => {
+                    let error = self.error(failure);
+                    vec![Err(error); tuples].into_iter()
+                }
+            }
+        };
+        widths
+            .into_iter()
+            .map(|w| match w {
+                Err(e) => Err(e),
+                Ok(()) => outcomes.next().unwrap_or_else(|| Ok(Vec::new())),
+            })
+            .collect()
+    }
+}
