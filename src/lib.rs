@@ -4,10 +4,16 @@
 //! skeletons) → evaluate → refine → execute → observe → update belief. Geometry
 //! ([`geometry`], [`robot`], [`render`]) serves the cost and refinement streams.
 
+pub mod belief;
+pub mod config;
+pub mod evaluate;
+pub mod exec;
 pub mod geometry;
+pub mod motion;
 pub mod pddl;
 pub mod render;
 pub mod robot;
+pub mod scenario;
 pub mod search;
 pub mod streams;
 pub mod task;

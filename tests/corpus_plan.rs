@@ -110,14 +110,10 @@ fn check_pair(root: &Path, expected: &Expected) -> Duration {
 }
 
 /// Pairs too slow for the dev profile (opt-level 1); run with `--release -- --ignored`.
-/// 23-termes (110k states, 17 s release with LM-cut) and 48-optical-telegraphs (13 s
-/// release) are solved; 39-assembly is not solved within minutes yet (h_max/LM-cut are
-/// weak on its conditional effects and its successor generation is slow).
-const SLOW: &[&str] = &[
-    "23-termes-opt18-p01",
-    "39-assembly-prob01",
-    "48-optical-telegraphs-p01",
-];
+/// 39-assembly is not solved within minutes yet: its landmarks are disjunctions over which
+/// part completes an assembly, so LM-cut (14 at the start, optimum 28) prunes too little,
+/// and blind search stores over 5 million states without reaching depth 28.
+const SLOW: &[&str] = &["39-assembly-prob01"];
 
 fn run(select: impl Fn(&str) -> bool) {
     let Some(root) = corpus() else {

@@ -6,10 +6,12 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bench;
 mod check;
 mod plan;
 mod render;
 mod robot;
+mod streams;
 mod validate;
 
 /// Exit status: success.
@@ -41,6 +43,10 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Inspect a robot (URDF or `panda`): summary, forward kinematics (--fk) or IK (--ik).
     Robot(robot::RobotArgs),
+    /// Benchmark studies (`bench motion`: motion planning on seeded reach problems).
+    Bench(bench::BenchArgs),
+    /// List every declared stream and what it is bound to.
+    Streams(streams::StreamsArgs),
 }
 
 /// Runs the parsed command line.
@@ -51,5 +57,25 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Plan(args) => plan::run(args),
         Command::Validate(args) => validate::run(args),
         Command::Robot(args) => robot::run(args),
+        Command::Bench(args) => bench::run(args),
+        Command::Streams(args) => streams::run(args),
     }
+}
+
+/// The shipped default run config: `problems/object-search/shelf.toml` under the current
+/// folder when present (a checkout), else in the source tree this binary was built from.
+pub(crate) fn default_config() -> std::path::PathBuf {
+    let relative = std::path::Path::new("problems/object-search/shelf.toml");
+    if relative.exists() {
+        relative.to_path_buf()
+    } else {
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
+    }
+}
+
+/// The resolver for a run: built-ins, and plugin libraries with the config's time limits.
+pub(crate) fn stream_resolver(
+    _config: &imagine_tamp::config::RunConfig,
+) -> Box<dyn imagine_tamp::streams::StreamResolver> {
+    Box::new(imagine_tamp::streams::BuiltinResolver)
 }

@@ -7,14 +7,20 @@
 //! plans are found or none remain.
 
 pub mod axioms;
+mod cost_queue;
 pub mod error;
 pub mod heuristic;
 pub mod limits;
+mod lmcut;
+mod open_list;
 pub mod plan;
 pub mod planner;
+mod prune;
 mod queue;
+mod race;
 pub mod registry;
 pub mod relaxed;
+mod simplify;
 mod state_space;
 pub mod successors;
 #[cfg(test)]

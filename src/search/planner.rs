@@ -7,14 +7,23 @@ use super::error::SearchError;
 use super::heuristic::{Heuristic, HeuristicKind};
 use super::limits::{Budget, SearchLimits};
 use super::plan::{Plan, SearchResult, SearchStats, SearchStatus};
+use super::prune::disable_idle_moves;
+use super::queue::within;
+use super::race::race;
+use super::simplify::simplify_derived;
 use super::state_space::{ExploreStop, StateSpace};
 use super::top_k::{enumerate, goal_distances};
 use crate::task::{ActionId, Conjunction, GroundTask};
 
+/// Expansions into the last cost layer of a top-K round before its partial graph is first
+/// enumerated.
+const FIRST_LOOK_EXPANSIONS: usize = 256;
+
 /// The heuristic to use.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum HeuristicChoice {
-    /// [`HeuristicKind::automatic`].
+    /// Race A* under LM-cut against blind A* (equal shares of one thread) and keep the
+    /// search that finishes first; the statistics describe that search.
     #[default]
     Auto,
     /// A fixed choice.
@@ -60,17 +69,28 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
         return Err(SearchError::ZeroPlansRequested(0));
     }
     let budget = Budget::new(config.limits.clone());
-    let kind = match config.heuristic {
-        HeuristicChoice::Auto => HeuristicKind::automatic(task),
-        HeuristicChoice::Fixed(k) => k,
-    };
-    let heuristic = Heuristic::new(task, kind);
-    let labels = duplicate_labels(task);
+    // Plans index actions, which simplification keeps in place.
+    let simplified = simplify_derived(task);
+    let original = task;
+    let task = simplified.as_ref().unwrap_or(original);
+    // Pruning that keeps an optimal plan but not every plan: only for k = 1.
+    let pruned = (config.k == 1).then(|| disable_idle_moves(task)).flatten();
+    let task = pruned.as_ref().unwrap_or(task);
+    let labels = duplicate_labels(original);
     let top_k = config.k > 1;
-    let mut space = StateSpace::new(task, heuristic, top_k, labels.clone());
+    let new_space = |kind| StateSpace::new(task, Heuristic::new(task, kind), top_k, labels.clone());
+    let (first, others) = match config.heuristic {
+        HeuristicChoice::Auto => (
+            new_space(HeuristicKind::LmCut),
+            vec![new_space(HeuristicKind::Blind)],
+        ),
+        HeuristicChoice::Fixed(kind) => (new_space(kind), Vec::new()),
+    };
+    // Phase 1: A* to the cheapest goal (racing the heuristics when the choice is automatic).
+    let (mut space, phase_one) = race(first, others, &budget);
     let mut stats = SearchStats {
-        ground_actions: task.actions.len(),
-        heuristic: Some(kind),
+        ground_actions: original.actions.len(),
+        heuristic: Some(space.heuristic_kind()),
         initial_h: space.initial_h,
         ..SearchStats::default()
     };
@@ -86,9 +106,7 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
             stats,
         })
     };
-
-    // Phase 1: A* to the cheapest goal.
-    let goal = match space.explore(f64::INFINITY, true, &budget) {
+    let goal = match phase_one {
         Err(cut) => return finish(&space, stats, Vec::new(), SearchStatus::Cut(cut)),
         Ok(ExploreStop::Goal(s)) => s,
         Ok(_) => return finish(&space, stats, Vec::new(), SearchStatus::NoPlan),
@@ -103,16 +121,30 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
         return finish(&space, stats, vec![plan], SearchStatus::Found);
     }
 
-    // Phase 2: grow the bound until the bounded graph holds k loop-free plans.
+    // Phase 2: grow the bound until the bounded graph holds k loop-free plans. Within the
+    // last cost layer (every open node at the bound) the plans cheaper than the bound are
+    // all in the graph already, so the partial graph is enumerated now and then: ties at
+    // the bound may be broken by whichever plans are found first.
     let mut bound = optimal;
     let mut best: Vec<Plan> = Vec::new();
+    let mut look_after = FIRST_LOOK_EXPANSIONS.max(space.expanded);
+    let mut new_bound = true;
     loop {
-        stats.rounds += 1;
-        stats.bound = bound;
-        let explored = match space.explore(bound, false, &budget) {
+        if new_bound {
+            stats.rounds += 1;
+            stats.bound = bound;
+            new_bound = false;
+        }
+        let explored = match space.explore_for(bound, false, &budget, look_after) {
             Ok(stop) => stop,
             Err(cut) => return finish(&space, stats, best, SearchStatus::Cut(cut)),
         };
+        if explored.is_none() {
+            let in_last_layer = space.open_min_f().is_none_or(|f| within(bound, f));
+            if !in_last_layer {
+                continue;
+            }
+        }
         let dist = goal_distances(&space);
         let round = enumerate(&space, &dist, bound, config.k, labels.as_deref(), &budget);
         stats.prefixes = round.prefixes;
@@ -129,6 +161,11 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
         if best.len() >= config.k {
             return finish(&space, stats, best, SearchStatus::Found);
         }
+        let Some(explored) = explored else {
+            // Looks double in spacing, so they cost at most as much as the final one.
+            look_after = look_after.saturating_mul(2);
+            continue;
+        };
         let open_f = match explored {
             ExploreStop::Bounded(f) => f,
             _ => f64::INFINITY,
@@ -145,6 +182,7 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
         } else {
             candidate.max(optimal + 2.0 * (bound - optimal))
         };
+        new_bound = true;
         if let Err(cut) = budget.check_time() {
             return finish(&space, stats, best, SearchStatus::Cut(cut));
         }

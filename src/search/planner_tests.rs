@@ -179,7 +179,8 @@ fn conditional_effects_are_applied_under_every_heuristic() {
             "{kind}"
         );
     }
-    // Two operators share `press`'s cost, so LM-cut alone would give 1.5; h_max gives 2.
+    // `press` with and without its conditional effect are separate relaxed actions, so the
+    // landmarks {press-with-light} and {switch} give 2.
     let mut h = Heuristic::new(&task, HeuristicKind::LmCut);
     assert_eq!(h.evaluate(&task.initial_state()), 2.0);
 }
@@ -269,10 +270,15 @@ fn unreachable_goal_reports_no_plan() {
         assert_eq!(r.status, SearchStatus::NoPlan);
         assert!(r.plans.is_empty());
     }
-    // With blind search the space is actually explored before giving up.
-    let r = with_heuristic(&task, 1, HeuristicKind::Blind);
+    // With blind search the space is actually explored before giving up. (Top-K search
+    // keeps every action; optimal search may first disable moves no optimal plan needs,
+    // here the shuttle to `y`.)
+    let r = with_heuristic(&task, 3, HeuristicKind::Blind);
     assert_eq!(r.status, SearchStatus::NoPlan);
     assert_eq!(r.stats.states, 2);
+    let r = with_heuristic(&task, 1, HeuristicKind::Blind);
+    assert_eq!(r.status, SearchStatus::NoPlan);
+    assert_eq!(r.stats.states, 1);
 }
 
 #[test]
@@ -409,6 +415,13 @@ fn random_tasks_match_brute_force_for_every_heuristic() {
                 assert_eq!(p.cost, q.cost, "round {round} {kind}");
             }
         }
+        let raced = solve(&task, 1);
+        assert_eq!(raced.status, blind.status, "round {round} auto");
+        assert_eq!(
+            raced.plans.first().map(|p| p.cost),
+            blind.plans.first().map(|p| p.cost),
+            "round {round} auto"
+        );
         if let Some(p) = blind.plans.first() {
             solved += 1;
             check_plans(&task, &blind.plans);

@@ -1,4 +1,4 @@
-//! Priority-queue keys over `f64` costs (costs are finite and non-negative, compared with
+//! Search-node priority keys over `f64` costs (costs are finite and non-negative, compared with
 //! `total_cmp`).
 
 use std::cmp::Ordering;
@@ -47,38 +47,6 @@ impl Ord for NodeEntry {
             .total_cmp(&self.f)
             .then_with(|| self.g.total_cmp(&other.g))
             .then_with(|| other.id.cmp(&self.id))
-    }
-}
-
-/// A fact entry for relaxed reachability: smallest cost first.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct FactEntry {
-    /// The cost at which the fact was reached.
-    pub cost: f64,
-    /// The fact.
-    pub fact: u32,
-}
-
-impl PartialEq for FactEntry {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl Eq for FactEntry {}
-
-impl PartialOrd for FactEntry {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for FactEntry {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .cost
-            .total_cmp(&self.cost)
-            .then_with(|| other.fact.cmp(&self.fact))
     }
 }
 

@@ -1,9 +1,6 @@
 //! Hash-consed states: every distinct state is stored once, in one word arena, and named by
 //! a [`StateId`].
 
-use std::hash::BuildHasher;
-
-use hashbrown::DefaultHashBuilder;
 use hashbrown::HashTable;
 
 /// Index of a state in a [`StateRegistry`].
@@ -25,7 +22,20 @@ pub struct StateRegistry {
     words_per_state: usize,
     arena: Vec<u64>,
     table: HashTable<u32>,
-    hasher: DefaultHashBuilder,
+}
+
+/// A fast hash of a state's words (multiply-rotate per word, then a final mix so that the
+/// table's control bits, taken from the top, see every word).
+#[inline]
+fn hash_words(words: &[u64]) -> u64 {
+    const K: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut h: u64 = words.len() as u64;
+    for &w in words {
+        h = (h.rotate_left(23) ^ w).wrapping_mul(K);
+    }
+    h ^= h >> 31;
+    h = h.wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    h ^ (h >> 29)
 }
 
 impl StateRegistry {
@@ -35,7 +45,6 @@ impl StateRegistry {
             words_per_state,
             arena: Vec::new(),
             table: HashTable::new(),
-            hasher: DefaultHashBuilder::default(),
         }
     }
 
@@ -59,22 +68,25 @@ impl StateRegistry {
     /// The id of `words`, inserting it if new; the flag is true when it was new.
     pub fn insert(&mut self, words: &[u64]) -> (StateId, bool) {
         debug_assert_eq!(words.len(), self.words_per_state);
-        let hash = self.hasher.hash_one(words);
+        let hash = hash_words(words);
         let w = self.words_per_state;
         let arena = &self.arena;
         if let Some(&id) = self.table.find(hash, |&id| {
             let start = id as usize * w;
-            &arena[start..start + w] == words
+            // A plain loop: states are a few words, too short for a `memcmp` call to pay.
+            arena[start..start + w]
+                .iter()
+                .zip(words)
+                .all(|(a, b)| a == b)
         }) {
             return (StateId(id), false);
         }
         let id = self.table.len() as u32;
         self.arena.extend_from_slice(words);
         let arena = &self.arena;
-        let hasher = &self.hasher;
         self.table.insert_unique(hash, id, |&id| {
             let start = id as usize * w;
-            hasher.hash_one(&arena[start..start + w])
+            hash_words(&arena[start..start + w])
         });
         (StateId(id), true)
     }

@@ -1,10 +1,15 @@
 //! The delete relaxation of a ground task: negative literals and deletes dropped, each
-//! conditional effect its own operator (precondition ∪ condition), each axiom a zero-cost
-//! operator. Any real plan stays a relaxed plan of no greater cost, so heuristics computed
+//! axiom a zero-cost operator. An action with few conditional effects becomes one operator
+//! per set of its effects that may fire together (precondition ∪ their conditions → all
+//! their adds), each its own relaxed action; with many, each conditional effect is an
+//! operator (precondition ∪ condition) and the action's operators share one cost. Any real plan stays a relaxed plan of no greater cost, so heuristics computed
 //! on it are admissible.
 
 use super::successors::action_cost;
 use crate::task::GroundTask;
+
+/// Most conditional effects of an action encoded as one operator per subset of them.
+pub const MAX_VARIANT_EFFECTS: usize = 3;
 
 /// Whether an operator came from an action's effect, an axiom or the goal.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,12 +31,15 @@ pub struct RelaxedOperator {
     pub add: Vec<u32>,
     /// Cost: the action's cost.
     pub cost: f64,
-    /// The action's cost shared evenly among the operators its effects became, so that
-    /// charging every operator one action fires costs no more than the action: a cost
-    /// partition, which keeps LM-cut admissible with conditional effects.
+    /// The action's cost shared evenly among the operators of its group, so that charging
+    /// every operator one application fires costs no more than the action (a cost
+    /// partition); the full cost for operators alone in their group.
     pub shared_cost: f64,
     /// Where it came from.
     pub origin: RelaxedOrigin,
+    /// Operators of one group are effects of one action application and share its cost
+    /// (`None`: free, for axioms and the goal).
+    pub group: Option<u32>,
 }
 
 /// The relaxed task over facts `0..atoms`, then one "atom is false" fact per fluent atom
@@ -44,7 +52,7 @@ pub struct RelaxedOperator {
 pub struct RelaxedTask {
     /// Number of facts, artificial ones included.
     pub num_facts: usize,
-    /// The operators.
+    /// The operators that can lie on a path to the goal (the others are dropped).
     pub ops: Vec<RelaxedOperator>,
     /// `pre_start[f]..pre_start[f + 1]` indexes `pre_ops`: operators with `f` in `pre`.
     pub pre_start: Vec<u32>,
@@ -54,9 +62,12 @@ pub struct RelaxedTask {
     pub add_start: Vec<u32>,
     /// Operators by added fact.
     pub add_ops: Vec<u32>,
-    /// True when some action effect is conditional (one action may then fire several
-    /// relaxed operators, which LM-cut would charge twice).
+    /// True when some action effect is conditional.
     pub has_conditional_effects: bool,
+    /// Number of cost groups: one per operator of an action with at most
+    /// [`MAX_VARIANT_EFFECTS`] conditional effects (an operator per set of effects that may
+    /// fire together), one per action with more.
+    pub num_groups: usize,
     /// `negated_fact[a]`: the fact standing for `¬a`, if `a` occurs negated.
     pub negated_fact: Vec<Option<u32>>,
     /// `(atom, fact)` for every tracked negated atom.
@@ -128,23 +139,61 @@ impl RelaxedTask {
         };
         let mut ops = Vec::new();
         let mut has_conditional_effects = false;
+        let mut num_groups: u32 = 0;
         for (i, action) in task.actions.iter().enumerate() {
             let cost = action_cost(task, action);
-            let first_op = ops.len();
+            let origin = RelaxedOrigin::Action(i as u32);
             let base = lits(&action.precondition);
             let mut unconditional_add = Vec::new();
+            let mut conditional: Vec<(Vec<u32>, Vec<u32>)> = Vec::new();
             for e in &action.effects {
                 if e.condition.is_empty() {
                     unconditional_add.extend(adds(e));
                     continue;
                 }
                 has_conditional_effects = true;
-                let mut add = adds(e);
-                if add.is_empty() {
-                    continue;
+                let add = adds(e);
+                if !add.is_empty() {
+                    conditional.push((lits(&e.condition), add));
                 }
+            }
+            if conditional.len() <= MAX_VARIANT_EFFECTS {
+                // One operator per set of conditional effects that may fire together, each
+                // its own action of the relaxation: the cheapest faithful encoding.
+                for subset in 0..1usize << conditional.len() {
+                    let mut pre = base.clone();
+                    let mut add = unconditional_add.clone();
+                    for (j, (cond, eff)) in conditional.iter().enumerate() {
+                        if subset & (1 << j) != 0 {
+                            pre.extend_from_slice(cond);
+                            add.extend_from_slice(eff);
+                        }
+                    }
+                    if add.is_empty() {
+                        continue;
+                    }
+                    norm(&mut pre);
+                    add.sort_unstable();
+                    add.dedup();
+                    ops.push(RelaxedOperator {
+                        pre,
+                        add,
+                        cost,
+                        shared_cost: cost,
+                        origin,
+                        group: Some(num_groups),
+                    });
+                    num_groups += 1;
+                }
+                continue;
+            }
+            // Many conditional effects: one operator per effect, all charged as one action.
+            let group = Some(num_groups);
+            num_groups += 1;
+            let first_op = ops.len();
+            for (cond, mut add) in conditional {
                 let mut pre = base.clone();
-                pre.extend(lits(&e.condition));
+                pre.extend(cond);
                 norm(&mut pre);
                 add.sort_unstable();
                 add.dedup();
@@ -153,7 +202,8 @@ impl RelaxedTask {
                     add,
                     cost,
                     shared_cost: cost,
-                    origin: RelaxedOrigin::Action(i as u32),
+                    origin,
+                    group,
                 });
             }
             if !unconditional_add.is_empty() {
@@ -166,7 +216,8 @@ impl RelaxedTask {
                     add: unconditional_add,
                     cost,
                     shared_cost: cost,
-                    origin: RelaxedOrigin::Action(i as u32),
+                    origin,
+                    group,
                 });
             }
             let made = ops.len() - first_op;
@@ -186,6 +237,7 @@ impl RelaxedTask {
                     cost: 0.0,
                     shared_cost: 0.0,
                     origin: RelaxedOrigin::Axiom,
+                    group: None,
                 });
             }
         }
@@ -197,7 +249,9 @@ impl RelaxedTask {
             cost: 0.0,
             shared_cost: 0.0,
             origin: RelaxedOrigin::Goal,
+            group: None,
         });
+        let ops = relevant_only(num_facts, goal_fact, ops);
         let (pre_start, pre_ops) = index(num_facts, &ops, |op| &op.pre);
         let (add_start, add_ops) = index(num_facts, &ops, |op| &op.add);
         RelaxedTask {
@@ -208,6 +262,7 @@ impl RelaxedTask {
             add_start,
             add_ops,
             has_conditional_effects,
+            num_groups: num_groups as usize,
             negated_fact,
             negated,
         }
@@ -226,6 +281,38 @@ impl RelaxedTask {
         let f = fact as usize;
         &self.add_ops[self.add_start[f] as usize..self.add_start[f + 1] as usize]
     }
+}
+
+/// The operators that add a fact from which the goal can be reached (backward from
+/// `goal_fact` through preconditions). The others never lie on a path to the goal, so
+/// h_max and LM-cut are the same without them, and cheaper.
+fn relevant_only(
+    num_facts: usize,
+    goal_fact: u32,
+    ops: Vec<RelaxedOperator>,
+) -> Vec<RelaxedOperator> {
+    let (add_start, add_ops) = index(num_facts, &ops, |op| &op.add);
+    let mut relevant_fact = vec![false; num_facts];
+    let mut relevant_op = vec![false; ops.len()];
+    let mut stack = vec![goal_fact];
+    relevant_fact[goal_fact as usize] = true;
+    while let Some(f) = stack.pop() {
+        let f = f as usize;
+        for &o in &add_ops[add_start[f] as usize..add_start[f + 1] as usize] {
+            if std::mem::replace(&mut relevant_op[o as usize], true) {
+                continue;
+            }
+            for &p in &ops[o as usize].pre {
+                if !std::mem::replace(&mut relevant_fact[p as usize], true) {
+                    stack.push(p);
+                }
+            }
+        }
+    }
+    ops.into_iter()
+        .zip(relevant_op)
+        .filter_map(|(op, keep)| keep.then_some(op))
+        .collect()
 }
 
 /// A compressed fact → operator index over the lists `field` selects.

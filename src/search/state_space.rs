@@ -2,11 +2,10 @@
 //! admissible, possibly inconsistent heuristic), optionally recording every transition of
 //! the states it expands so that top-K enumeration can run on the explicit graph.
 
-use std::collections::BinaryHeap;
-
 use super::axioms::AxiomEvaluator;
-use super::heuristic::Heuristic;
+use super::heuristic::{Heuristic, HeuristicKind};
 use super::limits::{Budget, LimitReached};
+use super::open_list::OpenList;
 use super::queue::{NodeEntry, within};
 use super::registry::{StateId, StateRegistry};
 use super::successors::{SuccessorGenerator, action_cost, apply_into};
@@ -52,7 +51,7 @@ pub(crate) struct StateSpace<'t> {
     first_transition: Vec<u32>,
     transition_count: Vec<u32>,
     transitions: Vec<Transition>,
-    open: BinaryHeap<NodeEntry>,
+    open: OpenList,
     current: StateBits,
     next: StateBits,
     applicable: Vec<ActionId>,
@@ -93,7 +92,11 @@ impl<'t> StateSpace<'t> {
             first_transition: Vec::new(),
             transition_count: Vec::new(),
             transitions: Vec::new(),
-            open: BinaryHeap::new(),
+            open: OpenList::new(
+                task.actions
+                    .iter()
+                    .all(|a| action_cost(task, a) == 0.0 || action_cost(task, a) == 1.0),
+            ),
             current: StateBits::new(width),
             next: StateBits::new(width),
             applicable: Vec::new(),
@@ -151,7 +154,7 @@ impl<'t> StateSpace<'t> {
     /// The smallest `f` on the open list (stale entries dropped), if any.
     pub(crate) fn open_min_f(&mut self) -> Option<f64> {
         while let Some(top) = self.open.peek() {
-            if self.is_stale(top) {
+            if self.is_stale(&top) {
                 self.open.pop();
             } else {
                 return Some(top.f);
@@ -191,19 +194,35 @@ impl<'t> StateSpace<'t> {
         budget: &Budget,
     ) -> Result<ExploreStop, LimitReached> {
         loop {
+            if let Some(stop) = self.explore_for(bound, stop_at_goal, budget, usize::MAX)? {
+                return Ok(stop);
+            }
+        }
+    }
+
+    /// Like [`Self::explore`], but returns `Ok(None)` after `expansions` expansions when it
+    /// has not stopped by then, so that several searches can take turns.
+    pub(crate) fn explore_for(
+        &mut self,
+        bound: f64,
+        stop_at_goal: bool,
+        budget: &Budget,
+        expansions: usize,
+    ) -> Result<Option<ExploreStop>, LimitReached> {
+        for _ in 0..expansions {
             let Some(f) = self.open_min_f() else {
-                return Ok(ExploreStop::Exhausted);
+                return Ok(Some(ExploreStop::Exhausted));
             };
             if !within(f, bound) {
-                return Ok(ExploreStop::Bounded(f));
+                return Ok(Some(ExploreStop::Bounded(f)));
             }
             let Some(entry) = self.open.pop() else {
-                return Ok(ExploreStop::Exhausted);
+                return Ok(Some(ExploreStop::Exhausted));
             };
             let s = StateId(entry.id);
             if stop_at_goal && self.goal[s.index()] {
                 self.open.push(entry);
-                return Ok(ExploreStop::Goal(s));
+                return Ok(Some(ExploreStop::Goal(s)));
             }
             if self.expanded % 1024 == 0 {
                 budget.check_time()?;
@@ -211,6 +230,12 @@ impl<'t> StateSpace<'t> {
             self.expand(s, entry.g);
             budget.check_states(self.registry.len())?;
         }
+        Ok(None)
+    }
+
+    /// The heuristic guiding this exploration.
+    pub(crate) fn heuristic_kind(&self) -> HeuristicKind {
+        self.heuristic.kind()
     }
 
     fn expand(&mut self, s: StateId, g: f64) {

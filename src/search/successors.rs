@@ -12,6 +12,11 @@ pub struct SuccessorGenerator {
     bucket_actions: Vec<ActionId>,
     /// Actions without a positive precondition: checked in every state.
     unconditional: Vec<ActionId>,
+    /// `mask_start[a]..mask_start[a + 1]` indexes `masks` for action `a`.
+    mask_start: Vec<u32>,
+    /// Preconditions as `(word, bits that must be set, bits that must be clear)`: one
+    /// test per state word instead of one per literal.
+    masks: Vec<(u32, u64, u64)>,
 }
 
 impl SuccessorGenerator {
@@ -55,17 +60,65 @@ impl SuccessorGenerator {
                 fill[a] += 1;
             }
         }
+        let mut mask_start = Vec::with_capacity(task.actions.len() + 1);
+        let mut masks: Vec<(u32, u64, u64)> = Vec::new();
+        mask_start.push(0);
+        for action in &task.actions {
+            let first = masks.len();
+            let mut add = |atom: usize, clear: bool| {
+                let word = (atom / 64) as u32;
+                let bit = 1u64 << (atom % 64);
+                let slot = match masks[first..].iter().position(|m| m.0 == word) {
+                    Some(p) => first + p,
+                    None => {
+                        masks.push((word, 0, 0));
+                        masks.len() - 1
+                    }
+                };
+                if clear {
+                    masks[slot].2 |= bit;
+                } else {
+                    masks[slot].1 |= bit;
+                }
+            };
+            for a in &action.precondition.pos {
+                add(a.index(), false);
+            }
+            for a in &action.precondition.neg {
+                add(a.index(), true);
+            }
+            mask_start.push(masks.len() as u32);
+        }
         SuccessorGenerator {
             bucket_start,
             bucket_actions,
             unconditional,
+            mask_start,
+            masks,
         }
     }
 
+    /// True when action `id`'s precondition holds in `words`.
+    #[inline]
+    fn holds(&self, id: ActionId, words: &[u64]) -> bool {
+        let i = id.index();
+        let (Some(&lo), Some(&hi)) = (self.mask_start.get(i), self.mask_start.get(i + 1)) else {
+            return false;
+        };
+        self.masks[lo as usize..hi as usize]
+            .iter()
+            .all(|&(w, set, clear)| {
+                words
+                    .get(w as usize)
+                    .is_some_and(|&x| x & set == set && x & clear == 0)
+            })
+    }
+
     /// Appends the actions applicable in `state` (derived atoms completed) to `out`, in
-    /// ascending action order.
-    pub fn applicable(&self, task: &GroundTask, state: &StateBits, out: &mut Vec<ActionId>) {
+    /// ascending action order. `task` must be the task the generator was built for.
+    pub fn applicable(&self, _task: &GroundTask, state: &StateBits, out: &mut Vec<ActionId>) {
         let start = out.len();
+        let words = state.words();
         for atom in state.iter() {
             let (Some(&lo), Some(&hi)) =
                 (self.bucket_start.get(atom), self.bucket_start.get(atom + 1))
@@ -73,13 +126,13 @@ impl SuccessorGenerator {
                 continue;
             };
             for &id in &self.bucket_actions[lo as usize..hi as usize] {
-                if task.actions[id.index()].precondition.holds(state) {
+                if self.holds(id, words) {
                     out.push(id);
                 }
             }
         }
         for &id in &self.unconditional {
-            if task.actions[id.index()].precondition.holds(state) {
+            if self.holds(id, words) {
                 out.push(id);
             }
         }

@@ -65,7 +65,16 @@ impl StreamSet {
         bindings: &BindingTable,
         resolver: &dyn StreamResolver,
     ) -> Result<StreamSet, BindError> {
-        let declared = declarations(file);
+        Self::bind_files(std::slice::from_ref(file), bindings, resolver)
+    }
+
+    /// [`StreamSet::bind`] over several stream files, whose declarations share one namespace.
+    pub fn bind_files(
+        files: &[StreamFile],
+        bindings: &BindingTable,
+        resolver: &dyn StreamResolver,
+    ) -> Result<StreamSet, BindError> {
+        let declared: Vec<StreamDeclaration> = files.iter().flat_map(declarations).collect();
         for (name, _) in bindings.iter() {
             if !declared.iter().any(|d| d.name == name) {
                 return Err(BindError::NotDeclared {

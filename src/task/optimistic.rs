@@ -82,8 +82,12 @@ pub struct OptimisticProblem {
     pub instances: usize,
     /// True when a bound of [`OptimisticOptions`] stopped the growth.
     pub truncated: bool,
-    /// Instances created per stream, in file order (streams that never fired have 0).
+    /// Instances created per relevant stream, in file order (streams that never fired
+    /// have 0).
     pub stream_instances: Vec<(String, usize)>,
+    /// Streams not instantiated because no action, goal, derived predicate or relevant
+    /// stream uses what they certify (e.g. a motion planner the runner calls directly).
+    pub irrelevant_streams: Vec<String>,
 }
 
 impl OptimisticProblem {
@@ -338,6 +342,8 @@ impl Facts {
 /// A compiled stream: domain and certified patterns over slots `inputs ++ outputs`.
 struct CompiledStream {
     name: String,
+    /// False when nothing the planner can use depends on its certified facts.
+    relevant: bool,
     inputs: usize,
     outputs: Vec<OutputSpec>,
     domain: Vec<Pattern>,
@@ -475,6 +481,7 @@ impl<'a> Run<'a> {
 
     fn compile(&mut self, domain: &Domain, problem: &Problem, streams: &StreamFile) {
         let types = TypeTable::new(domain);
+        let relevant = relevant_streams(domain, problem, streams);
         for s in &streams.streams {
             let slots: Vec<&str> = s
                 .inputs
@@ -492,6 +499,7 @@ impl<'a> Run<'a> {
                 .collect();
             let compiled = CompiledStream {
                 name: s.name.text.clone(),
+                relevant: relevant.contains(s.name.as_str()),
                 inputs: s.inputs.len(),
                 outputs,
                 domain: self.patterns(&s.domain, &slots),
@@ -578,7 +586,7 @@ impl<'a> Run<'a> {
     }
 
     fn fire_stream(&mut self, index: usize, fresh: std::ops::Range<usize>, first: bool) {
-        let Some(stream) = self.streams.get(index) else {
+        let Some(stream) = self.streams.get(index).filter(|s| s.relevant) else {
             return;
         };
         let matches = self
@@ -723,8 +731,15 @@ impl<'a> Run<'a> {
             stream_instances: self
                 .streams
                 .iter()
-                .map(|s| s.name.clone())
                 .zip(self.per_stream)
+                .filter(|(s, _)| s.relevant)
+                .map(|(s, n)| (s.name.clone(), n))
+                .collect(),
+            irrelevant_streams: self
+                .streams
+                .iter()
+                .filter(|s| !s.relevant)
+                .map(|s| s.name.clone())
                 .collect(),
         }
     }
@@ -806,7 +821,74 @@ fn output_type(domain: &Domain, types: &TypeTable, certified: &[Atom], output: &
 /// Predicates that the domain (and goal) only ever use positively, following derived
 /// predicates: a test predicate inside the body of a derived predicate that is used negated
 /// counts as used negatively.
+/// Streams whose certified facts can matter to a plan: a predicate matters when a goal,
+/// precondition, effect condition or derived body mentions it, or when it is in the domain of
+/// a cost function some action uses or of a stream (or rule) that matters, to a fixpoint.
+fn relevant_streams(domain: &Domain, problem: &Problem, streams: &StreamFile) -> HashSet<String> {
+    let mut needed: HashSet<String> = predicate_polarity(domain, problem).into_keys().collect();
+    let used: HashSet<&str> = cost_uses(domain)
+        .iter()
+        .map(|(_, f)| f.name.as_str())
+        .collect();
+    for f in streams
+        .functions
+        .iter()
+        .filter(|f| used.contains(f.head.name.as_str()))
+    {
+        needed.extend(f.domain.iter().map(|a| a.predicate.text.clone()));
+    }
+    for p in &streams.predicates {
+        if needed.contains(p.head.predicate.as_str()) {
+            needed.extend(p.domain.iter().map(|a| a.predicate.text.clone()));
+        }
+    }
+    let producers: Vec<(Option<&str>, &[Atom], &[Atom])> = streams
+        .streams
+        .iter()
+        .map(|s| (Some(s.name.as_str()), &s.certified[..], &s.domain[..]))
+        .chain(
+            streams
+                .rules
+                .iter()
+                .map(|r| (None, &r.certified[..], &r.domain[..])),
+        )
+        .collect();
+    let mut relevant = HashSet::new();
+    let mut done = vec![false; producers.len()];
+    loop {
+        let mut changed = false;
+        for (i, (name, certified, inputs)) in producers.iter().enumerate() {
+            if done[i]
+                || !certified
+                    .iter()
+                    .any(|a| needed.contains(a.predicate.as_str()))
+            {
+                continue;
+            }
+            done[i] = true;
+            changed = true;
+            if let Some(n) = name {
+                relevant.insert(n.to_string());
+            }
+            needed.extend(inputs.iter().map(|a| a.predicate.text.clone()));
+        }
+        if !changed {
+            return relevant;
+        }
+    }
+}
+
 fn optimistically_true(domain: &Domain, problem: &Problem) -> HashSet<String> {
+    predicate_polarity(domain, problem)
+        .into_iter()
+        .filter(|(_, (pos, neg))| *pos && !*neg)
+        .map(|(p, _)| p)
+        .collect()
+}
+
+/// Whether each predicate a goal, precondition, effect condition or derived body mentions is
+/// used positively, negatively, or both.
+fn predicate_polarity(domain: &Domain, problem: &Problem) -> HashMap<String, (bool, bool)> {
     // (positive, negative) uses of each predicate.
     let mut polarity: HashMap<String, (bool, bool)> = HashMap::new();
     let mut direct: Vec<(&Condition, bool)> = vec![(&problem.goal, true)];
@@ -855,10 +937,6 @@ fn optimistically_true(domain: &Domain, problem: &Problem) -> HashSet<String> {
         }
     }
     polarity
-        .into_iter()
-        .filter(|(_, (pos, neg))| *pos && !*neg)
-        .map(|(p, _)| p)
-        .collect()
 }
 
 /// Records a use; true if it was new.

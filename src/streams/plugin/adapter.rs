@@ -74,26 +74,34 @@ impl PluginStream {
         let plugin = self.library.path().display().to_string();
         let stream = self.declared.clone();
         // When the declared name differs from the plugin's own, say which one ran.
-        let own = if self.declared == self.info.name {
-            String::new()
-        } else {
+        let differs = self.declared != self.info.name;
+        let subject = if differs {
             format!("its stream `{}` ", self.info.name)
+        } else {
+            String::new()
         };
         let plugin_error = |reason: String| StreamError::Plugin {
             plugin: plugin.clone(),
             stream: stream.clone(),
-            reason: format!("{own}{reason}"),
+            reason: format!("{subject}{reason}"),
         };
         match failure {
             CallFailure::Status(abi::STATUS_FAILED, message) => StreamError::Failed {
                 stream: stream.clone(),
-                reason: format!("plugin {plugin}: {own}{message}"),
+                reason: if differs {
+                    format!(
+                        "plugin {plugin} (its stream `{}`): {message}",
+                        self.info.name
+                    )
+                } else {
+                    format!("plugin {plugin}: {message}")
+                },
             },
             CallFailure::Status(abi::STATUS_BAD_INPUT, message) => {
                 plugin_error(format!("rejected its inputs: {message}"))
             }
             CallFailure::Status(abi::STATUS_INTERNAL, message) => {
-                plugin_error(format!("internal error: {message}"))
+                plugin_error(format!("failed internally: {message}"))
             }
             CallFailure::Status(status, message) => {
                 plugin_error(format!("returned unknown status {status}: {message}"))
@@ -106,8 +114,8 @@ impl PluginStream {
                 stream: format!("{stream}` of plugin `{plugin}"),
                 seconds: limit.as_secs_f64(),
             },
-            CallFailure::Refused(reason) => plugin_error(reason),
-            CallFailure::Internal(reason) => plugin_error(format!("host error: {reason}")),
+            CallFailure::Refused(reason) => plugin_error(format!("is refused: {reason}")),
+            CallFailure::Internal(reason) => plugin_error(format!("could not be called: {reason}")),
         }
     }
 

@@ -4,7 +4,7 @@
 //! and leave it there if the plugin hangs. A purely symbolic context costs no allocation.
 
 use imagine_tamp_plugin_sdk::abi::{
-    self, ImtContext, ImtFluent, ImtRegion, ImtSceneObject, ImtStr, ImtValue,
+    self, ImtContext, ImtFluent, ImtRegion, ImtSceneObject, ImtStr,
 };
 
 use crate::geometry::Shape;
@@ -196,7 +196,7 @@ impl WireContext {
 
 /// The arguments of fluent `i` of a wire context, for tests.
 #[cfg(test)]
-fn fluent_args(ctx: &ImtContext, i: usize) -> &[ImtValue] {
+fn fluent_args(ctx: &ImtContext, i: usize) -> &[imagine_tamp_plugin_sdk::abi::ImtValue] {
     // SAFETY: test helper over a live `WireContext`.
     unsafe {
         let f = &*ctx.fluents.add(i);

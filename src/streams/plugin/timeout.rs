@@ -176,7 +176,7 @@ impl CallLimiter {
         if hung_now >= self.max_hung {
             return Err(CallFailure::Refused(format!(
                 "{hung_now} earlier call(s) are still running past the {} s time limit; \
-                 further calls are refused until they return",
+                 calls resume once one returns",
                 limit.as_secs_f64()
             )));
         }

@@ -1,0 +1,563 @@
+//! The `extern "C"` side of the ABI: a plugin's state and the functions its descriptor
+//! points to, generated for a list of [`Stream`]s by [`crate::export_plugin!`].
+//!
+//! Every entry point runs the author's code inside `catch_unwind`, so a panic becomes
+//! [`abi::STATUS_INTERNAL`] with the panic's message and location, never an unwind into the
+//! host. (A plugin must therefore not be built with `panic = "abort"`.)
+
+use std::cell::{Cell, RefCell};
+use std::ffi::c_void;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use crate::abi::{
+    self, ImtContext, ImtOutputSink, ImtPluginDescriptor, ImtStr, ImtStreamInfo, ImtValue, Status,
+};
+use crate::context::{Context, empty_context};
+use crate::stream::{Stream, StreamError, StreamInstance, StreamOutput};
+use crate::value::Value;
+
+/// Everything a loaded plugin owns; the descriptor handed to the host points into it.
+struct PluginState {
+    descriptor: ImtPluginDescriptor,
+    _name: String,
+    _version: String,
+    streams: Vec<Box<dyn Stream>>,
+    _infos: Vec<ImtStreamInfo>,
+}
+
+/// An instance as the host holds it: a thin pointer to this box.
+type InstanceBox = Box<dyn StreamInstance + 'static>;
+
+thread_local! {
+    static LAST_ERROR: RefCell<String> = const { RefCell::new(String::new()) };
+    static PANIC_LOCATION: Cell<Option<String>> = const { Cell::new(None) };
+}
+
+/// Builds the plugin called `name` (version `version`) from `make`'s streams and returns its
+/// descriptor; null if `make` panicked. Called by the entry symbol [`crate::export_plugin!`]
+/// defines; not meant to be called directly.
+#[doc(hidden)]
+pub fn entry(
+    name: &str,
+    version: &str,
+    make: impl FnOnce() -> Vec<Box<dyn Stream>>,
+) -> *const ImtPluginDescriptor {
+    install_panic_hook();
+    let built = catch_unwind(AssertUnwindSafe(|| build(name, version, make())));
+    match built {
+        Ok(descriptor) => descriptor,
+        Err(payload) => {
+            // The host cannot ask `last_error` without a descriptor; stderr is all there is.
+            eprintln!(
+                "imagine-tamp plugin `{name}`: creating its streams panicked: {}",
+                panic_message(payload.as_ref())
+            );
+            std::ptr::null()
+        }
+    }
+}
+
+fn build(name: &str, version: &str, streams: Vec<Box<dyn Stream>>) -> *const ImtPluginDescriptor {
+    let name = name.to_string();
+    let version = version.to_string();
+    let infos: Vec<ImtStreamInfo> = streams
+        .iter()
+        .map(|s| {
+            let arity = s.arity();
+            ImtStreamInfo {
+                // The streams are boxed and never mutated, so their strings stay put.
+                name: ImtStr::new(s.name()),
+                description: ImtStr::new(s.description()),
+                kind: s.kind().code(),
+                inputs: u32::try_from(arity.inputs).unwrap_or(u32::MAX),
+                outputs: u32::try_from(arity.outputs).unwrap_or(u32::MAX),
+                flags: abi::STREAM_HAS_BATCH,
+            }
+        })
+        .collect();
+    let mut state = Box::new(PluginState {
+        descriptor: ImtPluginDescriptor {
+            abi_version: abi::ABI_VERSION,
+            struct_size: std::mem::size_of::<ImtPluginDescriptor>() as u32,
+            plugin_name: ImtStr::new(&name),
+            plugin_version: ImtStr::new(&version),
+            streams: infos.as_ptr(),
+            stream_count: infos.len(),
+            plugin: std::ptr::null_mut(),
+            instantiate: Some(instantiate),
+            next: Some(next),
+            destroy_instance: Some(destroy_instance),
+            evaluate_batch: Some(evaluate_batch),
+            last_error: Some(last_error),
+            destroy_plugin: Some(destroy_plugin),
+        },
+        _name: name,
+        _version: version,
+        streams,
+        _infos: infos,
+    });
+    let raw: *mut PluginState = &mut *state;
+    state.descriptor.plugin = raw.cast();
+    let state = Box::leak(state);
+    &state.descriptor
+}
+
+fn install_panic_hook() {
+    static INSTALL: std::sync::Once = std::sync::Once::new();
+    // This is the plugin's own copy of std, so the hook only sees the plugin's panics. It
+    // records where the panic happened for the error message and keeps the previous hook's
+    // report on stderr.
+    INSTALL.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            let location = info
+                .location()
+                .map(|l| format!("{}:{}:{}", l.file(), l.line(), l.column()));
+            let _ = PANIC_LOCATION.try_with(|cell| cell.set(location));
+            previous(info);
+        }));
+    });
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "(a panic payload that is not a string)".into())
+}
+
+fn set_last_error(message: String) {
+    let _ = LAST_ERROR.try_with(|e| {
+        if let Ok(mut e) = e.try_borrow_mut() {
+            *e = message;
+        }
+    });
+}
+
+/// Runs `f`, turning an error into its status (message kept for `last_error`) and a panic
+/// into [`abi::STATUS_INTERNAL`].
+fn guard(f: impl FnOnce() -> Result<Status, StreamError>) -> Status {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(Ok(status)) => status,
+        Ok(Err(error)) => {
+            set_last_error(error.to_string());
+            error.status()
+        }
+        Err(payload) => {
+            let message = panic_message(payload.as_ref());
+            let location = PANIC_LOCATION.try_with(|cell| cell.take()).ok().flatten();
+            set_last_error(match location {
+                Some(at) => format!("panicked at {at}: {message}"),
+                None => format!("panicked: {message}"),
+            });
+            abi::STATUS_INTERNAL
+        }
+    }
+}
+
+/// # Safety
+/// `plugin` must be null or the state pointer of a descriptor this module built.
+unsafe fn state<'a>(plugin: *mut c_void) -> Result<&'a PluginState, StreamError> {
+    // SAFETY: per the contract, a non-null pointer is a live `PluginState`.
+    unsafe { plugin.cast::<PluginState>().as_ref() }
+        .ok_or_else(|| StreamError::Internal("called with a null plugin pointer".into()))
+}
+
+impl PluginState {
+    fn stream(&self, index: u32) -> Result<&dyn Stream, StreamError> {
+        self.streams
+            .get(index as usize)
+            .map(|s| s.as_ref())
+            .ok_or_else(|| {
+                StreamError::Internal(format!(
+                    "no stream number {index} (the plugin has {})",
+                    self.streams.len()
+                ))
+            })
+    }
+}
+
+/// Runs `f` with a view of `ctx` (the empty context when null), refusing a context struct
+/// smaller than this SDK's.
+///
+/// # Safety
+/// `ctx` must be null or a valid context for the duration of the call.
+unsafe fn with_context<R>(
+    ctx: *const ImtContext,
+    f: impl FnOnce(&Context<'_>) -> Result<R, StreamError>,
+) -> Result<R, StreamError> {
+    let empty = empty_context();
+    // SAFETY: per the contract.
+    let raw = unsafe { ctx.as_ref() }.unwrap_or(&empty);
+    let needed = std::mem::size_of::<ImtContext>();
+    if (raw.struct_size as usize) < needed {
+        return Err(StreamError::Internal(format!(
+            "the host's context is {} bytes but this plugin's SDK needs {needed}: \
+             the host is older than the SDK the plugin was built with",
+            raw.struct_size
+        )));
+    }
+    // SAFETY: the host keeps the context alive for the call, which bounds the view.
+    f(&unsafe { Context::from_raw(raw) })
+}
+
+/// # Safety
+/// `ptr` must be null with `len` 0 or point to `len` values valid for the call.
+unsafe fn values<'a>(ptr: *const ImtValue, len: usize) -> &'a [ImtValue] {
+    if len == 0 || ptr.is_null() {
+        &[]
+    } else {
+        // SAFETY: per the contract.
+        unsafe { std::slice::from_raw_parts(ptr, len) }
+    }
+}
+
+fn decode_tuple(raw: &[ImtValue], expected: usize) -> Result<Vec<Value>, StreamError> {
+    if raw.len() != expected {
+        return Err(StreamError::bad_input(
+            raw.len(),
+            format!(
+                "count: given {} inputs, the stream takes {expected}",
+                raw.len()
+            ),
+        ));
+    }
+    raw.iter()
+        .enumerate()
+        // SAFETY: the host keeps the inputs alive for the call.
+        .map(|(i, v)| unsafe { Value::decode(v) }.map_err(|e| StreamError::bad_input(i, e.0)))
+        .collect()
+}
+
+fn write_output(sink: &ImtOutputSink, output: &StreamOutput) -> Result<(), StreamError> {
+    for (i, value) in output.values.iter().enumerate() {
+        // SAFETY: the sink's callbacks are the host's, valid for this call; the encoded view
+        // lives for the duration of the callback.
+        let status = value.with_encoded(|raw| unsafe { (sink.push_value)(sink.host, raw) });
+        if status != abi::STATUS_OK {
+            return Err(StreamError::Internal(format!(
+                "the host refused output value {i} (status {status})"
+            )));
+        }
+    }
+    if let Some(cost) = output.cost {
+        // SAFETY: as above.
+        let status = unsafe { (sink.set_cost)(sink.host, cost) };
+        if status != abi::STATUS_OK {
+            return Err(StreamError::Internal(format!(
+                "the host refused the cost {cost} (status {status})"
+            )));
+        }
+    }
+    Ok(())
+}
+
+unsafe extern "C" fn instantiate(
+    plugin: *mut c_void,
+    stream: u32,
+    inputs: *const ImtValue,
+    inputs_len: usize,
+    ctx: *const ImtContext,
+    instance_out: *mut *mut c_void,
+) -> Status {
+    guard(|| {
+        // SAFETY: the host passes the descriptor's own plugin pointer.
+        let stream = unsafe { state(plugin) }?.stream(stream)?;
+        if instance_out.is_null() {
+            return Err(StreamError::Internal("instance_out is null".into()));
+        }
+        // SAFETY: the host's inputs are valid for the call.
+        let inputs = decode_tuple(unsafe { values(inputs, inputs_len) }, stream.arity().inputs)?;
+        // SAFETY: the host's context is valid for the call.
+        let instance = unsafe { with_context(ctx, |ctx| stream.instantiate(&inputs, ctx)) }?;
+        // SAFETY: the instance may borrow the stream, which lives in the plugin state; the
+        // ABI requires every instance to be destroyed before `destroy_plugin`, so the borrow
+        // never outlives what it points to.
+        let instance: InstanceBox =
+            unsafe { std::mem::transmute::<Box<dyn StreamInstance + '_>, InstanceBox>(instance) };
+        let handle = Box::into_raw(Box::new(instance));
+        // SAFETY: checked non-null above; the host owns the slot.
+        unsafe { instance_out.write(handle.cast()) };
+        Ok(abi::STATUS_OK)
+    })
+}
+
+unsafe extern "C" fn next(
+    _plugin: *mut c_void,
+    instance: *mut c_void,
+    sink: *const ImtOutputSink,
+) -> Status {
+    guard(|| {
+        // SAFETY: a non-null handle is one `instantiate` returned and that is not destroyed;
+        // the host never runs two calls on one instance at once.
+        let instance = unsafe { instance.cast::<InstanceBox>().as_mut() }
+            .ok_or_else(|| StreamError::Internal("next called with a null instance".into()))?;
+        // SAFETY: the host's sink is valid for the call.
+        let sink = unsafe { sink.as_ref() }
+            .ok_or_else(|| StreamError::Internal("next called with a null sink".into()))?;
+        match instance.next()? {
+            None => Ok(abi::STATUS_EXHAUSTED),
+            Some(output) => {
+                write_output(sink, &output)?;
+                Ok(abi::STATUS_OK)
+            }
+        }
+    })
+}
+
+unsafe extern "C" fn destroy_instance(_plugin: *mut c_void, instance: *mut c_void) {
+    if instance.is_null() {
+        return;
+    }
+    guard(|| {
+        // SAFETY: the handle came from `instantiate` and the host destroys it exactly once.
+        drop(unsafe { Box::from_raw(instance.cast::<InstanceBox>()) });
+        Ok(abi::STATUS_OK)
+    });
+}
+
+unsafe extern "C" fn evaluate_batch(
+    plugin: *mut c_void,
+    stream: u32,
+    inputs: *const ImtValue,
+    tuples: usize,
+    ctx: *const ImtContext,
+    max_outputs: usize,
+    sink: *const ImtOutputSink,
+) -> Status {
+    guard(|| {
+        // SAFETY: the host passes the descriptor's own plugin pointer.
+        let stream = unsafe { state(plugin) }?.stream(stream)?;
+        // SAFETY: the host's sink is valid for the call.
+        let sink = unsafe { sink.as_ref() }.ok_or_else(|| {
+            StreamError::Internal("evaluate_batch called with a null sink".into())
+        })?;
+        let width = stream.arity().inputs;
+        let total = tuples.checked_mul(width).ok_or_else(|| {
+            StreamError::Internal(format!("{tuples} tuples of {width} inputs overflow"))
+        })?;
+        // SAFETY: the host's inputs are valid for the call.
+        let raw = unsafe { values(inputs, total) };
+        let decoded: Vec<Result<Vec<Value>, StreamError>> = (0..tuples)
+            .map(|t| decode_tuple(&raw[t * width..(t + 1) * width], width))
+            .collect();
+        let valid: Vec<Vec<Value>> = decoded
+            .iter()
+            .filter_map(|d| d.as_ref().ok().cloned())
+            .collect();
+        // SAFETY: the host's context is valid for the call.
+        let mut results = unsafe {
+            with_context(ctx, |ctx| {
+                Ok(stream.evaluate_batch(&valid, ctx, max_outputs))
+            })
+        }?
+        .into_iter();
+        if results.len() != valid.len() {
+            return Err(StreamError::Internal(format!(
+                "evaluate_batch returned {} results for {} input tuples",
+                results.len(),
+                valid.len()
+            )));
+        }
+        for d in decoded {
+            let result = match d {
+                Ok(_) => results.next().unwrap_or_else(|| Ok(Vec::new())),
+                Err(e) => Err(e),
+            };
+            let (status, message) = match result {
+                Ok(outputs) => {
+                    for output in &outputs {
+                        write_output(sink, output)?;
+                        // SAFETY: the host's callback, valid for the call.
+                        let s = unsafe { (sink.end_output)(sink.host) };
+                        if s != abi::STATUS_OK {
+                            return Err(StreamError::Internal(format!(
+                                "the host refused an output (status {s})"
+                            )));
+                        }
+                    }
+                    (abi::STATUS_OK, String::new())
+                }
+                Err(e) => (e.status(), e.to_string()),
+            };
+            // SAFETY: the host's callback, valid for the call; `message` outlives it.
+            let s = unsafe { (sink.end_tuple)(sink.host, status, ImtStr::new(&message)) };
+            if s != abi::STATUS_OK {
+                return Err(StreamError::Internal(format!(
+                    "the host refused a tuple's end (status {s})"
+                )));
+            }
+        }
+        Ok(abi::STATUS_OK)
+    })
+}
+
+unsafe extern "C" fn last_error(_plugin: *mut c_void, buffer: *mut u8, capacity: usize) -> usize {
+    LAST_ERROR
+        .try_with(|e| {
+            let Ok(e) = e.try_borrow() else { return 0 };
+            let bytes = e.as_bytes();
+            let n = bytes.len().min(capacity);
+            if n > 0 && !buffer.is_null() {
+                // SAFETY: the host's buffer holds `capacity` ≥ `n` bytes.
+                unsafe { std::ptr::copy_nonoverlapping(bytes.as_ptr(), buffer, n) };
+            }
+            bytes.len()
+        })
+        .unwrap_or(0)
+}
+
+unsafe extern "C" fn destroy_plugin(plugin: *mut c_void) {
+    if plugin.is_null() {
+        return;
+    }
+    guard(|| {
+        // SAFETY: `plugin` is the state `build` leaked; the host destroys it once, after
+        // every instance.
+        drop(unsafe { Box::from_raw(plugin.cast::<PluginState>()) });
+        Ok(abi::STATUS_OK)
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stream::{Once, StreamArity, StreamKind};
+
+    struct Doubler;
+
+    impl Stream for Doubler {
+        fn name(&self) -> &str {
+            "double"
+        }
+        fn kind(&self) -> StreamKind {
+            StreamKind::Function
+        }
+        fn arity(&self) -> StreamArity {
+            StreamArity::new(1, 1)
+        }
+        fn instantiate<'s>(
+            &'s self,
+            inputs: &[Value],
+            _ctx: &Context<'_>,
+        ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
+            use crate::stream::Inputs;
+            let x = inputs.number(0)?;
+            if x < 0.0 {
+                panic!("negative input {x}");
+            }
+            Ok(Once::boxed(Some(StreamOutput::one(Value::Number(2.0 * x)))))
+        }
+    }
+
+    #[derive(Default)]
+    struct Collected {
+        values: Vec<Value>,
+        ends: Vec<(Status, String)>,
+    }
+
+    unsafe extern "C" fn push(host: *mut c_void, value: *const ImtValue) -> Status {
+        let c = unsafe { &mut *host.cast::<Collected>() };
+        c.values.push(unsafe { Value::decode(&*value) }.unwrap());
+        abi::STATUS_OK
+    }
+    unsafe extern "C" fn cost(_: *mut c_void, _: f64) -> Status {
+        abi::STATUS_OK
+    }
+    unsafe extern "C" fn end_output(_: *mut c_void) -> Status {
+        abi::STATUS_OK
+    }
+    unsafe extern "C" fn end_tuple(host: *mut c_void, status: Status, message: ImtStr) -> Status {
+        let c = unsafe { &mut *host.cast::<Collected>() };
+        let text = String::from_utf8(unsafe { message.as_bytes() }.to_vec()).unwrap();
+        c.ends.push((status, text));
+        abi::STATUS_OK
+    }
+
+    fn error_text(d: &ImtPluginDescriptor) -> String {
+        let mut buf = [0u8; 256];
+        let n = unsafe { d.last_error.unwrap()(d.plugin, buf.as_mut_ptr(), buf.len()) };
+        String::from_utf8_lossy(&buf[..n.min(buf.len())]).into_owned()
+    }
+
+    #[test]
+    fn the_descriptor_serves_instances_batches_and_errors() {
+        let d = unsafe { &*entry("test", "0.1.0", || vec![Box::new(Doubler)]) };
+        assert_eq!(d.abi_version, abi::ABI_VERSION);
+        assert_eq!(d.stream_count, 1);
+        let mut collected = Collected::default();
+        let sink = ImtOutputSink {
+            host: (&mut collected as *mut Collected).cast(),
+            push_value: push,
+            set_cost: cost,
+            end_output,
+            end_tuple,
+        };
+        let input = Value::Number(3.0);
+        let mut handle = std::ptr::null_mut();
+        let status = input.with_encoded(|raw| unsafe {
+            d.instantiate.unwrap()(d.plugin, 0, raw, 1, std::ptr::null(), &mut handle)
+        });
+        assert_eq!(status, abi::STATUS_OK);
+        let next = d.next.unwrap();
+        assert_eq!(unsafe { next(d.plugin, handle, &sink) }, abi::STATUS_OK);
+        assert_eq!(
+            unsafe { next(d.plugin, handle, &sink) },
+            abi::STATUS_EXHAUSTED
+        );
+        unsafe { d.destroy_instance.unwrap()(d.plugin, handle) };
+        assert_eq!(collected.values, vec![Value::Number(6.0)]);
+
+        // A panic comes back as INTERNAL with its message and location.
+        let bad = Value::Number(-1.0);
+        let status = bad.with_encoded(|raw| unsafe {
+            d.instantiate.unwrap()(d.plugin, 0, raw, 1, std::ptr::null(), &mut handle)
+        });
+        assert_eq!(status, abi::STATUS_INTERNAL);
+        let message = error_text(d);
+        assert!(message.starts_with("panicked at "), "{message}");
+        assert!(message.ends_with("negative input -1"), "{message}");
+
+        // A wrong input kind is BAD_INPUT; a wrong stream index is INTERNAL.
+        let symbol = Value::Symbol("x".into());
+        let status = symbol.with_encoded(|raw| unsafe {
+            d.instantiate.unwrap()(d.plugin, 0, raw, 1, std::ptr::null(), &mut handle)
+        });
+        assert_eq!(status, abi::STATUS_BAD_INPUT);
+        assert_eq!(error_text(d), "input 0 should be a number, got a symbol");
+        let status = input.with_encoded(|raw| unsafe {
+            d.instantiate.unwrap()(d.plugin, 7, raw, 1, std::ptr::null(), &mut handle)
+        });
+        assert_eq!(status, abi::STATUS_INTERNAL);
+        assert_eq!(error_text(d), "no stream number 7 (the plugin has 1)");
+
+        // A batch answers tuple by tuple.
+        collected.values.clear();
+        let tuples = [
+            Value::Number(1.0),
+            Value::Symbol("y".into()),
+            Value::Number(4.0),
+        ];
+        let raw: Vec<ImtValue> = tuples.iter().map(|v| v.with_encoded(|raw| *raw)).collect();
+        // Symbols and numbers encode without temporaries that the copies above could outlive,
+        // except the number's stack slot, so re-point the numbers at stable storage.
+        let numbers = [1.0, 4.0];
+        let mut raw = raw;
+        raw[0].data = &numbers[0];
+        raw[2].data = &numbers[1];
+        let status = unsafe {
+            d.evaluate_batch.unwrap()(d.plugin, 0, raw.as_ptr(), 3, std::ptr::null(), 4, &sink)
+        };
+        assert_eq!(status, abi::STATUS_OK);
+        assert_eq!(
+            collected.values,
+            vec![Value::Number(2.0), Value::Number(8.0)]
+        );
+        assert_eq!(collected.ends.len(), 3);
+        assert_eq!(collected.ends[0], (abi::STATUS_OK, String::new()));
+        assert_eq!(collected.ends[1].0, abi::STATUS_BAD_INPUT);
+        assert_eq!(collected.ends[2], (abi::STATUS_OK, String::new()));
+        unsafe { d.destroy_plugin.unwrap()(d.plugin) };
+    }
+}

@@ -1,0 +1,477 @@
+//! The particle belief over the hidden target's pose (Sec. IV-A, shaped per Sec. IV-B).
+
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use super::config::BeliefConfig;
+use super::error::BeliefError;
+use super::particle::Particle;
+use super::semantic_shaping::SemanticShaping;
+use super::sensing_view::SensingView;
+use super::summary::{BeliefSummary, top_mode};
+use super::support::{FreeSpace, SupportSet};
+use super::target_model::TargetModel;
+use super::visibility::TargetPixels;
+use super::weights::{
+    apply_failed_detection, check_probability, effective_sample_size, normalise,
+    systematic_resample, weight_entropy,
+};
+use crate::geometry::collision::CollisionWorld;
+use crate::geometry::{ObjectId, Pose, Scene, SceneObject};
+
+/// What one update did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UpdateReport {
+    /// Prior probability that the failed detection would have succeeded,
+    /// `Σ_i w_i · p_det · ν_i` (0 for a semantic-only update).
+    pub detection_probability: f64,
+    /// Particles with `ν > 0` from the view.
+    pub visible_particles: usize,
+    /// Whether semantic shaping changed the weights.
+    pub semantic_applied: bool,
+    /// Effective sample size after normalising, before any resampling.
+    pub ess_before_resampling: f64,
+    /// Whether the particles were resampled.
+    pub resampled: bool,
+    /// Effective sample size at the end.
+    pub ess: f64,
+}
+
+/// `B_t = {(x^(i), w^(i))}`: `N` weighted hypotheses of the target's pose, spread over the
+/// free supported locations of the scene, downweighted where a failed detection should have
+/// seen the target, shaped by semantic scores, and resampled when degenerate.
+///
+/// Every random choice flows from the seed given at construction, and parallel steps use
+/// per-particle random streams, so the same seed gives the same belief on any thread count.
+#[derive(Clone, Debug)]
+pub struct ParticleBelief {
+    target: TargetModel,
+    supports: SupportSet,
+    config: BeliefConfig,
+    particles: Vec<Particle>,
+    weights: Vec<f64>,
+    rng: ChaCha8Rng,
+    detected: Option<Pose>,
+}
+
+impl ParticleBelief {
+    /// `config.num_particles` particles with equal weights, uniform over the free supported
+    /// locations of `scene` (the supports `config.supports` selects, minus every location
+    /// where the target would intersect a known object; the scene's own target object, if
+    /// any, is disregarded).
+    pub fn new(
+        scene: &Scene,
+        target: TargetModel,
+        config: BeliefConfig,
+        seed: u64,
+    ) -> Result<Self, BeliefError> {
+        config.validate()?;
+        let supports = SupportSet::from_scene(scene, &config.supports, &target)?;
+        let mut belief = Self {
+            target,
+            supports,
+            config,
+            particles: Vec::new(),
+            weights: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            detected: None,
+        };
+        belief.reinitialise(scene)?;
+        Ok(belief)
+    }
+
+    /// [`Self::new`] for the target the scene names.
+    pub fn for_scene_target(
+        scene: &Scene,
+        config: BeliefConfig,
+        seed: u64,
+    ) -> Result<Self, BeliefError> {
+        Self::new(scene, TargetModel::from_scene(scene)?, config, seed)
+    }
+
+    /// A belief with the given hypotheses and (unnormalised, non-negative) weights, e.g. a
+    /// prior from elsewhere. Each particle is attached to the first support that holds it.
+    pub fn from_weighted_particles(
+        target: TargetModel,
+        supports: SupportSet,
+        particles: Vec<(Pose, f64)>,
+        config: BeliefConfig,
+        seed: u64,
+    ) -> Result<Self, BeliefError> {
+        config.validate()?;
+        if let Some((index, (_, weight))) = particles
+            .iter()
+            .enumerate()
+            .find(|(_, (_, w))| !(w.is_finite() && *w >= 0.0))
+        {
+            return Err(BeliefError::InvalidWeight {
+                index,
+                weight: *weight,
+            });
+        }
+        let (poses, mut weights): (Vec<Pose>, Vec<f64>) = particles.into_iter().unzip();
+        normalise(&mut weights)?;
+        let particles = poses
+            .into_iter()
+            .map(|pose| {
+                let support = supports.locate(&target, &pose);
+                Particle::new(pose, support)
+            })
+            .collect();
+        Ok(Self {
+            target,
+            supports,
+            config,
+            particles,
+            weights,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            detected: None,
+        })
+    }
+
+    /// Forgets everything: `N` fresh particles uniform over the free supported locations of
+    /// `scene` (the next draw of the belief's random stream).
+    pub fn reinitialise(&mut self, scene: &Scene) -> Result<(), BeliefError> {
+        let world = CollisionWorld::new(scene);
+        let ignored: Vec<ObjectId> = scene.target().map(SceneObject::id).into_iter().collect();
+        let free = FreeSpace {
+            world: &world,
+            ignored: &ignored,
+        };
+        let n = self.config.num_particles;
+        let attempts = self.config.max_attempts_per_particle;
+        let stream_seed = self.rng.next_u64();
+        let (target, supports) = (&self.target, &self.supports);
+        let drawn: Vec<Option<Particle>> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let mut rng = particle_rng(stream_seed, i);
+                (0..attempts).find_map(|_| {
+                    let (index, pose) = supports.propose(target, &mut rng);
+                    let area = supports.get(index)?;
+                    free.is_free(target, area, &pose)
+                        .then(|| Particle::new(pose, Some(index)))
+                })
+            })
+            .collect();
+        let found = drawn.iter().filter(|p| p.is_some()).count();
+        if found < n {
+            return Err(BeliefError::NoFreeLocation {
+                found,
+                wanted: n,
+                attempts,
+            });
+        }
+        self.particles = drawn.into_iter().flatten().collect();
+        self.weights = vec![1.0 / n as f64; n];
+        self.detected = None;
+        Ok(())
+    }
+
+    /// The target model.
+    pub fn target(&self) -> &TargetModel {
+        &self.target
+    }
+
+    /// The supports particles stand on.
+    pub fn supports(&self) -> &SupportSet {
+        &self.supports
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &BeliefConfig {
+        &self.config
+    }
+
+    /// The hypotheses `x^(i)`.
+    pub fn particles(&self) -> &[Particle] {
+        &self.particles
+    }
+
+    /// The normalised weights `w^(i)`, in particle order.
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Hypotheses with their weights.
+    pub fn iter(&self) -> impl ExactSizeIterator<Item = (&Particle, f64)> + '_ {
+        self.particles.iter().zip(self.weights.iter().copied())
+    }
+
+    /// Number of particles (1 after a detection, `N` otherwise).
+    pub fn len(&self) -> usize {
+        self.particles.len()
+    }
+
+    /// Whether there are no particles (never, for a constructed belief).
+    pub fn is_empty(&self) -> bool {
+        self.particles.is_empty()
+    }
+
+    /// The observed pose, once the target has been detected.
+    pub fn detected(&self) -> Option<&Pose> {
+        self.detected.as_ref()
+    }
+
+    /// `1 / Σ w²`.
+    pub fn effective_sample_size(&self) -> f64 {
+        effective_sample_size(&self.weights)
+    }
+
+    /// `−Σ w ln w`, nats.
+    pub fn entropy(&self) -> f64 {
+        weight_entropy(&self.weights)
+    }
+
+    /// `ν(v, x^(i))` of every particle from `view`, in particle order (batched on rayon).
+    pub fn visibilities(&self, view: &SensingView) -> Result<Vec<f64>, BeliefError> {
+        let model = self.config.visibility;
+        Ok(self
+            .target_pixels(view)?
+            .into_iter()
+            .map(|pixels| model.nu(pixels))
+            .collect())
+    }
+
+    /// The rendered pixel counts of every particle from `view` (batched on rayon).
+    pub fn target_pixels(&self, view: &SensingView) -> Result<Vec<TargetPixels>, BeliefError> {
+        view.target_pixels_many(&self.target, self.particles.par_iter().map(Particle::pose))
+    }
+
+    /// A `Detect` from `view` failed: `w̃_i = w_i · [1 − p_det · ν(v, x_i)]`, normalise,
+    /// resample if the effective sample size fell below the threshold.
+    pub fn update_failed_detection(
+        &mut self,
+        view: &SensingView,
+        p_det: f64,
+    ) -> Result<UpdateReport, BeliefError> {
+        self.update(view, p_det, None)
+    }
+
+    /// A failed `Detect` from `view` followed by semantic shaping of the same observation,
+    /// in the paper's order: `w̃_i = w_i [1 − p_det ν_i]`, then
+    /// `w̄_i ∝ w̃_i (ε + ℓ_sem(x_i))^λ_sem`, normalise, resample when needed. On error (e.g.
+    /// every weight zero) the belief is unchanged.
+    pub fn update(
+        &mut self,
+        view: &SensingView,
+        p_det: f64,
+        semantic: Option<&SemanticShaping>,
+    ) -> Result<UpdateReport, BeliefError> {
+        check_probability("p_det", p_det)?;
+        let nu = self.visibilities(view)?;
+        let mut weights = self.weights.clone();
+        let detection_probability = apply_failed_detection(&mut weights, &nu, p_det)?;
+        let semantic_applied = self.shape_into(&mut weights, view, semantic);
+        let report =
+            self.finish_update(weights, view, semantic_applied, detection_probability, &nu)?;
+        // A detection that fails no longer vouches for an earlier observed pose.
+        self.detected = None;
+        Ok(report)
+    }
+
+    /// Semantic shaping alone (e.g. of the first observation, before any `Detect`):
+    /// `w̄_i ∝ w_i (ε + ℓ_sem(x_i))^λ_sem` with the occlusion cones of `view`'s camera, then
+    /// normalise and resample when needed. An uninformative shaping (an abstention,
+    /// `λ_sem = 0`) leaves the belief untouched.
+    pub fn shape_semantically(
+        &mut self,
+        view: &SensingView,
+        shaping: &SemanticShaping,
+    ) -> Result<UpdateReport, BeliefError> {
+        if !shaping.is_informative() {
+            // Nothing to shape by: the weights stay exactly as they are.
+            let ess = self.effective_sample_size();
+            return Ok(UpdateReport {
+                detection_probability: 0.0,
+                visible_particles: 0,
+                semantic_applied: false,
+                ess_before_resampling: ess,
+                resampled: false,
+                ess,
+            });
+        }
+        let mut weights = self.weights.clone();
+        let semantic_applied = self.shape_into(&mut weights, view, Some(shaping));
+        self.finish_update(weights, view, semantic_applied, 0.0, &[])
+    }
+
+    /// `ℓ_sem(x_i)` of every particle for the cones of `view`.
+    pub fn semantic_likelihoods(&self, view: &SensingView, shaping: &SemanticShaping) -> Vec<f64> {
+        let cones = view.occlusion_cones();
+        self.particles
+            .par_iter()
+            .map(|p| shaping.semantic_likelihood(&p.position(), cones))
+            .collect()
+    }
+
+    /// A `Detect` found the target at `pose`: the hypothesis is replaced by the observation.
+    pub fn observe_detection(&mut self, pose: Pose) {
+        let support = self.supports.locate(&self.target, &pose);
+        self.particles = vec![Particle::new(pose, support)];
+        self.weights = vec![1.0];
+        self.detected = Some(pose);
+    }
+
+    /// The maximum-weight particle and its weight (the ghost target of determinization, Sec.
+    /// IV-D); the first one on ties. `None` only for an empty belief.
+    pub fn most_likely(&self) -> Option<(&Particle, f64)> {
+        let mut best: Option<(&Particle, f64)> = None;
+        for (particle, weight) in self.iter() {
+            if best.is_none_or(|(_, w)| weight > w) {
+                best = Some((particle, weight));
+            }
+        }
+        best
+    }
+
+    /// ESS, entropy and the top mode, for narration.
+    pub fn summary(&self) -> BeliefSummary {
+        let entries = self.iter().map(|(p, w)| {
+            let support = p
+                .support()
+                .and_then(|s| self.supports.get(s))
+                .map(|a| a.name.as_str());
+            (p.position(), w, support)
+        });
+        BeliefSummary {
+            particles: self.len(),
+            effective_sample_size: self.effective_sample_size(),
+            entropy: self.entropy(),
+            max_entropy: (self.len().max(1) as f64).ln(),
+            top_mode: top_mode(entries, self.config.mode_cell_size),
+            detected: self.detected.is_some(),
+        }
+    }
+
+    fn shape_into(
+        &self,
+        weights: &mut [f64],
+        view: &SensingView,
+        semantic: Option<&SemanticShaping>,
+    ) -> bool {
+        let Some(shaping) = semantic.filter(|s| s.is_informative()) else {
+            return false;
+        };
+        for (w, l) in weights
+            .iter_mut()
+            .zip(self.semantic_likelihoods(view, shaping))
+        {
+            *w *= shaping.factor(l);
+        }
+        true
+    }
+
+    fn finish_update(
+        &mut self,
+        mut weights: Vec<f64>,
+        view: &SensingView,
+        semantic_applied: bool,
+        detection_probability: f64,
+        nu: &[f64],
+    ) -> Result<UpdateReport, BeliefError> {
+        normalise(&mut weights)?;
+        self.weights = weights;
+        let ess_before_resampling = self.effective_sample_size();
+        let threshold = self.config.resample_threshold * self.len() as f64;
+        let resampled = self.len() > 1 && ess_before_resampling < threshold;
+        if resampled {
+            self.resample(view);
+        }
+        Ok(UpdateReport {
+            detection_probability,
+            visible_particles: nu.iter().filter(|v| **v > 0.0).count(),
+            semantic_applied,
+            ess_before_resampling,
+            resampled,
+            ess: self.effective_sample_size(),
+        })
+    }
+
+    /// Systematic resampling, then each duplicate is jittered on its support to a free
+    /// location of `view`'s known scene.
+    fn resample(&mut self, view: &SensingView) {
+        let u0: f64 = self.rng.random();
+        let picks = systematic_resample(&self.weights, u0);
+        let stream_seed = self.rng.next_u64();
+        let free = FreeSpace {
+            world: view.collision_world(),
+            ignored: view.ignored(),
+        };
+        let jitter = self.config.jitter;
+        let (target, supports, old) = (&self.target, &self.supports, &self.particles);
+        let particles: Vec<Particle> = picks
+            .par_iter()
+            .enumerate()
+            .filter_map(|(k, &i)| {
+                let source = old.get(i)?;
+                // Picks are ascending, so a repeat of the previous pick is a duplicate.
+                let duplicate = k > 0 && picks.get(k - 1) == Some(&i);
+                if !duplicate {
+                    return Some(source.clone());
+                }
+                let mut rng = particle_rng(stream_seed, k);
+                Some(jittered(source, target, supports, &free, &jitter, &mut rng))
+            })
+            .collect();
+        let n = particles.len().max(1);
+        self.particles = particles;
+        self.weights = vec![1.0 / n as f64; self.particles.len()];
+    }
+}
+
+/// A copy of `source` moved by Gaussian noise on its support, or the exact copy when no try
+/// lands on a free location (or the particle stands on no known support).
+fn jittered(
+    source: &Particle,
+    target: &TargetModel,
+    supports: &SupportSet,
+    free: &FreeSpace<'_>,
+    jitter: &super::config::ResampleJitter,
+    rng: &mut ChaCha8Rng,
+) -> Particle {
+    let Some((index, area)) = source
+        .support()
+        .and_then(|i| supports.get(i).map(|a| (i, a)))
+    else {
+        return source.clone();
+    };
+    let (x, y, yaw) = area.local_coordinates(source.pose());
+    for _ in 0..jitter.attempts {
+        let (dx, dy) = standard_normal_pair(rng);
+        let (dyaw, _) = standard_normal_pair(rng);
+        let yaw = if target.is_yaw_symmetric() {
+            yaw
+        } else {
+            yaw + dyaw * jitter.yaw_std
+        };
+        let pose = area.standing_pose(
+            target,
+            x + dx * jitter.position_std,
+            y + dy * jitter.position_std,
+            yaw,
+        );
+        if free.is_free(target, area, &pose) {
+            return Particle::new(pose, Some(index));
+        }
+    }
+    source.clone()
+}
+
+/// The random stream of particle `index` under `seed` (independent of thread scheduling).
+fn particle_rng(seed: u64, index: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(index as u64);
+    rng
+}
+
+/// Two independent standard normal draws (Box–Muller).
+fn standard_normal_pair(rng: &mut impl Rng) -> (f64, f64) {
+    // 1 − U lies in (0, 1], so the logarithm is finite.
+    let u1 = 1.0 - rng.random::<f64>();
+    let u2: f64 = rng.random();
+    let radius = (-2.0 * u1.ln()).sqrt();
+    let angle = std::f64::consts::TAU * u2;
+    (radius * angle.cos(), radius * angle.sin())
+}

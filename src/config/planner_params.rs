@@ -1,0 +1,87 @@
+//! The planner's parameters, named as in the paper.
+
+use serde::Serialize;
+
+/// How candidate skeletons are ranked (the paper's evaluators).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Unit cost: the shortest skeleton first.
+    Uc,
+    /// Effort only (λ_vis = 0).
+    Effort,
+    /// Effort plus visibility (the paper's Imagine-TAMP).
+    Mc,
+}
+
+impl Method {
+    /// Parses `uc`, `effort` or `mc`.
+    pub fn parse(text: &str) -> Option<Method> {
+        match text.to_ascii_lowercase().as_str() {
+            "uc" => Some(Method::Uc),
+            "effort" => Some(Method::Effort),
+            "mc" => Some(Method::Mc),
+            _ => None,
+        }
+    }
+
+    /// The name configs and the CLI use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Uc => "uc",
+            Method::Effort => "effort",
+            Method::Mc => "mc",
+        }
+    }
+}
+
+/// Everything the loop's decisions depend on.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlannerParams {
+    /// Skeleton evaluator.
+    pub method: Method,
+    /// K: skeletons generated per decision.
+    pub k: usize,
+    /// λ_vis: weight of visibility in c_view (the `effort` method forces 0).
+    pub lambda_vis: f64,
+    /// λ_effort: weight of reach effort in c_view.
+    pub lambda_effort: f64,
+    /// σ_pix: pixel scale of c_vis.
+    pub sigma_pix: f64,
+    /// d_max: workspace distance normalising viewpoint reach effort (m).
+    pub d_max: f64,
+    /// p_det: probability of detecting a visible target.
+    pub p_det: f64,
+    /// λ_sem: strength of semantic shaping.
+    pub lambda_sem: f64,
+    /// N: particles in the belief.
+    pub particles: usize,
+    /// Replans allowed before giving up.
+    pub replan_budget: usize,
+    /// Target pixels a detection needs.
+    pub min_target_pixels: usize,
+    /// Candidate parameters sampled per manipulation action when pricing it (|Θ(a)|).
+    pub samples_per_action: usize,
+    /// Seed of every random choice.
+    pub seed: u64,
+}
+
+impl Default for PlannerParams {
+    fn default() -> Self {
+        PlannerParams {
+            method: Method::Mc,
+            k: 10,
+            lambda_vis: 2.5,
+            lambda_effort: 1.0,
+            sigma_pix: 50.0,
+            d_max: 1.5,
+            p_det: 0.9,
+            lambda_sem: 1.0,
+            particles: 500,
+            replan_budget: 20,
+            min_target_pixels: 20,
+            samples_per_action: 8,
+            seed: 0,
+        }
+    }
+}

@@ -1,0 +1,600 @@
+//! The run config file (TOML): what to solve, how streams are bound, where it executes, and
+//! the planner's parameters. See `problems/object-search/shelf.toml` for a commented example.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::streams::{Binding, BindingTable};
+use crate::toml_source::{Check, KeyPath, TomlDocument, TomlProblem, invalid};
+
+use super::error::ConfigError;
+use super::executor_config::{ExecutorConfig, HardwareConfig, SimConfig};
+use super::planner_params::{Method, PlannerParams};
+use super::semantic_config::{ImaginationKind, SemanticConfig};
+
+/// A validated run config. Paths are resolved against the config file's folder.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunConfig {
+    /// The file it was read from, if any.
+    pub source: Option<PathBuf>,
+    /// The PDDL domain.
+    pub domain: PathBuf,
+    /// Stream files.
+    pub streams: Vec<PathBuf>,
+    /// A PDDL problem (symbolic runs; `solve` builds its problems from the scene).
+    pub problem: Option<PathBuf>,
+    /// The scene file.
+    pub scene: Option<PathBuf>,
+    /// Explicit stream bindings.
+    pub bindings: BindingTable,
+    /// Per-stream call time limits in seconds (plugin streams).
+    pub stream_timeouts: BTreeMap<String, f64>,
+    /// Where plans run.
+    pub executor: ExecutorConfig,
+    /// Planner parameters.
+    pub planner: PlannerParams,
+    /// The semantic scorer (the VLM of the paper).
+    pub semantic: SemanticConfig,
+    /// How hidden geometry is imagined.
+    pub imagination: ImaginationKind,
+}
+
+/// One `key=value` given on the command line, applied over the file's values.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ConfigOverride {
+    /// Dotted key path, e.g. `planner.k`.
+    pub key: String,
+    /// The value as TOML (`5`, `0.5`, `"mc"`, or a bare word taken as a string).
+    pub value: String,
+}
+
+impl ConfigOverride {
+    /// Parses `key=value`.
+    pub fn parse(text: &str) -> Option<ConfigOverride> {
+        let (key, value) = text.split_once('=')?;
+        let key = key.trim();
+        (!key.is_empty()).then(|| ConfigOverride {
+            key: key.to_string(),
+            value: value.trim().to_string(),
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The file's structure.
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawConfig {
+    #[serde(default)]
+    task: RawTask,
+    #[serde(default)]
+    streams: BTreeMap<String, RawBinding>,
+    #[serde(default)]
+    executor: RawExecutor,
+    #[serde(default)]
+    planner: RawPlanner,
+    #[serde(default)]
+    semantic: RawSemantic,
+    #[serde(default)]
+    imagination: RawImagination,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawTask {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    domain: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    streams: Option<OneOrMany>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    problem: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    scene: Option<String>,
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+enum OneOrMany {
+    One(String),
+    Many(Vec<String>),
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+enum RawBinding {
+    Name(String),
+    Plugin(RawPluginBinding),
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawPluginBinding {
+    plugin: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    stream: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    timeout_s: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawExecutor {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    kind: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sim: Option<RawSim>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    hardware: Option<RawHardware>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawSim {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    settle_steps: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    image_size: Option<i64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawHardware {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    address: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    connect_timeout_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    command_timeout_s: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawPlanner {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    method: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    k: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    lambda_vis: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    lambda_effort: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    sigma_pix: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    d_max: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    p_det: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    lambda_sem: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    particles: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    replan_budget: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    min_target_pixels: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    samples_per_action: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    seed: Option<i64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawSemantic {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    scorer: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    accuracy: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    endpoint: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    model: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    api_key_env: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    timeout_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    retries: Option<i64>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawImagination {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    kind: Option<String>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// Reading.
+
+impl RunConfig {
+    /// Reads and validates the config file at `path`, then applies `overrides` in order.
+    pub fn load(path: &Path, overrides: &[ConfigOverride]) -> Result<RunConfig, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        let mut config = Self::from_toml_str(&text, &path.display().to_string(), base, overrides)?;
+        config.source = Some(path.to_path_buf());
+        Ok(config)
+    }
+
+    /// Validates config `text` named `origin`, resolving paths against `base_dir`.
+    pub fn from_toml_str(
+        text: &str,
+        origin: &str,
+        base_dir: &Path,
+        overrides: &[ConfigOverride],
+    ) -> Result<RunConfig, ConfigError> {
+        let document = TomlDocument::parse(text, origin).map_err(ConfigError::from)?;
+        let raw: RawConfig = document.deserialize().map_err(ConfigError::from)?;
+        let raw = apply_overrides(raw, overrides)?;
+        build(raw, base_dir).map_err(|e| {
+            if overrides
+                .iter()
+                .any(|o| e.path.to_string().starts_with(&o.key))
+            {
+                ConfigError::Override {
+                    key: e.path.to_string(),
+                    message: e.message,
+                }
+            } else {
+                ConfigError::from(document.problem(e))
+            }
+        })
+    }
+
+    /// The defaults with `domain`, for runs given files on the command line.
+    pub fn with_domain(domain: PathBuf) -> RunConfig {
+        RunConfig {
+            source: None,
+            domain,
+            streams: Vec::new(),
+            problem: None,
+            scene: None,
+            bindings: BindingTable::new(),
+            stream_timeouts: BTreeMap::new(),
+            executor: ExecutorConfig::Sim(SimConfig::default()),
+            planner: PlannerParams::default(),
+            semantic: SemanticConfig::None,
+            imagination: ImaginationKind::KnownGeometry,
+        }
+    }
+}
+
+fn apply_overrides(raw: RawConfig, overrides: &[ConfigOverride]) -> Result<RawConfig, ConfigError> {
+    if overrides.is_empty() {
+        return Ok(raw);
+    }
+    let bad = |key: &str, message: String| ConfigError::Override {
+        key: key.to_string(),
+        message,
+    };
+    let mut root = toml::Value::try_from(&raw).map_err(|e| bad("", e.to_string()))?;
+    for o in overrides {
+        let value = parse_override_value(&o.value);
+        let mut table = &mut root;
+        let segments: Vec<&str> = o.key.split('.').collect();
+        let Some((last, parents)) = segments.split_last() else {
+            return Err(bad(&o.key, "empty key".into()));
+        };
+        for segment in parents {
+            let toml::Value::Table(t) = table else {
+                return Err(bad(&o.key, format!("`{segment}` is not a table")));
+            };
+            table = t
+                .entry(segment.to_string())
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        }
+        let toml::Value::Table(t) = table else {
+            return Err(bad(&o.key, "the parent is not a table".into()));
+        };
+        t.insert(last.to_string(), value);
+    }
+    RawConfig::deserialize(root).map_err(|e| {
+        let message = e.message().trim().to_string();
+        let key = overrides
+            .iter()
+            .find(|o| message.contains(o.key.rsplit('.').next().unwrap_or("")))
+            .or(overrides.last())
+            .map_or("", |o| o.key.as_str());
+        bad(key, message)
+    })
+}
+
+fn parse_override_value(text: &str) -> toml::Value {
+    let wrapped = format!("v = {text}");
+    toml::from_str::<toml::Table>(&wrapped)
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(text.to_string()))
+}
+
+fn build(raw: RawConfig, base: &Path) -> Check<RunConfig> {
+    let root = KeyPath::default();
+    let task = root.key("task");
+    let resolve = |p: &str| base.join(p);
+    let domain = raw
+        .task
+        .domain
+        .as_deref()
+        .map(resolve)
+        .ok_or_else(|| invalid(&task.key("domain"), "the run config needs `task.domain`"))?;
+    let streams = match raw.task.streams {
+        None => Vec::new(),
+        Some(OneOrMany::One(s)) => vec![resolve(&s)],
+        Some(OneOrMany::Many(v)) => v.iter().map(|s| resolve(s)).collect(),
+    };
+    let mut bindings = BindingTable::new();
+    let mut stream_timeouts = BTreeMap::new();
+    for (name, binding) in &raw.streams {
+        let path = root.key("streams").key(name);
+        match binding {
+            RawBinding::Name(text) => {
+                let b = Binding::parse_builtin(text).ok_or_else(|| {
+                    invalid(
+                        &path,
+                        format!(
+                            "`{text}` is not a binding: write \"builtin:NAME\" or \
+                             {{ plugin = \"path/to/lib.so\", stream = \"NAME\" }}"
+                        ),
+                    )
+                })?;
+                bindings.insert(name.clone(), b);
+            }
+            RawBinding::Plugin(p) => {
+                if p.plugin.trim().is_empty() {
+                    return Err(invalid(&path.key("plugin"), "the plugin path is empty"));
+                }
+                if let Some(t) = p.timeout_s {
+                    stream_timeouts.insert(name.clone(), positive(&path.key("timeout_s"), t)?);
+                }
+                bindings.insert(
+                    name.clone(),
+                    Binding::Plugin {
+                        library: resolve(&p.plugin),
+                        stream: p.stream.clone().unwrap_or_else(|| name.clone()),
+                    },
+                );
+            }
+        }
+    }
+    Ok(RunConfig {
+        source: None,
+        domain,
+        streams,
+        problem: raw.task.problem.as_deref().map(resolve),
+        scene: raw.task.scene.as_deref().map(resolve),
+        bindings,
+        stream_timeouts,
+        executor: executor(&root.key("executor"), &raw.executor)?,
+        planner: planner(&root.key("planner"), &raw.planner)?,
+        semantic: semantic(&root.key("semantic"), &raw.semantic)?,
+        imagination: match raw.imagination.kind.as_deref() {
+            None | Some("known-geometry") => ImaginationKind::KnownGeometry,
+            Some("primitive-completion") => ImaginationKind::PrimitiveCompletion,
+            Some(other) => {
+                return Err(invalid(
+                    &root.key("imagination").key("kind"),
+                    format!(
+                        "unknown imagination `{other}`; expected known-geometry or primitive-completion"
+                    ),
+                ));
+            }
+        },
+    })
+}
+
+fn executor(path: &KeyPath, raw: &RawExecutor) -> Check<ExecutorConfig> {
+    match raw.kind.as_deref().unwrap_or("sim") {
+        "sim" => {
+            if raw.hardware.is_some() {
+                return Err(invalid(
+                    &path.key("hardware"),
+                    "hardware settings given but executor.kind is \"sim\"",
+                ));
+            }
+            let mut sim = SimConfig::default();
+            if let Some(s) = &raw.sim {
+                if let Some(n) = s.settle_steps {
+                    sim.settle_steps = count(&path.key("sim").key("settle_steps"), n, 1)?;
+                }
+                if let Some(n) = s.image_size {
+                    sim.image_size =
+                        u32::try_from(count(&path.key("sim").key("image_size"), n, 8)?).map_err(
+                            |_| invalid(&path.key("sim").key("image_size"), "too large"),
+                        )?;
+                }
+            }
+            Ok(ExecutorConfig::Sim(sim))
+        }
+        "hardware" => {
+            let h = raw.hardware.as_ref().ok_or_else(|| {
+                invalid(
+                    &path.key("hardware"),
+                    "executor.kind is \"hardware\" but there is no [executor.hardware] table",
+                )
+            })?;
+            let hp = path.key("hardware");
+            let address = h
+                .address
+                .clone()
+                .filter(|a| !a.trim().is_empty())
+                .ok_or_else(|| invalid(&hp.key("address"), "the robot's address is required"))?;
+            let mut hw = HardwareConfig::new(address);
+            if let Some(t) = h.connect_timeout_s {
+                hw.connect_timeout_s = positive(&hp.key("connect_timeout_s"), t)?;
+            }
+            if let Some(t) = h.command_timeout_s {
+                hw.command_timeout_s = positive(&hp.key("command_timeout_s"), t)?;
+            }
+            Ok(ExecutorConfig::Hardware(hw))
+        }
+        other => Err(invalid(
+            &path.key("kind"),
+            format!("unknown executor `{other}`; expected \"sim\" or \"hardware\""),
+        )),
+    }
+}
+
+fn planner(path: &KeyPath, raw: &RawPlanner) -> Check<PlannerParams> {
+    let mut p = PlannerParams::default();
+    if let Some(m) = &raw.method {
+        p.method = Method::parse(m).ok_or_else(|| {
+            invalid(
+                &path.key("method"),
+                format!("unknown method `{m}`; expected uc, effort or mc"),
+            )
+        })?;
+    }
+    if let Some(k) = raw.k {
+        p.k = count(&path.key("k"), k, 1)?;
+    }
+    let weights = [
+        ("lambda_vis", raw.lambda_vis, &mut p.lambda_vis),
+        ("lambda_effort", raw.lambda_effort, &mut p.lambda_effort),
+        ("lambda_sem", raw.lambda_sem, &mut p.lambda_sem),
+    ];
+    for (key, value, slot) in weights {
+        if let Some(v) = value {
+            *slot = non_negative(&path.key(key), v)?;
+        }
+    }
+    if p.lambda_vis + p.lambda_effort <= 0.0 {
+        return Err(invalid(
+            &path.key("lambda_effort"),
+            "lambda_vis + lambda_effort must be positive (c_view divides by it)",
+        ));
+    }
+    if let Some(v) = raw.sigma_pix {
+        p.sigma_pix = positive(&path.key("sigma_pix"), v)?;
+    }
+    if let Some(v) = raw.d_max {
+        p.d_max = positive(&path.key("d_max"), v)?;
+    }
+    if let Some(v) = raw.p_det {
+        if !(0.0..=1.0).contains(&v) {
+            return Err(invalid(
+                &path.key("p_det"),
+                format!("{v} is not a probability in [0, 1]"),
+            ));
+        }
+        p.p_det = v;
+    }
+    if let Some(n) = raw.particles {
+        p.particles = count(&path.key("particles"), n, 1)?;
+    }
+    if let Some(n) = raw.replan_budget {
+        p.replan_budget = count(&path.key("replan_budget"), n, 0)?;
+    }
+    if let Some(n) = raw.min_target_pixels {
+        p.min_target_pixels = count(&path.key("min_target_pixels"), n, 1)?;
+    }
+    if let Some(n) = raw.samples_per_action {
+        p.samples_per_action = count(&path.key("samples_per_action"), n, 1)?;
+    }
+    if let Some(s) = raw.seed {
+        p.seed = u64::try_from(s)
+            .map_err(|_| invalid(&path.key("seed"), format!("{s} is not a non-negative seed")))?;
+    }
+    Ok(p)
+}
+
+fn semantic(path: &KeyPath, raw: &RawSemantic) -> Check<SemanticConfig> {
+    match raw.scorer.as_deref().unwrap_or("none") {
+        "none" => Ok(SemanticConfig::None),
+        "simulated" => {
+            let accuracy = raw.accuracy.ok_or_else(|| {
+                invalid(
+                    &path.key("accuracy"),
+                    "the simulated scorer needs `accuracy` in [0, 1]",
+                )
+            })?;
+            if !(0.0..=1.0).contains(&accuracy) {
+                return Err(invalid(
+                    &path.key("accuracy"),
+                    format!("{accuracy} is not in [0, 1]"),
+                ));
+            }
+            Ok(SemanticConfig::Simulated { accuracy })
+        }
+        "openai" => {
+            let endpoint = raw.endpoint.clone().ok_or_else(|| {
+                invalid(
+                    &path.key("endpoint"),
+                    "the openai scorer needs `endpoint` (e.g. \"http://localhost:11434/v1\")",
+                )
+            })?;
+            let model = raw
+                .model
+                .clone()
+                .ok_or_else(|| invalid(&path.key("model"), "the openai scorer needs `model`"))?;
+            let timeout_s = match raw.timeout_s {
+                Some(t) => positive(&path.key("timeout_s"), t)?,
+                None => 30.0,
+            };
+            let retries = match raw.retries {
+                Some(n) => count(&path.key("retries"), n, 0)?,
+                None => 2,
+            };
+            Ok(SemanticConfig::OpenAi {
+                endpoint,
+                model,
+                api_key_env: raw.api_key_env.clone(),
+                timeout_s,
+                retries,
+            })
+        }
+        other => Err(invalid(
+            &path.key("scorer"),
+            format!("unknown scorer `{other}`; expected none, simulated or openai"),
+        )),
+    }
+}
+
+fn count(path: &KeyPath, value: i64, min: usize) -> Check<usize> {
+    usize::try_from(value)
+        .ok()
+        .filter(|&v| v >= min)
+        .ok_or_else(|| invalid(path, format!("{value} is not an integer ≥ {min}")))
+}
+
+fn positive(path: &KeyPath, value: f64) -> Check<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(invalid(path, format!("{value} is not a positive number")))
+    }
+}
+
+fn non_negative(path: &KeyPath, value: f64) -> Check<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(invalid(
+            path,
+            format!("{value} is not a non-negative number"),
+        ))
+    }
+}
+
+impl From<TomlProblem> for ConfigError {
+    fn from(problem: TomlProblem) -> Self {
+        match problem {
+            TomlProblem::Syntax { location, message } => ConfigError::Syntax { location, message },
+            TomlProblem::Invalid {
+                location,
+                key,
+                message,
+            } => ConfigError::Invalid {
+                location,
+                key,
+                message,
+            },
+        }
+    }
+}

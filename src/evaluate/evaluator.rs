@@ -1,0 +1,135 @@
+//! The `SkeletonEvaluator` seam and the paper's three evaluators: unit cost, effort only, and
+//! effort plus visibility.
+
+use std::collections::HashMap;
+
+use crate::task::ActionId;
+
+use super::estimate::{ActionEstimate, CostTerm, SkeletonEstimate};
+use super::problem::{EvaluationProblem, cost_terms};
+use super::propagation::{Hypothesis, Stepper};
+use super::skeleton::Skeleton;
+
+/// Prices candidate skeletons; the planner refines the cheapest.
+pub trait SkeletonEvaluator: Send + Sync {
+    /// The evaluator's name (`uc`, `effort`, `mc`, or a user's).
+    fn name(&self) -> &str;
+
+    /// Estimates for `skeletons`, in the same order.
+    fn evaluate(
+        &self,
+        skeletons: &[Skeleton],
+        problem: &EvaluationProblem<'_>,
+    ) -> Vec<SkeletonEstimate>;
+}
+
+/// Unit cost: Ĵ(π) = number of actions (the paper's UC baseline, BFS depth).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct UnitCostEvaluator;
+
+impl SkeletonEvaluator for UnitCostEvaluator {
+    fn name(&self) -> &str {
+        "uc"
+    }
+
+    fn evaluate(
+        &self,
+        skeletons: &[Skeleton],
+        _problem: &EvaluationProblem<'_>,
+    ) -> Vec<SkeletonEstimate> {
+        skeletons
+            .iter()
+            .map(|s| SkeletonEstimate {
+                total: s.len() as f64,
+                actions: s
+                    .actions
+                    .iter()
+                    .map(|a| ActionEstimate {
+                        action: a.pddl(),
+                        term: CostTerm::Unit,
+                        cost: 1.0,
+                        candidates: 0,
+                        feasible: true,
+                    })
+                    .collect(),
+                bindings: Default::default(),
+            })
+            .collect()
+    }
+}
+
+/// Non-unit geometric costs: ĉ_effort for manipulation, ĉ_view for detection, each priced in
+/// the state the skeleton's earlier actions leave. With `visibility` off this is the
+/// paper's `effort` evaluator (λ_vis = 0); with it on, `mc`.
+#[derive(Debug, Clone, Copy)]
+pub struct GeometricEvaluator {
+    visibility: bool,
+}
+
+impl GeometricEvaluator {
+    /// Effort plus visibility (`mc`).
+    pub fn effort_and_visibility() -> Self {
+        GeometricEvaluator { visibility: true }
+    }
+
+    /// Effort only (`effort`): λ_vis is taken as 0.
+    pub fn effort_only() -> Self {
+        GeometricEvaluator { visibility: false }
+    }
+}
+
+impl SkeletonEvaluator for GeometricEvaluator {
+    fn name(&self) -> &str {
+        if self.visibility { "mc" } else { "effort" }
+    }
+
+    fn evaluate(
+        &self,
+        skeletons: &[Skeleton],
+        problem: &EvaluationProblem<'_>,
+    ) -> Vec<SkeletonEstimate> {
+        let mut params = problem.params.clone();
+        if !self.visibility {
+            params.lambda_vis = 0.0;
+        }
+        let terms = cost_terms(problem.domain);
+        let stepper = Stepper::new(problem, &params, &terms);
+        // Skeletons share prefixes (the same first pick, the same detect); each prefix's
+        // hypothesis is computed once.
+        let mut cache: HashMap<Vec<ActionId>, Hypothesis> = HashMap::new();
+        let root = Hypothesis::initial(problem);
+        skeletons
+            .iter()
+            .map(|skeleton| {
+                let mut prefix: Vec<ActionId> = Vec::with_capacity(skeleton.len());
+                let mut current = root.clone();
+                for action in &skeleton.actions {
+                    prefix.push(action.id);
+                    if let Some(h) = cache.get(&prefix) {
+                        current = h.clone();
+                        continue;
+                    }
+                    let salt = prefix.iter().fold(0xcbf2_9ce4_8422_2325u64, |acc, a| {
+                        (acc ^ u64::from(a.0)).wrapping_mul(0x0100_0000_01b3)
+                    });
+                    current = stepper.step(&current, action, salt);
+                    cache.insert(prefix.clone(), current.clone());
+                }
+                SkeletonEstimate {
+                    total: current.total,
+                    actions: current.estimates,
+                    bindings: current.bindings,
+                }
+            })
+            .collect()
+    }
+}
+
+/// The index of the cheapest estimate (ties: the earlier, i.e. shorter, skeleton).
+pub fn cheapest(estimates: &[SkeletonEstimate]) -> Option<usize> {
+    estimates
+        .iter()
+        .enumerate()
+        .min_by(|(i, a), (j, b)| a.total.total_cmp(&b.total).then(i.cmp(j)))
+        .map(|(i, _)| i)
+}

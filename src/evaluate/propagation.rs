@@ -1,0 +1,308 @@
+//! Walking a skeleton through hypothetical states: each action is priced in the scene that
+//! the actions before it leave behind (the paper's Sec. IV-H), so a detect after an occluder
+//! is moved sees the target the move exposed.
+
+use std::collections::HashMap;
+
+use crate::geometry::collision::CollisionWorld;
+use crate::geometry::{Pose, Scene};
+use crate::robot::derive_seed;
+use crate::streams::{
+    RobotContext, StreamContext, StreamId, StreamKind, StreamParams, Value, ValueTable,
+};
+use crate::task::StateBits;
+use crate::task::optimistic::Placeholder;
+
+use super::estimate::{ActionEstimate, CostTerm};
+use super::problem::{CostArg, EvaluationProblem};
+use super::skeleton::SkeletonAction;
+
+/// Where held objects wait in a hypothetical scene: far below the workspace, where they
+/// neither occlude nor collide (the evaluation does not model the carried object).
+const PARKED_Z: f64 = -100.0;
+
+/// The hypothetical world after a prefix of a skeleton.
+#[derive(Clone)]
+pub(crate) struct Hypothesis {
+    pub state: StateBits,
+    pub scene: Scene,
+    pub world: CollisionWorld,
+    pub robot: RobotContext,
+    pub bindings: ValueTable,
+    pub estimates: Vec<ActionEstimate>,
+    pub total: f64,
+}
+
+impl Hypothesis {
+    pub(crate) fn initial(problem: &EvaluationProblem<'_>) -> Hypothesis {
+        let mut state = problem.task.initial_state();
+        problem.task.complete_derived(&mut state);
+        Hypothesis {
+            state,
+            scene: problem.scene.clone(),
+            world: CollisionWorld::new(problem.scene),
+            robot: problem.robot.clone(),
+            bindings: ValueTable::new(),
+            estimates: Vec::new(),
+            total: 0.0,
+        }
+    }
+}
+
+/// Prices one action in `hypothesis` and advances it past the action.
+pub(crate) struct Stepper<'p, 'a> {
+    pub problem: &'p EvaluationProblem<'a>,
+    pub params: &'p StreamParams,
+    pub cost_terms: &'p HashMap<String, (String, Vec<CostArg>)>,
+    pub placeholders: HashMap<&'a str, &'a Placeholder>,
+}
+
+impl<'p, 'a> Stepper<'p, 'a> {
+    pub(crate) fn new(
+        problem: &'p EvaluationProblem<'a>,
+        params: &'p StreamParams,
+        cost_terms: &'p HashMap<String, (String, Vec<CostArg>)>,
+    ) -> Self {
+        Stepper {
+            problem,
+            params,
+            cost_terms,
+            placeholders: problem
+                .placeholders
+                .iter()
+                .map(|p| (p.name.as_str(), p))
+                .collect(),
+        }
+    }
+
+    fn value_of(&self, name: &str, h: &Hypothesis, partial: &ValueTable) -> Option<Value> {
+        partial
+            .get(name)
+            .or_else(|| h.bindings.get(name))
+            .or_else(|| self.problem.values.get(name))
+            .cloned()
+            .or_else(|| {
+                (!self.placeholders.contains_key(name)).then(|| Value::Symbol(name.to_string()))
+            })
+    }
+
+    /// The free placeholders of `args`, each after the placeholders its producer needs.
+    fn free_placeholders(&self, args: &[String], h: &Hypothesis) -> Vec<&'a Placeholder> {
+        let mut order: Vec<&'a Placeholder> = Vec::new();
+        let mut stack: Vec<(&str, bool)> = args.iter().rev().map(|a| (a.as_str(), false)).collect();
+        while let Some((name, expanded)) = stack.pop() {
+            let Some(&ph) = self.placeholders.get(name) else {
+                continue;
+            };
+            if h.bindings.get(name).is_some() || order.iter().any(|p| p.name == name) {
+                continue;
+            }
+            if expanded {
+                order.push(ph);
+            } else {
+                stack.push((name, true));
+                for input in ph.inputs.iter().rev() {
+                    stack.push((input.as_str(), false));
+                }
+            }
+        }
+        order
+    }
+
+    /// Candidate bindings of `free`: the first sampler draws |Θ| values, later streams one
+    /// per candidate; outputs of one instance bind all its placeholders together.
+    fn candidates(
+        &self,
+        free: &[&'a Placeholder],
+        h: &Hypothesis,
+        ctx: &StreamContext<'_>,
+    ) -> Vec<ValueTable> {
+        let mut current = vec![ValueTable::new()];
+        let mut sampled = false;
+        for ph in free {
+            let Some(id) = self.problem.streams.id(&ph.stream) else {
+                return Vec::new();
+            };
+            let draws = match self
+                .problem
+                .streams
+                .get(id)
+                .map(|b| b.implementation.kind())
+            {
+                Some(StreamKind::Sampler) if !sampled => {
+                    sampled = true;
+                    self.problem.samples_per_action.max(1)
+                }
+                _ => 1,
+            };
+            let mut next = Vec::new();
+            for partial in current {
+                if partial.get(&ph.name).is_some() {
+                    next.push(partial);
+                    continue;
+                }
+                let inputs: Option<Vec<Value>> = ph
+                    .inputs
+                    .iter()
+                    .map(|i| self.value_of(i, h, &partial))
+                    .collect();
+                let Some(inputs) = inputs else { continue };
+                let Ok(outputs) = self.problem.streams.call(id, &inputs, ctx, draws) else {
+                    continue;
+                };
+                for out in outputs {
+                    let mut extended = partial.clone();
+                    for sibling in self.siblings(ph) {
+                        if let Some(v) = out.values.get(sibling.output_index) {
+                            extended.insert(sibling.name.clone(), v.clone());
+                        }
+                    }
+                    next.push(extended);
+                }
+            }
+            current = next;
+            if current.is_empty() {
+                break;
+            }
+        }
+        current
+    }
+
+    fn siblings(&self, ph: &'a Placeholder) -> impl Iterator<Item = &'a Placeholder> + '_ {
+        self.problem
+            .placeholders
+            .iter()
+            .filter(move |p| p.stream == ph.stream && p.inputs == ph.inputs)
+    }
+
+    /// Prices `action` in `h` and returns the hypothesis after it.
+    pub(crate) fn step(&self, h: &Hypothesis, action: &SkeletonAction, salt: u64) -> Hypothesis {
+        let seed = derive_seed(self.problem.seed, salt);
+        let ctx = StreamContext::symbolic(self.params, seed)
+            .with_scene(&h.scene, &h.world)
+            .with_robot(&h.robot);
+        let free = self.free_placeholders(&action.args, h);
+        let candidates = if free.is_empty() {
+            vec![ValueTable::new()]
+        } else {
+            self.candidates(&free, h, &ctx)
+        };
+        let term = self.cost_terms.get(&action.schema);
+        let cost_stream: Option<StreamId> = term.and_then(|(f, _)| self.problem.streams.id(f));
+        let kind = cost_stream
+            .and_then(|id| self.problem.streams.get(id))
+            .map_or(CostTerm::Constant, |b| match b.implementation.name() {
+                "effort-cost" => CostTerm::Effort,
+                "visibility-cost" => CostTerm::View,
+                _ => CostTerm::Other,
+            });
+        let constant = self
+            .problem
+            .task
+            .actions
+            .get(action.id.index())
+            .map_or(1.0, |a| a.cost);
+        let mut best: Option<(f64, ValueTable)> = None;
+        for candidate in &candidates {
+            let cost = match (term, cost_stream) {
+                (Some((_, args)), Some(id)) => {
+                    let inputs: Option<Vec<Value>> = args
+                        .iter()
+                        .map(|a| match a {
+                            CostArg::Param(i) => action
+                                .args
+                                .get(*i)
+                                .and_then(|n| self.value_of(n, h, candidate)),
+                            CostArg::Object(o) => self.value_of(o, h, candidate),
+                        })
+                        .collect();
+                    inputs.and_then(|i| self.problem.streams.cost(id, &i, &ctx).ok())
+                }
+                _ => Some(constant),
+            };
+            if let Some(c) = cost
+                && best.as_ref().is_none_or(|(b, _)| c < *b)
+            {
+                best = Some((c, candidate.clone()));
+            }
+        }
+        let mut next = h.clone();
+        let feasible = best.is_some();
+        let cost = match best {
+            Some((c, chosen)) => {
+                for p in self.problem.placeholders {
+                    if let Some(v) = chosen.get(&p.name) {
+                        next.bindings.insert(p.name.clone(), v.clone());
+                    }
+                }
+                c
+            }
+            None => self.params.infeasible_penalty,
+        };
+        next.total += cost;
+        next.estimates.push(ActionEstimate {
+            action: action.pddl(),
+            term: kind,
+            cost,
+            candidates: candidates.len(),
+            feasible,
+        });
+        if let Some(ground) = self.problem.task.actions.get(action.id.index()) {
+            next.state = self.problem.task.apply(ground, &h.state);
+        }
+        self.update_geometry(&mut next, action);
+        next
+    }
+
+    /// Moves objects to where the pose fluent now says they rest (held ones are parked) and
+    /// the robot to the action's configuration.
+    fn update_geometry(&self, h: &mut Hypothesis, action: &SkeletonAction) {
+        let mut resting: HashMap<&str, Option<&str>> = HashMap::new();
+        for (i, atom) in self.problem.task.atoms.iter().enumerate() {
+            if atom.predicate != self.problem.pose_fluent || atom.args.len() != 2 {
+                continue;
+            }
+            let entry = resting.entry(atom.args[0].as_str()).or_insert(None);
+            if h.state.contains(i) {
+                *entry = Some(atom.args[1].as_str());
+            }
+        }
+        let mut moved = false;
+        for (object, pose_name) in resting {
+            let Some(id) = h.scene.find(object).map(|o| o.id()) else {
+                continue;
+            };
+            let pose = match pose_name {
+                Some(p) => match self.value_of(p, h, &ValueTable::new()) {
+                    Some(Value::Pose(pose)) => pose,
+                    _ => continue,
+                },
+                None => parked(h.scene.find(object).map(|o| *o.pose())),
+            };
+            if h.scene.find(object).is_some_and(|o| *o.pose() != pose)
+                && h.scene.set_pose(id, pose).is_ok()
+            {
+                moved = true;
+            }
+        }
+        if moved {
+            h.world = CollisionWorld::new(&h.scene);
+        }
+        if let Some(q) = action
+            .args
+            .iter()
+            .rev()
+            .filter_map(|a| h.bindings.get(a).or_else(|| self.problem.values.get(a)))
+            .find_map(|v| v.as_conf().map(<[f64]>::to_vec))
+            && q.len() == h.robot.conf.len()
+        {
+            h.robot.conf = q;
+        }
+    }
+}
+
+fn parked(current: Option<Pose>) -> Pose {
+    let mut pose = current.unwrap_or_else(Pose::identity);
+    pose.translation.vector.z = PARKED_Z;
+    pose
+}

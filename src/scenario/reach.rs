@@ -1,0 +1,299 @@
+//! Reachability of generated objects: a top or side grasp of the Panda hand that inverse
+//! kinematics solves, within joint limits and free of collisions with the fixtures.
+//!
+//! Grasps follow the conventions of the `sample-grasp` built-in: the TCP's `+z` is the
+//! approach axis, `+y` the axis the fingers close along; an object fits when its width
+//! across the fingers is at most [`MAX_GRASP_WIDTH`]. Side grasps approach horizontally from
+//! the robot's side of the object (a box along its face normals, a cylinder within ±46° of
+//! the base-to-object direction), taken high on the object and at its centre; top grasps
+//! come from straight above. Other movable objects are ignored — removing them is the
+//! planner's job — but the arm must clear shelf boards, walls and tables, since those stay.
+
+use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector2, Vector3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::catalogue::MAX_GRASP_WIDTH;
+use super::error::ScenarioError;
+use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
+use crate::geometry::{Pose, Scene, SceneObject, Shape};
+use crate::robot::panda::{PANDA_READY_ARM, PANDA_TCP_LINK};
+use crate::robot::{IkConfig, IkSolver, RobotModel, derive_seed};
+
+/// How deep an object may enter the hand past the TCP before touching the palm, metres
+/// (the Panda hand's palm front is 23 mm behind the TCP, less 5 mm clearance).
+const MAX_INSERTION: f64 = 0.018;
+/// A high side grasp keeps the finger pads this far below the object's top, metres.
+const SIDE_TOP_MARGIN: f64 = 0.025;
+/// Side grasps of meshes (e.g. pyramids) are taken this far above their base, metres.
+const MESH_GRASP_HEIGHT: f64 = 0.025;
+/// Finger opening of the rest configuration (fully open), metres per finger.
+const OPEN_FINGER: f64 = 0.04;
+/// Azimuth offsets tried for side grasps of round objects, radians.
+const ROUND_AZIMUTHS: [f64; 5] = [0.0, 0.4, -0.4, 0.8, -0.8];
+/// A box face is approached only when its approach direction is within ~72° of the
+/// base-to-object direction.
+const MIN_FACE_ALIGNMENT: f64 = 0.3;
+
+/// Whether a grasp comes from the side or from above.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GraspKind {
+    /// Horizontal approach.
+    Side,
+    /// Approach straight down.
+    Top,
+}
+
+/// A grasp the robot can reach.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspReach {
+    /// Side or top.
+    pub kind: GraspKind,
+    /// World pose of the TCP at the grasp.
+    pub tcp_pose: Pose,
+    /// The IK solution (full model configuration, fingers open).
+    pub configuration: Vec<f64>,
+}
+
+/// Checks that objects of one scene can be grasped by the Panda standing at its base.
+#[derive(Debug, Clone)]
+pub struct ReachChecker {
+    model: RobotModel,
+    solver: IkSolver,
+    fixtures: CollisionWorld,
+    base: Pose,
+    ready: Vec<f64>,
+}
+
+impl ReachChecker {
+    /// The shipped Panda at `scene`'s robot base, checked against `scene`'s fixtures.
+    pub fn panda(scene: &Scene) -> Result<ReachChecker, ScenarioError> {
+        let model = RobotModel::try_panda().map_err(|e| ScenarioError::Robot(e.to_string()))?;
+        let tcp = model
+            .require_link(PANDA_TCP_LINK)
+            .map_err(|e| ScenarioError::Robot(e.to_string()))?;
+        let mut ready = model.neutral_configuration();
+        for (v, r) in ready.iter_mut().zip(PANDA_READY_ARM) {
+            *v = r;
+        }
+        if let Some(finger) = ready.get_mut(PANDA_READY_ARM.len()) {
+            *finger = OPEN_FINGER;
+        }
+        let solver = IkSolver::new(&model, tcp)
+            .and_then(|s| s.with_rest_configuration(&ready))
+            .map_err(|e| ScenarioError::Robot(e.to_string()))?
+            .with_config(IkConfig {
+                max_attempts: 8,
+                ..IkConfig::default()
+            });
+        let mut furniture = Scene::new("fixtures");
+        for fixture in scene.fixtures() {
+            furniture.insert_fixture(fixture.clone())?;
+        }
+        Ok(ReachChecker {
+            fixtures: CollisionWorld::new(&furniture),
+            base: *scene.robot_base(),
+            model,
+            solver,
+            ready,
+        })
+    }
+
+    /// The robot model.
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    /// The link whose pose the grasps prescribe.
+    pub fn tcp_link(&self) -> &str {
+        PANDA_TCP_LINK
+    }
+
+    /// The robot's base pose in the world.
+    pub fn base(&self) -> &Pose {
+        &self.base
+    }
+
+    /// The first reachable grasp of `object`, if any. Deterministic: the IK restarts are
+    /// seeded from the object's name and position.
+    pub fn grasp(&self, object: &SceneObject) -> Option<GraspReach> {
+        self.grasp_shape(
+            object.shape(),
+            object.pose(),
+            object_seed(object.name(), object.pose()),
+        )
+    }
+
+    /// The first reachable grasp of `shape` standing upright at `pose`.
+    pub fn grasp_shape(&self, shape: &Shape, pose: &Pose, seed: u64) -> Option<GraspReach> {
+        let checker = RobotCollisionChecker::new(&self.model, &self.fixtures, self.base);
+        let free = |q: &[f64]| checker.is_free(q);
+        let world_to_base = self.base.inverse();
+        candidate_grasps(shape, pose, &self.base)
+            .into_iter()
+            .enumerate()
+            .find_map(|(k, (kind, tcp_pose))| {
+                let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, k as u64));
+                let target = world_to_base * tcp_pose;
+                self.solver
+                    .solve_with(&target, Some(&self.ready), &free, &mut rng)
+                    .ok()
+                    .map(|solution| GraspReach {
+                        kind,
+                        tcp_pose,
+                        configuration: solution.q,
+                    })
+            })
+    }
+}
+
+/// Mixes an object's name and position bits into an IK seed.
+pub fn object_seed(name: &str, pose: &Pose) -> u64 {
+    let from_name = name
+        .bytes()
+        .fold(0x5CE7_A210_u64, |acc, b| derive_seed(acc, u64::from(b)));
+    pose.translation
+        .vector
+        .iter()
+        .fold(from_name, |acc, c| derive_seed(acc, c.to_bits()))
+}
+
+/// Grasp TCP poses (world frame) of `shape` upright at `pose`, most promising first.
+pub fn candidate_grasps(shape: &Shape, pose: &Pose, base: &Pose) -> Vec<(GraspKind, Pose)> {
+    let center = pose.translation.vector;
+    let toward = (center - base.translation.vector).xy();
+    let toward = toward
+        .try_normalize(1e-9)
+        .unwrap_or_else(|| Vector2::new(1.0, 0.0));
+    let toward3 = Vector3::new(toward.x, toward.y, 0.0);
+    let local = shape.local_aabb();
+    let half = local.half_extents();
+    let bottom = center.z + local.mins.z;
+    let top = center.z + local.maxs.z;
+    let mut side: Vec<(f64, Pose)> = Vec::new();
+    let mut above: Vec<(f64, Pose)> = Vec::new();
+    let mut add_side = |approach: Vector3<f64>, depth: f64, width: f64, heights: &[f64]| {
+        if width > MAX_GRASP_WIDTH {
+            return;
+        }
+        let alignment = approach.dot(&toward3);
+        let back = depth - depth.min(MAX_INSERTION);
+        for (i, z) in heights.iter().enumerate() {
+            for sign in [1.0, -1.0] {
+                let position = Vector3::new(center.x, center.y, *z) - approach * back;
+                let closing = Vector3::z().cross(&approach) * sign;
+                // Earlier heights and the first palm side rank higher at equal alignment.
+                let rank = alignment - 0.01 * i as f64 - if sign < 0.0 { 0.005 } else { 0.0 };
+                side.push((rank, tcp_pose(position, approach, closing)));
+            }
+        }
+    };
+    let high = top - SIDE_TOP_MARGIN;
+    let side_heights = if high - center.z >= 0.005 {
+        vec![high, center.z]
+    } else {
+        vec![center.z]
+    };
+    match shape {
+        Shape::Cylinder { radius, .. } | Shape::Capsule { radius, .. } => {
+            for offset in ROUND_AZIMUTHS {
+                let approach = Rotation3::from_axis_angle(&Vector3::z_axis(), offset) * toward3;
+                add_side(approach, *radius, 2.0 * radius, &side_heights);
+            }
+        }
+        Shape::Box { .. } | Shape::ConvexMesh(_) => {
+            let heights = if matches!(shape, Shape::ConvexMesh(_)) {
+                vec![bottom + MESH_GRASP_HEIGHT]
+            } else {
+                side_heights.clone()
+            };
+            for (axis, depth, width) in [
+                (Vector3::x(), half.x, 2.0 * half.y),
+                (Vector3::y(), half.y, 2.0 * half.x),
+            ] {
+                for sign in [1.0, -1.0] {
+                    let approach = pose.rotation * (axis * sign);
+                    let approach = Vector3::new(approach.x, approach.y, 0.0);
+                    let Some(approach) = approach.try_normalize(1e-9) else {
+                        continue;
+                    };
+                    if approach.dot(&toward3) >= MIN_FACE_ALIGNMENT {
+                        add_side(approach, depth, width, &heights);
+                    }
+                }
+            }
+        }
+        Shape::Sphere { .. } => {}
+    }
+    // Top grasps close across a horizontal axis of the object that fits the hand.
+    let down = -Vector3::z();
+    let top_tcp = top - (top - center.z).min(MAX_INSERTION);
+    let position = Vector3::new(center.x, center.y, top_tcp);
+    let sideways = Vector3::new(-toward.y, toward.x, 0.0);
+    match shape {
+        Shape::Cylinder { radius, .. } if 2.0 * radius <= MAX_GRASP_WIDTH => {
+            above.push((0.0, tcp_pose(position, down, sideways)));
+        }
+        Shape::Box { half_extents } => {
+            for (axis, width) in [
+                (Vector3::x(), 2.0 * half_extents.x),
+                (Vector3::y(), 2.0 * half_extents.y),
+            ] {
+                if width <= MAX_GRASP_WIDTH {
+                    let closing = pose.rotation * axis;
+                    let rank = closing
+                        .dot(&Vector3::new(sideways.x, sideways.y, 0.0))
+                        .abs();
+                    above.push((rank, tcp_pose(position, down, closing)));
+                }
+            }
+        }
+        _ => {}
+    }
+    side.sort_by(|a, b| b.0.total_cmp(&a.0));
+    above.sort_by(|a, b| b.0.total_cmp(&a.0));
+    side.into_iter()
+        .map(|(_, p)| (GraspKind::Side, p))
+        .chain(above.into_iter().map(|(_, p)| (GraspKind::Top, p)))
+        .collect()
+}
+
+fn tcp_pose(position: Vector3<f64>, approach: Vector3<f64>, closing: Vector3<f64>) -> Pose {
+    let x = closing.cross(&approach);
+    let rotation = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, closing, approach]));
+    Pose::from_parts(
+        Translation3::from(position),
+        UnitQuaternion::from_rotation_matrix(&rotation),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::pose::{pose_from_position_yaw, pose_from_translation};
+
+    #[test]
+    fn grasp_frames_are_right_handed_and_approach_into_the_object() {
+        let base = Pose::identity();
+        let pose = pose_from_position_yaw([0.6, 0.2, 0.55], 0.3);
+        for shape in [Shape::cuboid(0.05, 0.07, 0.1), Shape::cylinder(0.06, 0.1)] {
+            let grasps = candidate_grasps(&shape, &pose, &base);
+            assert!(!grasps.is_empty());
+            assert_eq!(grasps[0].0, GraspKind::Side, "side grasps come first");
+            for (_, tcp) in grasps {
+                let r = tcp.rotation.to_rotation_matrix();
+                assert!((r.matrix().determinant() - 1.0).abs() < 1e-9);
+                let approach = tcp.rotation * Vector3::z();
+                let to_center = pose.translation.vector - tcp.translation.vector;
+                assert!(approach.dot(&to_center.xy().push(0.0)) >= -1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn too_wide_objects_have_no_grasp() {
+        let pose = pose_from_translation(0.6, 0.0, 0.55);
+        let grasps = candidate_grasps(&Shape::cuboid(0.09, 0.09, 0.1), &pose, &Pose::identity());
+        assert!(grasps.is_empty());
+    }
+}

@@ -1,0 +1,116 @@
+//! The automatic heuristic choice: optimal searches under different admissible heuristics
+//! take turns on one thread, and the first to prove a result wins.
+//!
+//! Which heuristic pays off cannot be told in advance: LM-cut prunes most states in
+//! logistics-like tasks but costs far more per state than it saves in tasks like termes or
+//! optical telegraphs, where blind search is an order of magnitude faster. Every lane is
+//! optimal, so whichever finishes first answers correctly. A search is done when its
+//! smallest open `f` reaches the optimal cost, so the lane whose smallest open `f` is
+//! strictly highest (the leader) gets [`LEADER_SHARE`] times the others' wall time: with two
+//! lanes the race costs 4/3 of the faster search when that one leads and at most
+//! `LEADER_SHARE + 1` times it when it trails.
+
+use std::time::{Duration, Instant};
+
+use super::limits::{Budget, LimitReached};
+use super::state_space::{ExploreStop, StateSpace};
+
+/// Wall time one turn aims at: short enough that a lane that would finish quickly is not
+/// held up long, long enough that switching costs nothing measurable.
+const TURN: Duration = Duration::from_millis(2);
+
+/// Expansions of a lane's first turn (later turns adapt to `TURN`).
+const FIRST_TURN_EXPANSIONS: usize = 16;
+
+/// Most expansions of one turn.
+const MAX_TURN_EXPANSIONS: usize = 1 << 20;
+
+/// Time share of the lane whose smallest open `f` is strictly the highest.
+const LEADER_SHARE: u32 = 3;
+
+struct Lane<'t> {
+    space: StateSpace<'t>,
+    used: Duration,
+    expansions: usize,
+    failed: Option<LimitReached>,
+    /// Smallest open `f` after the last turn (the lower bound this lane has proved).
+    bound: f64,
+}
+
+/// Runs A* to the first goal (or exhaustion) in `first` and every space of `others` by
+/// turns and returns the space that finished first with its result. A lane that hits a
+/// state limit drops out while another continues; a time limit ends the race. With every
+/// lane out, the first lane's space and its limit are returned.
+pub(crate) fn race<'t>(
+    first: StateSpace<'t>,
+    others: Vec<StateSpace<'t>>,
+    budget: &Budget,
+) -> (StateSpace<'t>, Result<ExploreStop, LimitReached>) {
+    if others.is_empty() {
+        let mut space = first;
+        let result = space.explore(f64::INFINITY, true, budget);
+        return (space, result);
+    }
+    let mut lanes: Vec<Lane<'t>> = std::iter::once(first)
+        .chain(others)
+        .map(|space| Lane {
+            space,
+            used: Duration::ZERO,
+            expansions: FIRST_TURN_EXPANSIONS,
+            failed: None,
+            bound: 0.0,
+        })
+        .collect();
+    for lane in &mut lanes {
+        lane.bound = lane.space.open_min_f().unwrap_or(f64::INFINITY);
+    }
+    loop {
+        let live = || lanes.iter().filter(|l| l.failed.is_none());
+        let top = live().map(|l| l.bound).fold(f64::NEG_INFINITY, f64::max);
+        let leaders = live().filter(|l| l.bound == top).count();
+        let Some(i) = lanes
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.failed.is_none())
+            .min_by_key(|(_, l)| {
+                if leaders == 1 && l.bound == top {
+                    l.used / LEADER_SHARE
+                } else {
+                    l.used
+                }
+            })
+            .map(|(i, _)| i)
+        else {
+            let first = lanes.swap_remove(0);
+            let why = first.failed.unwrap_or(LimitReached::States(0));
+            return (first.space, Err(why));
+        };
+        let lane = &mut lanes[i];
+        let start = Instant::now();
+        let result = lane
+            .space
+            .explore_for(f64::INFINITY, true, budget, lane.expansions);
+        let took = start.elapsed();
+        lane.used += took;
+        lane.bound = lane.space.open_min_f().unwrap_or(f64::INFINITY);
+        match result {
+            Ok(Some(stop)) => return (lanes.swap_remove(i).space, Ok(stop)),
+            Ok(None) => {
+                // Aim the next turn at `TURN`, changing by at most 4× per turn.
+                let per = took.as_secs_f64() / lane.expansions as f64;
+                let want = if per > 0.0 {
+                    (TURN.as_secs_f64() / per) as usize
+                } else {
+                    lane.expansions * 4
+                };
+                lane.expansions = want
+                    .clamp(lane.expansions / 4, lane.expansions.saturating_mul(4))
+                    .clamp(1, MAX_TURN_EXPANSIONS);
+            }
+            Err(why @ LimitReached::Time(_)) => {
+                return (lanes.swap_remove(i).space, Err(why));
+            }
+            Err(why) => lane.failed = Some(why),
+        }
+    }
+}

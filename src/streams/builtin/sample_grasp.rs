@@ -1,0 +1,536 @@
+//! `sample-grasp`: top and side grasps of a box or an upright cylinder, best first.
+//!
+//! Grasps are TCP poses in the object's frame (`+z` of the TCP is the approach axis, `+y` the
+//! finger axis). A box gets top grasps closing across each of its horizontal sides and side
+//! grasps approaching each of its four faces, closing across the other pair; a cylinder gets
+//! top grasps at evenly spaced yaws and side grasps from evenly spaced azimuths, the whole fan
+//! turned by a seeded offset. Side grasps come horizontal at two heights (high on the object,
+//! for room between hand and support, and at its centre) and tilted down by 25°, 45° and 65°
+//! (reaching over what stands in front), each with the palm on either side of the finger axis.
+//! Every grasp inserts the object between the fingers until it is
+//! [`ParallelGripper::palm_clearance`] from the palm box, and is kept only if the TCP then
+//! lies inside the object (the fingers straddle it) and the width across the fingers fits the
+//! gripper's opening with clearance.
+//!
+//! Ranking, best first, uses the object's pose in the context's scene: side grasps score the
+//! cosine between their horizontal approach direction and the direction from the robot's
+//! base to the object, top grasps a fixed 0.5 (better than a side grasp more than 60° off);
+//! small bonuses order a side family (horizontal high, tilted 25°, 45°, 65°, horizontal
+//! centre), and a grasp whose palm hits another body at the grasp or at its approach pose
+//! drops to the end. Ties keep the generation order.
+
+use std::f64::consts::TAU;
+
+use nalgebra::{Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::gripper::ParallelGripper;
+use super::inputs;
+use super::seeding::call_seed;
+use super::test_cfree::shapes_intersect;
+use crate::geometry::collision::{CollisionWorld, signed_distance_local};
+use crate::geometry::{ObjectId, Pose, Shape};
+use crate::streams::context::StreamContext;
+use crate::streams::error::StreamError;
+use crate::streams::kind::{StreamArity, StreamKind};
+use crate::streams::output::StreamOutput;
+use crate::streams::stream::{Stream, StreamInstance};
+use crate::streams::value::{Grasp, GraspKind, Value};
+
+/// The built-in's name.
+pub const NAME: &str = "sample-grasp";
+
+/// Score of a top grasp (side grasps score the cosine of their approach's angle off the
+/// base-to-object direction).
+const TOP_GRASP_SCORE: f64 = 0.5;
+/// Bonus of a horizontal side grasp taken high on the object (room between hand and support).
+const HIGH_SIDE_BONUS: f64 = 0.05;
+/// Downward tilts of the tilted side grasps, degrees, with their bonuses.
+const TILTS: [(f64, f64); 3] = [(25.0, 0.04), (45.0, 0.03), (65.0, 0.02)];
+/// Bisection steps placing the TCP (the bracket shrinks below a micrometre).
+const PLACEMENT_STEPS: usize = 30;
+/// Penalty of a grasp whose palm collides at the object's current pose.
+const PALM_COLLISION_PENALTY: f64 = 3.0;
+/// Side grasps taken high only when that is at least this far above the centre, metres.
+const MIN_HEIGHT_DIFFERENCE: f64 = 0.005;
+
+/// Top and side grasps of boxes and cylinders for a parallel-jaw gripper.
+#[derive(Debug, Clone)]
+pub struct SampleGrasp {
+    gripper: ParallelGripper,
+    directions: usize,
+}
+
+impl SampleGrasp {
+    /// Grasps for `gripper`; cylinders get `directions` top yaws and side azimuths (at least 1).
+    pub fn new(gripper: ParallelGripper, directions: usize) -> Self {
+        SampleGrasp {
+            gripper,
+            directions: directions.max(1),
+        }
+    }
+
+    /// The gripper grasps are planned for.
+    pub fn gripper(&self) -> &ParallelGripper {
+        &self.gripper
+    }
+
+    /// Every grasp of `shape`, unranked, in generation order; `rng` turns the cylinder fan.
+    pub fn candidates(&self, shape: &Shape, rng: &mut ChaCha8Rng) -> Vec<Candidate> {
+        let mut out = Vec::new();
+        match shape {
+            Shape::Box { half_extents: he } => {
+                for (closing, half_width) in [(Vector3::x(), he.x), (Vector3::y(), he.y)] {
+                    for sign in [1.0, -1.0] {
+                        self.top(shape, closing * sign, 2.0 * half_width, &mut out);
+                    }
+                }
+                for (face, half_width) in [
+                    (Vector3::x(), he.y),
+                    (-Vector3::x(), he.y),
+                    (Vector3::y(), he.x),
+                    (-Vector3::y(), he.x),
+                ] {
+                    self.side_family(shape, face, 2.0 * half_width, he.z, &mut out);
+                }
+            }
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => {
+                let n = self.directions;
+                let offset = rng.random_range(0.0..TAU / n as f64);
+                let direction = |k: usize| {
+                    let angle = offset + TAU * k as f64 / n as f64;
+                    Vector3::new(angle.cos(), angle.sin(), 0.0)
+                };
+                for k in 0..n {
+                    self.top(shape, direction(k), 2.0 * radius, &mut out);
+                }
+                for k in 0..n {
+                    self.side_family(shape, direction(k), 2.0 * radius, *half_height, &mut out);
+                }
+            }
+            _ => {}
+        }
+        out
+    }
+
+    /// A grasp from above closing along `closing`.
+    fn top(&self, shape: &Shape, closing: Vector3<f64>, width: f64, out: &mut Vec<Candidate>) {
+        if !self.gripper.fits(width) {
+            return;
+        }
+        out.extend(self.placed(
+            shape,
+            Vector3::zeros(),
+            -Vector3::z(),
+            closing,
+            width,
+            GraspKind::Top,
+            0.0,
+        ));
+    }
+
+    /// Side grasps approaching along the horizontal `face` direction (pointing into the
+    /// object), closing across it: horizontal at both heights, then tilted, each with both
+    /// palm sides.
+    fn side_family(
+        &self,
+        shape: &Shape,
+        face: Vector3<f64>,
+        width: f64,
+        half_height: f64,
+        out: &mut Vec<Candidate>,
+    ) {
+        if !self.gripper.fits(width) {
+            return;
+        }
+        let closing = Vector3::z().cross(&face);
+        let high = half_height - self.gripper.side_grasp_top_margin;
+        let mut levels = Vec::with_capacity(2);
+        if high >= MIN_HEIGHT_DIFFERENCE {
+            levels.push((high, HIGH_SIDE_BONUS));
+        }
+        levels.push((0.0, 0.0));
+        let mut family = |reference: Vector3<f64>, approach: Vector3<f64>, bonus: f64| {
+            for sign in [1.0, -1.0] {
+                out.extend(self.placed(
+                    shape,
+                    reference,
+                    approach,
+                    closing * sign,
+                    width,
+                    GraspKind::Side,
+                    bonus,
+                ));
+            }
+        };
+        for &(height, bonus) in &levels {
+            family(Vector3::z() * height, face, bonus);
+        }
+        let tilt_height = high.max(0.0);
+        for (degrees, bonus) in TILTS {
+            let tilt = degrees.to_radians();
+            let approach = face * tilt.cos() - Vector3::z() * tilt.sin();
+            family(Vector3::z() * tilt_height, approach, bonus);
+        }
+    }
+
+    /// The grasp with approach `approach` and finger axis `closing` whose TCP lies on the
+    /// line through `reference` along the approach, as deep in the object as the palm allows;
+    /// `None` when the TCP would then lie outside the object.
+    #[allow(clippy::too_many_arguments)]
+    fn placed(
+        &self,
+        shape: &Shape,
+        reference: Vector3<f64>,
+        approach: Vector3<f64>,
+        closing: Vector3<f64>,
+        width: f64,
+        kind: GraspKind,
+        bonus: f64,
+    ) -> Option<Candidate> {
+        let x = closing.cross(&approach);
+        let rotation = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(
+            Matrix3::from_columns(&[x, closing, approach]),
+        ));
+        let tcp_at =
+            |back: f64| Pose::from_parts(Translation3::from(reference - approach * back), rotation);
+        let clear = |back: f64| {
+            let (palm, palm_pose) = self
+                .gripper
+                .palm_grown_at(&tcp_at(back), self.gripper.palm_clearance);
+            shapes_intersect(&palm, &palm_pose, shape, &Pose::identity()) == Some(false)
+        };
+        // The palm overlaps the object over one interval of back-off distances (both are
+        // convex), so the smallest clear distance is found by bisection.
+        let back = if clear(0.0) {
+            0.0
+        } else {
+            let mut hi = shape.bounding_radius()
+                + self.gripper.palm_center.norm()
+                + self.gripper.palm_half_extents.norm()
+                + self.gripper.palm_clearance;
+            if !clear(hi) {
+                return None;
+            }
+            let mut lo = 0.0;
+            for _ in 0..PLACEMENT_STEPS {
+                let mid = 0.5 * (lo + hi);
+                if clear(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            hi
+        };
+        let object_from_tcp = tcp_at(back);
+        let tcp = Point3::from(object_from_tcp.translation.vector);
+        if signed_distance_local(shape, &tcp).0 > 0.0 {
+            return None;
+        }
+        Some(Candidate {
+            grasp: Grasp {
+                object_from_tcp,
+                approach_distance: self.gripper.approach_distance,
+                width,
+                kind,
+            },
+            bonus,
+        })
+    }
+
+    /// The candidates of the object at `object_pose` sorted best first (see the module docs);
+    /// `world` (when given) demotes grasps whose palm collides with bodies other than
+    /// `object`.
+    pub fn ranked(
+        &self,
+        candidates: Vec<Candidate>,
+        object_pose: &Pose,
+        robot_base: &Point3<f64>,
+        world: Option<(&CollisionWorld, ObjectId)>,
+    ) -> Vec<Grasp> {
+        let to_object = object_pose.translation.vector - robot_base.coords;
+        let facing = Vector3::new(to_object.x, to_object.y, 0.0).try_normalize(1e-9);
+        let mut scored: Vec<(f64, usize, Grasp)> = candidates
+            .into_iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let mut score = match c.grasp.kind {
+                    GraspKind::Top => TOP_GRASP_SCORE,
+                    GraspKind::Side => {
+                        let approach =
+                            object_pose.rotation * c.grasp.object_from_tcp.rotation * Vector3::z();
+                        let horizontal = Vector3::new(approach.x, approach.y, 0.0);
+                        match (facing, horizontal.try_normalize(1e-9)) {
+                            (Some(f), Some(h)) => f.dot(&h),
+                            _ => 0.0,
+                        }
+                    }
+                };
+                score += c.bonus;
+                if let Some((world, object)) = world
+                    && self.palm_collides(world, object, object_pose, &c.grasp)
+                {
+                    score -= PALM_COLLISION_PENALTY;
+                }
+                (score, i, c.grasp)
+            })
+            .collect();
+        scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        scored.into_iter().map(|(_, _, g)| g).collect()
+    }
+
+    fn palm_collides(
+        &self,
+        world: &CollisionWorld,
+        object: ObjectId,
+        object_pose: &Pose,
+        grasp: &Grasp,
+    ) -> bool {
+        let tcp = object_pose * grasp.object_from_tcp;
+        let backed_off = tcp * Translation3::new(0.0, 0.0, -grasp.approach_distance);
+        [tcp, backed_off].iter().any(|pose| {
+            let (palm, palm_pose) = self.gripper.palm_at(pose);
+            world.shape_collides(&palm, &palm_pose, &[object])
+        })
+    }
+}
+
+impl Default for SampleGrasp {
+    /// The Panda hand, eight directions per cylinder fan (45° apart).
+    fn default() -> Self {
+        SampleGrasp::new(ParallelGripper::panda(), 8)
+    }
+}
+
+/// A generated grasp before ranking.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Candidate {
+    /// The grasp.
+    pub grasp: Grasp,
+    /// Its ranking bonus within its family (see the module docs).
+    pub bonus: f64,
+}
+
+struct GraspInstance {
+    grasps: std::vec::IntoIter<Grasp>,
+}
+
+impl StreamInstance for GraspInstance {
+    fn next(&mut self, _ctx: &StreamContext<'_>) -> Result<Option<StreamOutput>, StreamError> {
+        Ok(self
+            .grasps
+            .next()
+            .map(|g| StreamOutput::one(Value::Grasp(g))))
+    }
+}
+
+impl Stream for SampleGrasp {
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn kind(&self) -> StreamKind {
+        StreamKind::Sampler
+    }
+
+    fn arity(&self) -> StreamArity {
+        StreamArity::new(1, 1)
+    }
+
+    fn description(&self) -> &str {
+        "top and side grasps of a box or cylinder for a parallel gripper, best first"
+    }
+
+    fn instantiate<'s>(
+        &'s self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+    ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
+        let scene = inputs::scene(NAME, ctx)?;
+        let object = inputs::scene_object(NAME, scene, inputs, 0)?;
+        let shape = object.shape();
+        if !matches!(shape, Shape::Box { .. } | Shape::Cylinder { .. }) {
+            return Err(StreamError::failed(
+                NAME,
+                format!(
+                    "object `{}` is a {}; grasps are modelled for boxes and cylinders",
+                    object.name(),
+                    shape.kind_name()
+                ),
+            ));
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(call_seed(ctx.seed, NAME, inputs));
+        let candidates = self.candidates(shape, &mut rng);
+        if candidates.is_empty() {
+            return Err(StreamError::failed(
+                NAME,
+                format!(
+                    "object `{}` is wider than the gripper opens on every side (at most {:.3} m)",
+                    object.name(),
+                    self.gripper.max_width()
+                ),
+            ));
+        }
+        // An upright object's grasps are tried in its upright frame; a tilted one only
+        // matters through the ranking, which uses its actual pose.
+        let base = ctx
+            .robot
+            .map_or(*scene.robot_base(), |r| r.world_from_base)
+            .translation
+            .vector;
+        let world = inputs::collision_world(NAME, ctx)?;
+        let grasps = self.ranked(
+            candidates,
+            object.pose(),
+            &Point3::from(base),
+            Some((&world, object.id())),
+        );
+        Ok(Box::new(GraspInstance {
+            grasps: grasps.into_iter(),
+        }))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn rng() -> ChaCha8Rng {
+        ChaCha8Rng::seed_from_u64(3)
+    }
+
+    #[test]
+    fn tcp_frames_are_right_handed_and_approach_into_the_object() {
+        let sampler = SampleGrasp::default();
+        let shape = Shape::cuboid(0.05, 0.06, 0.12);
+        for c in sampler.candidates(&shape, &mut rng()) {
+            let pose = c.grasp.object_from_tcp;
+            let rotation = pose.rotation.to_rotation_matrix();
+            assert!((rotation.matrix().determinant() - 1.0).abs() < 1e-9);
+            // The approach axis points from the TCP towards the object's centre or along it.
+            let approach = pose.rotation * Vector3::z();
+            let to_centre = -pose.translation.vector;
+            assert!(approach.dot(&to_centre) >= -1e-12, "{c:?}");
+            // The TCP lies inside the object's box (the fingers straddle it).
+            let t = pose.translation.vector;
+            assert!(t.x.abs() <= 0.025 + 1e-12 && t.y.abs() <= 0.03 + 1e-12);
+            assert!(t.z.abs() <= 0.06 + 1e-12);
+        }
+    }
+
+    fn is_horizontal(g: &Grasp) -> bool {
+        (g.object_from_tcp.rotation * Vector3::z()).z.abs() < 1e-9
+    }
+
+    #[test]
+    fn box_widths_follow_the_closing_axis() {
+        let sampler = SampleGrasp::default();
+        // 0.05 across x fits, 0.09 across y does not: only grasps closing along x remain.
+        let shape = Shape::cuboid(0.05, 0.09, 0.12);
+        let candidates = sampler.candidates(&shape, &mut rng());
+        for c in &candidates {
+            assert!((c.grasp.width - 0.05).abs() < 1e-12, "{c:?}");
+            let closing = c.grasp.object_from_tcp.rotation * Vector3::y();
+            assert!(closing.x.abs() > 1.0 - 1e-9, "{closing:?}");
+        }
+        // 2 top grasps (both finger orders); horizontal side grasps on the two ±y faces at
+        // 2 heights × 2 palm sides; tilted ones where the TCP still ends inside the box.
+        let top = candidates
+            .iter()
+            .filter(|c| c.grasp.kind == GraspKind::Top)
+            .count();
+        let level = candidates
+            .iter()
+            .filter(|c| c.grasp.kind == GraspKind::Side && is_horizontal(&c.grasp))
+            .count();
+        assert_eq!((top, level), (2, 8));
+        assert!(candidates.len() > 10 && candidates.len() <= 10 + 2 * 3 * 2);
+    }
+
+    #[test]
+    fn grasps_stop_short_of_the_palm() {
+        let sampler = SampleGrasp::default();
+        let gripper = sampler.gripper().clone();
+        for shape in [Shape::cuboid(0.05, 0.06, 0.12), Shape::cylinder(0.066, 0.1)] {
+            for c in sampler.candidates(&shape, &mut rng()) {
+                let (palm, pose) = gripper.palm_at(&c.grasp.object_from_tcp);
+                assert_eq!(
+                    shapes_intersect(&palm, &pose, &shape, &Pose::identity()),
+                    Some(false),
+                    "{c:?}"
+                );
+                // No deeper than needed: 1 mm further in, the clearance is violated.
+                let deeper = c.grasp.object_from_tcp * Translation3::new(0.0, 0.0, 0.001);
+                let (grown, pose) = gripper.palm_grown_at(&deeper, gripper.palm_clearance);
+                let flush = shapes_intersect(&grown, &pose, &shape, &Pose::identity());
+                // (Unless the TCP could stay on the reference point, on the object's axis.)
+                let t = c.grasp.object_from_tcp.translation.vector;
+                let on_reference = t.x.abs() < 1e-12
+                    && t.y.abs() < 1e-12
+                    && (c.grasp.kind == GraspKind::Side || t.z.abs() < 1e-12);
+                assert!(flush == Some(true) || on_reference, "{c:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn too_wide_objects_have_no_grasp() {
+        let sampler = SampleGrasp::default();
+        assert!(
+            sampler
+                .candidates(&Shape::cylinder(0.08, 0.1), &mut rng())
+                .is_empty()
+        );
+        assert!(
+            sampler
+                .candidates(&Shape::Sphere { radius: 0.02 }, &mut rng())
+                .is_empty()
+        );
+    }
+
+    #[test]
+    fn cylinder_fan_turns_with_the_seed() {
+        let sampler = SampleGrasp::default();
+        let shape = Shape::cylinder(0.066, 0.1);
+        let a = sampler.candidates(&shape, &mut ChaCha8Rng::seed_from_u64(1));
+        let b = sampler.candidates(&shape, &mut ChaCha8Rng::seed_from_u64(1));
+        let c = sampler.candidates(&shape, &mut ChaCha8Rng::seed_from_u64(2));
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        // 8 top; 8 azimuths × 2 heights × 2 palm sides horizontally, and tilted ones.
+        assert_eq!(
+            a.iter().filter(|c| c.grasp.kind == GraspKind::Top).count(),
+            8
+        );
+        assert_eq!(a.iter().filter(|c| is_horizontal(&c.grasp)).count(), 32);
+        assert!(a.len() > 40, "{}", a.len());
+        // Neighbouring top grasps are 45° apart about the axis.
+        let closing = |g: &Grasp| g.object_from_tcp.rotation * Vector3::y();
+        let angle = closing(&a[0].grasp).angle(&closing(&a[1].grasp));
+        assert!((angle - PI / 4.0).abs() < 1e-9, "{angle}");
+    }
+
+    #[test]
+    fn ranking_prefers_approaches_facing_away_from_the_base() {
+        let sampler = SampleGrasp::default();
+        let shape = Shape::cuboid(0.05, 0.05, 0.12);
+        let candidates = sampler.candidates(&shape, &mut rng());
+        // Object 0.6 m in front of the base along +x.
+        let pose = Pose::translation(0.6, 0.0, 0.5);
+        let ranked = sampler.ranked(candidates, &pose, &Point3::origin(), None);
+        let first = &ranked[0];
+        assert_eq!(first.kind, GraspKind::Side);
+        let approach = first.object_from_tcp.rotation * Vector3::z();
+        assert!((approach - Vector3::x()).norm() < 1e-9, "{approach:?}");
+        // The grasp from behind (approach −x) is ranked last among side grasps.
+        let last = ranked.last().unwrap();
+        let approach = last.object_from_tcp.rotation * Vector3::z();
+        assert!((approach + Vector3::x()).norm() < 1e-9, "{approach:?}");
+    }
+}

@@ -1,0 +1,191 @@
+//! `sample-viewpoint`: reachable camera viewpoints on object `o` hypothesised at pose `p`,
+//! best c_view first (the paper's Sec. IV-G).
+//!
+//! The candidates are the scene's layout around the object's centre at `p`
+//! ([`scene_viewpoints`]: a frontal grid when `o` rests on a shelf tier, a hemisphere
+//! otherwise, as configured in [`StreamParams::viewpoints`]). All of them are rendered in one
+//! batch as `render_size`² (64 × 64) target-pixel counts of the context's scene with `o`
+//! moved to `p`, scored by c_view (visibility and reach effort from the camera's current
+//! position, exactly as `visibility-cost` scores them) and sorted, best first (ties keep the
+//! layout's order). They are then handed out lazily: each `next` solves IK for the camera's
+//! link (the tool link carrying [`RobotContext::camera_mount`]) of the next candidate,
+//! starting from the current configuration, and skips candidates the arm cannot reach
+//! without colliding with the scene (with `o` at `p`) or itself. Every output carries its
+//! IK configuration.
+//!
+//! [`StreamParams::viewpoints`]: crate::streams::StreamParams::viewpoints
+//! [`RobotContext::camera_mount`]: crate::streams::RobotContext::camera_mount
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::inputs;
+use super::seeding::call_seed;
+use super::view_scoring::{
+    camera_position, score_viewpoints, tool_target, view_params, with_target_at,
+};
+use crate::evaluate::ViewCostTerms;
+use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
+use crate::render::viewpoints::{Viewpoint, ViewpointLayout, scene_viewpoints};
+use crate::robot::derive_seed;
+use crate::streams::context::StreamContext;
+use crate::streams::error::StreamError;
+use crate::streams::kind::{StreamArity, StreamKind};
+use crate::streams::output::StreamOutput;
+use crate::streams::stream::{Stream, StreamInstance};
+use crate::streams::value::{Value, ViewpointValue};
+
+/// The built-in's name.
+pub const NAME: &str = "sample-viewpoint";
+
+/// Candidate viewpoints sorted by c_view, filtered lazily by reachability.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SampleViewpoint;
+
+/// One scored candidate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScoredViewpoint {
+    /// The viewpoint.
+    pub viewpoint: Viewpoint,
+    /// Its position in the layout.
+    pub layout_index: usize,
+    /// n_vis, c_vis, c̄_effort and c_view.
+    pub terms: ViewCostTerms,
+}
+
+impl SampleViewpoint {
+    /// Every candidate viewpoint on `(object, pose)` with its cost terms, best c_view first,
+    /// and the layout used. Nothing is checked for reachability.
+    pub fn ranked(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+    ) -> Result<(ViewpointLayout, Vec<ScoredViewpoint>), StreamError> {
+        let scene = inputs::scene(NAME, ctx)?;
+        let robot = inputs::robot(NAME, ctx)?;
+        let object = inputs::scene_object(NAME, scene, inputs, 0)?;
+        let pose = inputs::pose(NAME, inputs, 1)?;
+        let params = view_params(NAME, ctx.params)?;
+        let hypothesis = with_target_at(NAME, scene, object, pose)?;
+        let centre = object.shape().aabb(pose).center();
+        let (layout, viewpoints) = scene_viewpoints(&hypothesis, &centre, &ctx.params.viewpoints)
+            .map_err(|e| {
+            StreamError::failed(
+                NAME,
+                format!("no viewpoints around `{}`: {e}", object.name()),
+            )
+        })?;
+        let p_current = camera_position(NAME, robot, &robot.conf)?;
+        let terms = score_viewpoints(
+            NAME,
+            &hypothesis,
+            &viewpoints,
+            ctx.params.render_size,
+            &p_current,
+            &params,
+        )?;
+        let mut scored: Vec<ScoredViewpoint> = viewpoints
+            .into_iter()
+            .zip(terms)
+            .enumerate()
+            .map(|(layout_index, (viewpoint, terms))| ScoredViewpoint {
+                viewpoint,
+                layout_index,
+                terms,
+            })
+            .collect();
+        scored.sort_by(|a, b| {
+            a.terms
+                .c_view
+                .total_cmp(&b.terms.c_view)
+                .then(a.layout_index.cmp(&b.layout_index))
+        });
+        Ok((layout, scored))
+    }
+}
+
+struct ViewpointInstance {
+    candidates: std::vec::IntoIter<ScoredViewpoint>,
+    total: usize,
+    produced: usize,
+    seed: u64,
+    /// The scene's bodies with the object at the queried pose.
+    world: CollisionWorld,
+}
+
+impl StreamInstance for ViewpointInstance {
+    fn next(&mut self, ctx: &StreamContext<'_>) -> Result<Option<StreamOutput>, StreamError> {
+        let robot = inputs::robot(NAME, ctx)?;
+        let checker = RobotCollisionChecker::new(&robot.model, &self.world, robot.world_from_base);
+        let free = |q: &[f64]| robot.model.within_limits(q, 1e-9) && checker.is_free(q);
+        for candidate in self.candidates.by_ref() {
+            let target = tool_target(robot, &candidate.viewpoint);
+            let mut rng =
+                ChaCha8Rng::seed_from_u64(derive_seed(self.seed, candidate.layout_index as u64));
+            if let Ok(solution) =
+                robot
+                    .ik
+                    .solve_with(&target, Some(robot.conf.as_slice()), &free, &mut rng)
+            {
+                self.produced += 1;
+                return Ok(Some(StreamOutput::one(Value::Viewpoint(ViewpointValue {
+                    viewpoint: candidate.viewpoint,
+                    conf: solution.q,
+                }))));
+            }
+        }
+        if self.produced > 0 {
+            return Ok(None);
+        }
+        Err(StreamError::failed(
+            NAME,
+            format!(
+                "none of the {} candidate viewpoints is reachable without collision",
+                self.total
+            ),
+        ))
+    }
+}
+
+impl Stream for SampleViewpoint {
+    fn name(&self) -> &str {
+        NAME
+    }
+
+    fn kind(&self) -> StreamKind {
+        StreamKind::Sampler
+    }
+
+    fn arity(&self) -> StreamArity {
+        StreamArity::new(2, 1)
+    }
+
+    fn description(&self) -> &str {
+        "reachable camera viewpoints on a hypothesised target, best c_view first"
+    }
+
+    fn instantiate<'s>(
+        &'s self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+    ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
+        let (_, ranked) = self.ranked(inputs, ctx)?;
+        let scene = inputs::scene(NAME, ctx)?;
+        let object = inputs::scene_object(NAME, scene, inputs, 0)?;
+        let pose = inputs::pose(NAME, inputs, 1)?;
+        let mut world = inputs::collision_world(NAME, ctx)?.into_owned();
+        if world.set_pose(object.id(), *pose).is_err() {
+            // The caller's world does not hold the object: rebuild it from the hypothesis.
+            let margin = world.margin();
+            world = CollisionWorld::new(&with_target_at(NAME, scene, object, pose)?);
+            world.set_margin(margin);
+        }
+        Ok(Box::new(ViewpointInstance {
+            total: ranked.len(),
+            candidates: ranked.into_iter(),
+            produced: 0,
+            seed: call_seed(ctx.seed, NAME, inputs),
+            world,
+        }))
+    }
+}
