@@ -7,7 +7,7 @@
 //!   and the detection test.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use std::f64::consts::PI;
+use std::f64::consts::FRAC_PI_2;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -28,8 +28,8 @@ fn shelf_scene() -> Scene {
     Scene::load(&path).expect("the shelf example scene loads")
 }
 
-/// The simulator holding the frontmost occluder it can grasp top-down, lifted 2 cm above the
-/// tier.
+/// The simulator holding the frontmost occluder it can grasp from the front (the tier above
+/// leaves no room for a top-down grasp), lifted 2 cm above the tier.
 fn holding_above_tier() -> SimExecutor {
     let model = RobotModel::panda();
     let tcp = model.require_link(PANDA_TCP_LINK).unwrap();
@@ -39,21 +39,17 @@ fn holding_above_tier() -> SimExecutor {
     let mut candidates: Vec<_> = scene
         .movable_objects()
         .filter(|o| Some(o.id()) != target)
-        .map(|o| (o.id(), *o.pose(), o.shape().half_height_z()))
+        .map(|o| (o.id(), *o.pose()))
         .collect();
     candidates.sort_by(|a, b| a.1.translation.x.total_cmp(&b.1.translation.x));
     let mut guess: Vec<f64> = PANDA_READY_ARM.to_vec();
     guess.push(0.04);
-    for (id, pose, half_height) in candidates {
+    // Approach along +x (into the shelf), fingers closing along y.
+    let side = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), FRAC_PI_2);
+    for (id, pose) in candidates {
         let mut lifted = pose;
         lifted.translation.vector.z += 0.02;
-        // Grip 3 cm below the top, hand pointing down.
-        let grip = Pose::from_parts(
-            Translation3::from(
-                lifted.translation.vector + Vector3::new(0.0, 0.0, half_height - 0.03),
-            ),
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), PI),
-        );
+        let grip = Pose::from_parts(Translation3::from(lifted.translation.vector), side);
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         let Ok(solution) = solver.solve_with(&grip, Some(&guess), &AcceptAll, &mut rng) else {
             continue;
@@ -71,7 +67,7 @@ fn holding_above_tier() -> SimExecutor {
             return sim;
         }
     }
-    panic!("no occluder of the shelf example can be held top-down");
+    panic!("no occluder of the shelf example can be held from the front");
 }
 
 fn bench_settle(c: &mut Criterion) {

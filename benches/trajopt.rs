@@ -9,7 +9,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use imagine_tamp::geometry::Scene;
-use imagine_tamp::motion::bench::generate_problems;
+use imagine_tamp::motion::bench::{generate_problems, process_cpu_time};
 use imagine_tamp::motion::{
     MotionConfig, MotionPlanner, MotionRequest, MotionScene, OptimizerConfig, TrajectoryCost,
     TrajectoryOptimizer,
@@ -79,6 +79,24 @@ fn bench(c: &mut Criterion) {
         colliding,
         rayon::current_num_threads()
     );
+    // Processor time per pass (all threads): unlike wall-clock time it does not grow while
+    // other processes share the cores, so it shows the work a pass costs.
+    let passes = 10;
+    let (cpu0, wall0) = (process_cpu_time(), std::time::Instant::now());
+    for _ in 0..passes {
+        black_box(cost.evaluate_batch(&xs, &mut grads));
+    }
+    let wall = wall0.elapsed().as_secs_f64() / passes as f64;
+    if let (Some(a), Some(b)) = (cpu0, process_cpu_time()) {
+        let cpu = b.saturating_sub(a).as_secs_f64() / passes as f64;
+        eprintln!(
+            "per pass: {:.1} ms processor time over all threads ({:.1} ms per core on 2 cores), \
+             {:.1} ms wall-clock",
+            1e3 * cpu,
+            0.5e3 * cpu,
+            1e3 * wall
+        );
+    }
     let mut group = c.benchmark_group("trajopt");
     group.sample_size(20);
     group.bench_function("cost_and_gradient_1000x32_f32", |b| {

@@ -110,9 +110,10 @@ fn check_pair(root: &Path, expected: &Expected) -> Duration {
 }
 
 /// Pairs too slow for the dev profile (opt-level 1); run with `--release -- --ignored`.
-/// 39-assembly is not solved within minutes yet: its landmarks are disjunctions over which
-/// part completes an assembly, so LM-cut (14 at the start, optimum 28) prunes too little,
-/// and blind search stores over 5 million states without reaching depth 28.
+/// 39-assembly is solved optimally (length 28, 797k states) but takes about 18 s of CPU in
+/// release (the automatic race; 13 s with LM-cut alone, measured on the 2-core machine):
+/// its landmarks are disjunctions over which part completes an assembly, so LM-cut
+/// starts at 14 of the optimal 28 and prunes little.
 const SLOW: &[&str] = &["39-assembly-prob01"];
 
 fn run(select: impl Fn(&str) -> bool) {

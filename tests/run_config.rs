@@ -1,6 +1,8 @@
 //! Run configs: the shipped example, every validation error naming its key and position, and
 //! command-line overrides.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test helpers outside #[test] functions
+
 use std::path::{Path, PathBuf};
 
 use imagine_tamp::config::{ConfigOverride, ExecutorConfig, Method, RunConfig, SemanticConfig};

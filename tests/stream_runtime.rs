@@ -1,6 +1,8 @@
 //! The stream runtime's boundary: binding checks, output validation, panic containment and
 //! statistics, with test-double streams.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test helpers outside #[test] functions
+
 use std::sync::Arc;
 
 use imagine_tamp::pddl::source::SourceFile;

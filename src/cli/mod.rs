@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod bench;
 mod check;
+mod generate;
 mod plan;
 mod render;
 mod robot;
@@ -47,6 +48,8 @@ enum Command {
     Bench(bench::BenchArgs),
     /// List every declared stream and what it is bound to.
     Streams(streams::StreamsArgs),
+    /// Write a seeded shelf, tabletop or cluster scene with a hidden target to a folder.
+    Generate(generate::GenerateArgs),
 }
 
 /// Runs the parsed command line.
@@ -59,6 +62,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Robot(args) => robot::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Streams(args) => streams::run(args),
+        Command::Generate(args) => generate::run(args),
     }
 }
 

@@ -148,6 +148,7 @@ pub struct CostWorkspace<T> {
     by: Vec<T>,
     bz: Vec<T>,
     br2: Vec<T>,
+    bd2: Vec<T>,
     force: Vec<V3<T>>,
     moment: Vec<V3<T>>,
 }
@@ -291,11 +292,12 @@ impl<T: Real> TrajectoryCost<T> {
                     } else {
                         allowance.arm
                     };
-                    let tests = match o.object {
-                        Some(id) => !ignored.contains(&id),
-                        // The floor: everything but the root link, which stands on it.
-                        None => g.link != 0,
-                    };
+                    let tests = g.moves
+                        && match o.object {
+                            Some(id) => !ignored.contains(&id),
+                            // The floor: everything but the root link, which stands on it.
+                            None => g.link != 0,
+                        };
                     if tests {
                         mask[gi / 64] |= 1 << (gi % 64);
                     }
@@ -392,6 +394,7 @@ impl<T: Real> TrajectoryCost<T> {
             by: vec![T::ZERO; self.robot.groups().len()],
             bz: vec![T::ZERO; self.robot.groups().len()],
             br2: vec![T::ZERO; self.robot.groups().len()],
+            bd2: vec![T::ZERO; self.robot.groups().len()],
             force: vec![V3::zero(); links],
             moment: vec![V3::zero(); links],
         }
@@ -571,20 +574,28 @@ impl<T: Real> TrajectoryCost<T> {
                 }
                 let first = chunk * 64;
                 let last = (first + 64).min(count);
-                let mut near = 0u64;
-                for gi in first..last {
+                // Distances first (a branch-free loop the compiler vectorises), then a scan.
+                let range = first..last;
+                let out = &mut ws.bd2[range.clone()];
+                let balls = ws.bx[range.clone()]
+                    .iter()
+                    .zip(&ws.by[range.clone()])
+                    .zip(&ws.bz[range.clone()]);
+                for (d2, ((&x, &y), &z)) in out.iter_mut().zip(balls) {
                     let gap = |l: T, h: T, v: T| (l - v).max(v - h).max(T::ZERO);
-                    let dx = gap(lo.x, hi.x, ws.bx[gi]);
-                    let dy = gap(lo.y, hi.y, ws.by[gi]);
-                    let dz = gap(lo.z, hi.z, ws.bz[gi]);
-                    let inside = dx * dx + dy * dy + dz * dz <= ws.br2[gi];
-                    near |= u64::from(inside) << (gi - first);
+                    let (dx, dy, dz) = (gap(lo.x, hi.x, x), gap(lo.y, hi.y, y), gap(lo.z, hi.z, z));
+                    *d2 = dx * dx + dy * dy + dz * dz;
                 }
-                near &= allowed;
+                let mut near = allowed;
                 while near != 0 {
-                    let gi = first + near.trailing_zeros() as usize;
+                    let bit = near.trailing_zeros() as usize;
                     near &= near - 1;
-                    if let Some(group) = groups.get(gi) {
+                    let gi = first + bit;
+                    let close = matches!(
+                        (ws.bd2.get(gi), ws.br2.get(gi)),
+                        (Some(d2), Some(r2)) if d2 <= r2
+                    );
+                    if close && let Some(group) = groups.get(gi) {
                         self.narrow_phase(ws, obstacle, group, &pass, totals);
                     }
                 }
@@ -637,18 +648,19 @@ impl<T: Real> TrajectoryCost<T> {
     ) {
         let radii = self.robot.radii();
         let (sa, sb, eta) = (pass.sa, pass.sb, pass.eta);
-        for s in group.start..group.end {
+        let spheres = radii.iter().enumerate().take(group.end).skip(group.start);
+        for (s, &radius) in spheres {
             let c = V3::new(
                 (ws.cx[sa + s] + ws.cx[sb + s]) * T::HALF,
                 (ws.cy[sa + s] + ws.cy[sb + s]) * T::HALF,
                 (ws.cz[sa + s] + ws.cz[sb + s]) * T::HALF,
             );
-            let reach = radii[s] + eta;
+            let reach = radius + eta;
             if obstacle.aabb_distance_squared(c) > reach * reach {
                 continue;
             }
             let (d, g) = distance(obstacle.to_local(c));
-            let d = d - radii[s];
+            let d = d - radius;
             if d >= eta {
                 continue;
             }

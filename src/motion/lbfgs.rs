@@ -188,7 +188,8 @@ impl<I: Copy> Lbfgs<I> {
             .map(|(a, b)| a - b)
             .collect();
         let sy = dot(&s, &y);
-        if !(sy > 1e-12 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt()) {
+        let positive_curvature = sy > 1e-12 * dot(&s, &s).sqrt() * dot(&y, &y).sqrt();
+        if !positive_curvature {
             return;
         }
         self.scratch.copy_from_slice(&y);
@@ -215,11 +216,12 @@ impl<I: Copy> Lbfgs<I> {
         for attempt in 0..2 {
             self.compute_direction(objective);
             let mut slope = dot(&self.g, &self.direction);
-            if !(slope < 0.0) || !slope.is_finite() {
+            let descends = |slope: f64| slope < 0.0 && slope.is_finite();
+            if !descends(slope) {
                 self.clear_memory();
                 self.compute_direction(objective);
                 slope = dot(&self.g, &self.direction);
-                if !(slope < 0.0) {
+                if !descends(slope) {
                     return StepOutcome::Stalled;
                 }
             }

@@ -19,10 +19,7 @@ impl PlannedJoints {
     pub fn arm(model: &RobotModel) -> Result<Self, MotionError> {
         let mut variables = Vec::new();
         let mut link = model.root();
-        loop {
-            let Some(children) = model.link(link).map(|l| &l.child_joints) else {
-                break;
-            };
+        while let Some(children) = model.link(link).map(|l| &l.child_joints) {
             let [only] = children.as_slice() else {
                 break;
             };

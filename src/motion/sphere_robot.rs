@@ -61,6 +61,9 @@ pub struct SphereGroup<T> {
     pub radius: T,
     /// Whether these spheres cover the held object.
     pub held: bool,
+    /// Whether a planned joint moves the link; spheres that never move cannot change any
+    /// cost term, so the kernels skip them (the endpoints' exact check covers them).
+    pub moves: bool,
 }
 
 /// The sphere pairs tested for self-collision between two groups.
@@ -212,6 +215,11 @@ impl<T: Real> SphereRobot<T> {
                     .map(|(c, r)| (held.link().0, V3::of_point(&c), T::of(r))),
             );
         }
+        // A link moves when its own joint is planned or its parent moves (parents first).
+        let mut moving = vec![false; links.len()];
+        for (k, step) in steps.iter().enumerate() {
+            moving[k + 1] = !matches!(step.motion, StepMotion::Fixed) || moving[step.parent];
+        }
         let mut groups = Vec::new();
         let mut start = 0;
         while start < all.len() {
@@ -221,7 +229,9 @@ impl<T: Real> SphereRobot<T> {
             while end < all.len() && all[end].0 == link && (end >= arm_count) == held_group {
                 end += 1;
             }
-            groups.push(bounding_group(&all[start..end], start, held_group));
+            let mut group = bounding_group(&all[start..end], start, held_group);
+            group.moves = moving.get(link).copied().unwrap_or(false);
+            groups.push(group);
             start = end;
         }
 
@@ -231,6 +241,9 @@ impl<T: Real> SphereRobot<T> {
             let (Some(ga), Some(gb)) = (group_of(a), group_of(b)) else {
                 return;
             };
+            if !groups[ga].moves && !groups[gb].moves {
+                return;
+            }
             match blocks.iter_mut().find(|blk| blk.a == ga && blk.b == gb) {
                 Some(block) => block.pairs.push((a as u32, b as u32)),
                 None => blocks.push(SelfPairBlock {
@@ -250,8 +263,8 @@ impl<T: Real> SphereRobot<T> {
         }
         if let Some(held) = held {
             for b in arm_count..all.len() {
-                for a in 0..arm_count {
-                    if !held.ignored_links().contains(&LinkId(all[a].0)) {
+                for (a, sphere) in all[..arm_count].iter().enumerate() {
+                    if !held.ignored_links().contains(&LinkId(sphere.0)) {
                         push_pair(a, b, &mut self_blocks);
                     }
                 }
@@ -395,10 +408,8 @@ impl<T: Real> SphereRobot<T> {
         let (cx, cy, cz) = centers;
         let (gx, gy, gz) = forces;
         for (s, &link) in self.sphere_link.iter().enumerate() {
+            // No test for a zero force: the branch costs more than the arithmetic it saves.
             let v = V3::new(gx[s], gy[s], gz[s]);
-            if v.x == T::ZERO && v.y == T::ZERO && v.z == T::ZERO {
-                continue;
-            }
             let c = V3::new(cx[s], cy[s], cz[s]);
             let l = link as usize;
             force[l] += v;
@@ -454,6 +465,7 @@ fn bounding_group<T: Real>(
         center,
         radius,
         held,
+        moves: true,
     }
 }
 

@@ -2,9 +2,9 @@
 //! cylinders, one of cubes and one of pyramids, the target matching one cluster's shape and
 //! hidden inside it.
 //!
-//! The clusters stand 0.33 m apart across the table (object centres within 8 cm of their
-//! cluster's centre, so neighbouring clusters keep at least 6 cm of free table between
-//! them). The shape of each slot and the target's shape are drawn independently, so neither
+//! The clusters stand 0.3 m apart across the table; a cluster's object centres lie in an
+//! ellipse 0.26 m deep and 0.16 m wide, so neighbouring clusters keep at least 3.8 cm of
+//! free table between them (usually much more). The shape of each slot and the target's shape are drawn independently, so neither
 //! a position nor a shape prior finds the target. The occluders are split as evenly as
 //! possible between the clusters (the remainder goes to random clusters). Every cluster is
 //! built the same way — a target-sized space at its back, occluders in that space's shadow
@@ -44,11 +44,14 @@ const SPACE_TRIES: usize = 30;
 const SCATTER_TRIES: usize = 100;
 /// World y of the cluster centres, left to right as the overview camera (looking along +x)
 /// sees them, and their names.
-pub const SLOTS: [(&str, f64); 3] = [("left", 0.33), ("middle", 0.0), ("right", -0.33)];
+pub const SLOTS: [(&str, f64); 3] = [("left", 0.3), ("middle", 0.0), ("right", -0.3)];
 /// World x of the cluster centres (the table's centre line).
-pub const SLOT_X: f64 = 0.7;
-/// Largest distance of a member's centre from its cluster's centre, metres.
-pub const CLUSTER_RADIUS: f64 = 0.08;
+pub const SLOT_X: f64 = 0.6;
+/// Semi-axis of the ellipse holding a cluster's member centres along the table's depth (the
+/// viewing direction), metres.
+pub const CLUSTER_DEPTH: f64 = 0.13;
+/// Semi-axis of that ellipse across the table, metres.
+pub const CLUSTER_WIDTH: f64 = 0.08;
 /// The target's colour.
 pub const TARGET_COLOUR: (&str, [f32; 3]) = ("red", [0.85, 0.15, 0.15]);
 /// Occluder colours (none red).
@@ -137,7 +140,7 @@ struct Slot {
 }
 
 /// Generates a cluster scene.
-pub fn generate(
+pub(crate) fn generate(
     spec: &ScenarioSpec,
     rng: &mut ChaCha8Rng,
 ) -> Result<GeneratedScenario, ScenarioError> {
@@ -288,14 +291,20 @@ fn build_cluster(
         let p = arrangement.layout().support.pose * Point3::new(center.x, center.y, 0.0);
         Vector2::new(p.x, p.y)
     };
-    let keep = |p: &PlacedItem| (p.footprint.center() - world_center).norm() <= CLUSTER_RADIUS;
+    // Member centres in the ellipse (world x is the table's depth, y its width).
+    let keep = |p: &PlacedItem| {
+        let d = p.footprint.center() - world_center;
+        (d.x / CLUSTER_DEPTH).powi(2) + (d.y / CLUSTER_WIDTH).powi(2) <= 1.0
+    };
     let start = arrangement.placed.len();
     for _ in 0..CLUSTER_TRIES {
         arrangement.placed.truncate(start);
         let Some(hidden) = place_space(arrangement, center, space, others, &keep, rng)? else {
             continue;
         };
+        // Shuffled, so the hiding occluders' numbers say nothing.
         let mut pool = slot.members.clone();
+        pool.shuffle(rng);
         let max_hiders = pool.len();
         if !arrangement.hide(&hidden, &mut pool, max_hiders, &keep, rng)? {
             continue;
@@ -305,14 +314,12 @@ fn build_cluster(
         let mut all_placed = true;
         for item in pool {
             let placed = arrangement.place_somewhere(SCATTER_TRIES, &reserved, &mut |a| {
-                let r = CLUSTER_RADIUS * rng.random::<f64>().sqrt();
+                let r = rng.random::<f64>().sqrt();
                 let angle = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
                 let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-                a.standing(
-                    &item,
-                    center + Vector2::new(angle.cos(), angle.sin()) * r,
-                    yaw,
-                )
+                // The support's local axes are the world's turned by π: the ellipse is the same.
+                let offset = Vector2::new(CLUSTER_DEPTH * angle.cos(), CLUSTER_WIDTH * angle.sin());
+                a.standing(&item, center + offset * r, yaw)
             });
             if !placed {
                 all_placed = false;
@@ -343,7 +350,7 @@ fn place_space(
     let across = Vector2::new(-toward_eye.y, toward_eye.x);
     let facing = toward_eye.y.atan2(toward_eye.x);
     for _ in 0..SPACE_TRIES {
-        let back = rng.random_range(0.02..0.05);
+        let back = rng.random_range(0.03..0.08);
         let side = rng.random_range(-0.03..0.03);
         let yaw = facing + rng.random_range(-0.35..0.35);
         let candidate =

@@ -12,7 +12,6 @@
 
 use std::collections::BTreeMap;
 
-use rand::Rng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
@@ -191,9 +190,4 @@ pub fn strongest_occluder(scene: &Scene, layout: &Layout) -> Result<String, Scen
         }
     }
     Ok(best.map(|(n, _)| n.to_owned()).unwrap_or_default())
-}
-
-/// Draws a uniformly random yaw (used by cluster scenes as well).
-pub fn random_yaw(rng: &mut impl Rng) -> f64 {
-    rng.random_range(-std::f64::consts::PI..std::f64::consts::PI)
 }

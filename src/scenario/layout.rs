@@ -9,8 +9,11 @@
 //! - **Shelf**: a 0.8 m wide, 0.35 m deep shelf whose front faces the robot, the tier at
 //!   0.5 m under a second board at 0.88 m (viewpoints can only come from the front), the
 //!   tier spanning world x 0.525–0.875, y ±0.4.
-//! - **Tabletop**: a 0.45 m × 0.9 m table, top at 0.5 m, spanning x 0.475–0.925.
-//! - **Clusters**: a 0.5 m × 1.0 m table, top at 0.5 m, for three clusters 0.3 m apart.
+//! - **Tabletop**: a 0.45 m × 0.9 m table, top at 0.5 m, spanning x 0.425–0.875 (the
+//!   shelf tier's depth range, plus 10 cm towards the robot).
+//! - **Clusters**: a 0.5 m × 1.0 m table, top at 0.5 m, spanning x 0.35–0.85, for three
+//!   clusters 0.3 m apart; the overview camera stands 0.65 m in front of it (behind the
+//!   robot's base, as a fixed scene camera would) so the image holds all three.
 
 use nalgebra::{Translation3, UnitQuaternion, Vector2};
 
@@ -34,7 +37,7 @@ pub const VIEW_HEIGHT: f64 = 0.15;
 /// Initial view: height above the support's centre the camera aims at, metres.
 pub const VIEW_AIM_HEIGHT: f64 = 0.05;
 /// Cluster overview camera: distance in front of the table's front edge, metres.
-pub const OVERVIEW_STANDOFF: f64 = 0.6;
+pub const OVERVIEW_STANDOFF: f64 = 0.65;
 /// Cluster overview camera: eye height above the table, metres.
 pub const OVERVIEW_HEIGHT: f64 = 0.22;
 
@@ -75,12 +78,12 @@ impl Layout {
                 VIEW_HEIGHT,
             ),
             ScenarioKind::Tabletop => (
-                table("table", [0.7, 0.0], 0.45, 0.9, 0.5),
+                table("table", [0.65, 0.0], 0.45, 0.9, 0.5),
                 VIEW_STANDOFF,
                 VIEW_HEIGHT,
             ),
             ScenarioKind::Clusters => (
-                table("table", [0.7, 0.0], 0.5, 1.0, 0.5),
+                table("table", [0.6, 0.0], 0.5, 1.0, 0.5),
                 OVERVIEW_STANDOFF,
                 OVERVIEW_HEIGHT,
             ),

@@ -18,17 +18,17 @@
 //! - the same spec gives the same bytes; all randomness comes from one `ChaCha8Rng` seeded
 //!   with the spec's seed.
 
-pub mod arrangement;
+pub(crate) mod arrangement;
 pub mod catalogue;
 pub mod clusters;
-pub mod clutter;
+pub(crate) mod clutter;
 pub mod error;
 pub mod footprint;
 pub mod initial_view;
 pub mod kind;
 pub mod layout;
 pub mod pyramid;
-pub mod quantize;
+pub(crate) mod quantize;
 pub mod reach;
 pub mod run_config_text;
 pub mod spec;

@@ -2,11 +2,13 @@
 //! kinematics solves, within joint limits and free of collisions with the fixtures.
 //!
 //! Grasps follow the conventions of the `sample-grasp` built-in: the TCP's `+z` is the
-//! approach axis, `+y` the axis the fingers close along; an object fits when its width
-//! across the fingers is at most [`MAX_GRASP_WIDTH`]. Side grasps approach horizontally from
-//! the robot's side of the object (a box along its face normals, a cylinder within ±46° of
-//! the base-to-object direction), taken high on the object and at its centre; top grasps
-//! come from straight above. Other movable objects are ignored — removing them is the
+//! approach axis, `+y` the axis the fingers close along; an object fits when its section
+//! across the fingers is at most [`MAX_GRASP_WIDTH`] wide. Side grasps come from the robot's
+//! side of the object (a box or mesh along its face normals, a cylinder within ±46° of the
+//! base-to-object direction), taken high on the object and at its centre, horizontally or
+//! tilted down by 20° or 40° (which lifts the wrist over a low support); top grasps come from
+//! straight above, inserting the object at most 18 mm into the hand (a pyramid is pinched
+//! below its apex). Other movable objects are ignored — removing them is the
 //! planner's job — but the arm must clear shelf boards, walls and tables, since those stay.
 
 use nalgebra::{Matrix3, Rotation3, Translation3, UnitQuaternion, Vector2, Vector3};
@@ -25,8 +27,12 @@ use crate::robot::{IkConfig, IkSolver, RobotModel, derive_seed};
 const MAX_INSERTION: f64 = 0.018;
 /// A high side grasp keeps the finger pads this far below the object's top, metres.
 const SIDE_TOP_MARGIN: f64 = 0.025;
-/// Side grasps of meshes (e.g. pyramids) are taken this far above their base, metres.
-const MESH_GRASP_HEIGHT: f64 = 0.025;
+/// Side grasps of meshes (e.g. pyramids) are also tried this far above their base, metres.
+const MESH_GRASP_HEIGHT: f64 = 0.05;
+/// How far the fingertips reach beyond the TCP along the approach, metres.
+const FINGERTIP_REACH: f64 = 0.011;
+/// Downward tilts of side grasps, radians (0°, 20°, 40°).
+const TILTS: [f64; 3] = [0.0, 0.35, 0.7];
 /// Finger opening of the rest configuration (fully open), metres per finger.
 const OPEN_FINGER: f64 = 0.04;
 /// Azimuth offsets tried for side grasps of round objects, radians.
@@ -83,7 +89,7 @@ impl ReachChecker {
             .and_then(|s| s.with_rest_configuration(&ready))
             .map_err(|e| ScenarioError::Robot(e.to_string()))?
             .with_config(IkConfig {
-                max_attempts: 8,
+                max_attempts: 12,
                 ..IkConfig::default()
             });
         let mut furniture = Scene::new("fixtures");
@@ -158,7 +164,9 @@ pub fn object_seed(name: &str, pose: &Pose) -> u64 {
         .fold(from_name, |acc, c| derive_seed(acc, c.to_bits()))
 }
 
-/// Grasp TCP poses (world frame) of `shape` upright at `pose`, most promising first.
+/// Grasp TCP poses (world frame) of `shape` upright at `pose`, most promising first: side
+/// grasps (horizontal, then tilted down by 20° and 40° so the wrist clears a low support),
+/// then top grasps.
 pub fn candidate_grasps(shape: &Shape, pose: &Pose, base: &Pose) -> Vec<(GraspKind, Pose)> {
     let center = pose.translation.vector;
     let toward = (center - base.translation.vector).xy();
@@ -167,88 +175,85 @@ pub fn candidate_grasps(shape: &Shape, pose: &Pose, base: &Pose) -> Vec<(GraspKi
         .unwrap_or_else(|| Vector2::new(1.0, 0.0));
     let toward3 = Vector3::new(toward.x, toward.y, 0.0);
     let local = shape.local_aabb();
-    let half = local.half_extents();
-    let bottom = center.z + local.mins.z;
-    let top = center.z + local.maxs.z;
-    let mut side: Vec<(f64, Pose)> = Vec::new();
-    let mut above: Vec<(f64, Pose)> = Vec::new();
-    let mut add_side = |approach: Vector3<f64>, depth: f64, width: f64, heights: &[f64]| {
-        if width > MAX_GRASP_WIDTH {
-            return;
-        }
-        let alignment = approach.dot(&toward3);
-        let back = depth - depth.min(MAX_INSERTION);
-        for (i, z) in heights.iter().enumerate() {
-            for sign in [1.0, -1.0] {
-                let position = Vector3::new(center.x, center.y, *z) - approach * back;
-                let closing = Vector3::z().cross(&approach) * sign;
-                // Earlier heights and the first palm side rank higher at equal alignment.
-                let rank = alignment - 0.01 * i as f64 - if sign < 0.0 { 0.005 } else { 0.0 };
-                side.push((rank, tcp_pose(position, approach, closing)));
-            }
-        }
-    };
+    let top = local.maxs.z;
+    // Side-grasp heights in the object's frame: high on the object, then its centre.
     let high = top - SIDE_TOP_MARGIN;
-    let side_heights = if high - center.z >= 0.005 {
-        vec![high, center.z]
-    } else {
-        vec![center.z]
+    let heights: Vec<f64> = match shape {
+        Shape::ConvexMesh(_) => vec![0.0, local.mins.z + MESH_GRASP_HEIGHT],
+        _ if high >= 0.005 => vec![high, 0.0],
+        _ => vec![0.0],
     };
-    match shape {
-        Shape::Cylinder { radius, .. } | Shape::Capsule { radius, .. } => {
-            for offset in ROUND_AZIMUTHS {
-                let approach = Rotation3::from_axis_angle(&Vector3::z_axis(), offset) * toward3;
-                add_side(approach, *radius, 2.0 * radius, &side_heights);
-            }
+    // Horizontal approach directions (into the object), object frame and world frame.
+    let approaches: Vec<Vector3<f64>> = match shape {
+        Shape::Cylinder { .. } | Shape::Capsule { .. } | Shape::Sphere { .. } => ROUND_AZIMUTHS
+            .iter()
+            .map(|a| {
+                pose.rotation.inverse()
+                    * (Rotation3::from_axis_angle(&Vector3::z_axis(), *a) * toward3)
+            })
+            .collect(),
+        _ => vec![Vector3::x(), -Vector3::x(), Vector3::y(), -Vector3::y()],
+    };
+    let mut side: Vec<(f64, Pose)> = Vec::new();
+    for local_approach in &approaches {
+        let world_approach = pose.rotation * local_approach;
+        let alignment = world_approach.dot(&toward3);
+        if alignment < MIN_FACE_ALIGNMENT {
+            continue;
         }
-        Shape::Box { .. } | Shape::ConvexMesh(_) => {
-            let heights = if matches!(shape, Shape::ConvexMesh(_)) {
-                vec![bottom + MESH_GRASP_HEIGHT]
-            } else {
-                side_heights.clone()
+        let closing_local = Vector3::z().cross(local_approach);
+        for (hi, z) in heights.iter().enumerate() {
+            let Some((width, depth)) = section(shape, *z, &closing_local, local_approach) else {
+                continue;
             };
-            for (axis, depth, width) in [
-                (Vector3::x(), half.x, 2.0 * half.y),
-                (Vector3::y(), half.y, 2.0 * half.x),
-            ] {
-                for sign in [1.0, -1.0] {
-                    let approach = pose.rotation * (axis * sign);
-                    let approach = Vector3::new(approach.x, approach.y, 0.0);
-                    let Some(approach) = approach.try_normalize(1e-9) else {
-                        continue;
-                    };
-                    if approach.dot(&toward3) >= MIN_FACE_ALIGNMENT {
-                        add_side(approach, depth, width, &heights);
-                    }
+            if width > MAX_GRASP_WIDTH {
+                continue;
+            }
+            let back = depth - depth.min(MAX_INSERTION);
+            for (ti, tilt) in TILTS.iter().enumerate() {
+                let approach =
+                    (world_approach * tilt.cos() - Vector3::z() * tilt.sin()).normalize();
+                let at = Vector3::new(center.x, center.y, center.z + z);
+                let position = at - world_approach * back;
+                for (si, sign) in [1.0, -1.0].into_iter().enumerate() {
+                    let closing = pose.rotation * closing_local * sign;
+                    // Horizontal before tilted, high before central, the first palm side first.
+                    let rank = alignment - 0.1 * ti as f64 - 0.01 * hi as f64 - 0.005 * si as f64;
+                    side.push((rank, tcp_pose(position, approach, closing)));
                 }
             }
         }
-        Shape::Sphere { .. } => {}
     }
-    // Top grasps close across a horizontal axis of the object that fits the hand.
+    // Top grasps close across a horizontal axis that fits the hand at the fingertips.
+    let mut above: Vec<(f64, Pose)> = Vec::new();
     let down = -Vector3::z();
-    let top_tcp = top - (top - center.z).min(MAX_INSERTION);
-    let position = Vector3::new(center.x, center.y, top_tcp);
+    let tcp_z = top - top.clamp(0.0, MAX_INSERTION);
     let sideways = Vector3::new(-toward.y, toward.x, 0.0);
-    match shape {
-        Shape::Cylinder { radius, .. } if 2.0 * radius <= MAX_GRASP_WIDTH => {
-            above.push((0.0, tcp_pose(position, down, sideways)));
+    let closings: Vec<Vector3<f64>> = match shape {
+        Shape::Cylinder { .. } | Shape::Capsule { .. } | Shape::Sphere { .. } => {
+            vec![pose.rotation.inverse() * sideways]
         }
-        Shape::Box { half_extents } => {
-            for (axis, width) in [
-                (Vector3::x(), 2.0 * half_extents.x),
-                (Vector3::y(), 2.0 * half_extents.y),
-            ] {
-                if width <= MAX_GRASP_WIDTH {
-                    let closing = pose.rotation * axis;
-                    let rank = closing
-                        .dot(&Vector3::new(sideways.x, sideways.y, 0.0))
-                        .abs();
-                    above.push((rank, tcp_pose(position, down, closing)));
-                }
-            }
+        _ => vec![Vector3::x(), Vector3::y()],
+    };
+    for closing_local in closings {
+        let approach_local = closing_local.cross(&Vector3::z());
+        let Some((width, _)) = section(
+            shape,
+            tcp_z - FINGERTIP_REACH,
+            &closing_local,
+            &approach_local,
+        ) else {
+            continue;
+        };
+        if width > MAX_GRASP_WIDTH {
+            continue;
         }
-        _ => {}
+        let closing = pose.rotation * closing_local;
+        let rank = closing.dot(&sideways).abs();
+        let position = Vector3::new(center.x, center.y, center.z + tcp_z);
+        for sign in [1.0, -1.0] {
+            above.push((rank, tcp_pose(position, down, closing * sign)));
+        }
     }
     side.sort_by(|a, b| b.0.total_cmp(&a.0));
     above.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -256,6 +261,70 @@ pub fn candidate_grasps(shape: &Shape, pose: &Pose, base: &Pose) -> Vec<(GraspKi
         .map(|(_, p)| (GraspKind::Side, p))
         .chain(above.into_iter().map(|(_, p)| (GraspKind::Top, p)))
         .collect()
+}
+
+/// The object's horizontal section at local height `z`: its width along `closing` and the
+/// distance from the axis to its near surface against `approach` (both local, horizontal,
+/// unit). `None` when the height misses the object.
+fn section(
+    shape: &Shape,
+    z: f64,
+    closing: &Vector3<f64>,
+    approach: &Vector3<f64>,
+) -> Option<(f64, f64)> {
+    let local = shape.local_aabb();
+    if z < local.mins.z || z > local.maxs.z {
+        return None;
+    }
+    match shape {
+        Shape::Cylinder { radius, .. } | Shape::Capsule { radius, .. } => {
+            Some((2.0 * radius, *radius))
+        }
+        Shape::Sphere { radius } => {
+            let r = (radius * radius - z * z).max(0.0).sqrt();
+            Some((2.0 * r, r))
+        }
+        Shape::Box { half_extents } => {
+            let extent = |d: &Vector3<f64>| half_extents.x * d.x.abs() + half_extents.y * d.y.abs();
+            Some((2.0 * extent(closing), extent(approach)))
+        }
+        Shape::ConvexMesh(mesh) => {
+            // Points where hull edges cross the plane; their spread is the section's.
+            let v = mesh.vertices();
+            let mut points = Vec::new();
+            for tri in mesh.triangles() {
+                for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+                    let (Some(a), Some(b)) = (v.get(tri[i] as usize), v.get(tri[j] as usize))
+                    else {
+                        continue;
+                    };
+                    let (da, db) = (a.z - z, b.z - z);
+                    if da * db <= 0.0 && (da - db).abs() > 1e-12 {
+                        let t = da / (da - db);
+                        points.push(a.coords + (b.coords - a.coords) * t);
+                    } else if da == 0.0 {
+                        points.push(a.coords);
+                    }
+                }
+            }
+            if points.is_empty() {
+                return None;
+            }
+            let spread = |d: &Vector3<f64>| {
+                let (lo, hi) =
+                    points
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                            let s = p.xy().dot(&d.xy());
+                            (lo.min(s), hi.max(s))
+                        });
+                (lo, hi)
+            };
+            let (lo, hi) = spread(closing);
+            let (near, _) = spread(approach);
+            Some((hi - lo, -near))
+        }
+    }
 }
 
 fn tcp_pose(position: Vector3<f64>, approach: Vector3<f64>, closing: Vector3<f64>) -> Pose {

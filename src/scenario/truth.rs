@@ -72,7 +72,8 @@ pub struct ScenarioTruth {
 impl ScenarioTruth {
     /// As TOML, with a header saying what the file is for.
     pub fn to_toml_string(&self) -> String {
-        let body = toml::to_string_pretty(self).unwrap_or_default();
+        // Plain (not pretty) output keeps coordinate arrays on one line.
+        let body = toml::to_string(self).unwrap_or_default();
         format!(
             "# Ground truth of a generated scene, for evaluation and simulated semantic scorers.\n\
              # A planner must not read it.\n\n{body}"

@@ -23,8 +23,9 @@ pub enum HeuristicKind {
 }
 
 impl HeuristicKind {
-    /// The default estimate for `task`: LM-cut, the most informed admissible estimate
-    /// here, with or without conditional effects.
+    /// The most informed single estimate for `task`: LM-cut, with or without conditional
+    /// effects. (`HeuristicChoice::Auto` races A* under it against blind A*, which wins on
+    /// tasks where LM-cut costs more per state than it prunes.)
     pub fn automatic(_task: &GroundTask) -> Self {
         HeuristicKind::LmCut
     }
@@ -102,6 +103,12 @@ impl Heuristic {
     /// The estimate in use.
     pub fn kind(&self) -> HeuristicKind {
         self.kind
+    }
+
+    /// Index entries the relaxed explorations have scanned so far (0 for blind search): a
+    /// deterministic measure of evaluation time.
+    pub(crate) fn work(&self) -> u64 {
+        self.engine.as_ref().map_or(0, LandmarkCut::work)
     }
 
     /// The estimated cost from `state` (derived atoms completed) to the goal;

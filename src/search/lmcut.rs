@@ -100,6 +100,8 @@ pub(crate) struct LandmarkCut {
     cut: Vec<u32>,
     cut_groups: Vec<u32>,
     in_cut: Vec<bool>,
+    /// Index entries scanned so far: a deterministic measure of the time spent.
+    work: u64,
 }
 
 impl LandmarkCut {
@@ -151,7 +153,13 @@ impl LandmarkCut {
             cut: Vec::new(),
             cut_groups: Vec::new(),
             in_cut: vec![false; groups],
+            work: 0,
         }
+    }
+
+    /// Index entries scanned by all evaluations so far (proportional to their time).
+    pub(crate) fn work(&self) -> u64 {
+        self.work
     }
 
     #[inline]
@@ -242,6 +250,7 @@ impl LandmarkCut {
             if stop_at_goal && fact == self.goal {
                 break;
             }
+            self.work += 1 + self.pre_of.row(fact as usize).len() as u64;
             for &op in self.pre_of.row(fact as usize) {
                 let o = op as usize;
                 self.unsatisfied[o] -= 1;
@@ -269,6 +278,7 @@ impl LandmarkCut {
         self.zoned.push(self.goal);
         self.stack.push(self.goal);
         while let Some(f) = self.stack.pop() {
+            self.work += 1 + self.achievers.row(f as usize).len() as u64;
             for &op in self.achievers.row(f as usize) {
                 let o = op as usize;
                 let s = self.supporter[o];
@@ -296,6 +306,7 @@ impl LandmarkCut {
             }
         }
         while let Some(f) = self.stack.pop() {
+            self.work += 1 + self.pre_of.row(f as usize).len() as u64;
             for &op in self.pre_of.row(f as usize) {
                 let o = op as usize;
                 if self.supporter[o] != f {
@@ -341,6 +352,7 @@ impl LandmarkCut {
             if cost > self.fact_cost[fact as usize] {
                 continue;
             }
+            self.work += 1 + self.pre_of.row(fact as usize).len() as u64;
             for &op in self.pre_of.row(fact as usize) {
                 let o = op as usize;
                 if self.supporter[o] != fact || self.supporter_cost[o] <= cost {

@@ -1,7 +1,7 @@
 //! Top-K skeleton search over a [`crate::task::GroundTask`].
 //!
-//! `k = 1`: A* with reopening under an admissible heuristic (LM-cut, or h_max when actions
-//! have conditional effects) returns an optimal plan. `k > 1`: the state graph is explored
+//! `k = 1`: A* with reopening under an admissible heuristic (by default LM-cut raced
+//! against blind search) returns an optimal plan. `k > 1`: the state graph is explored
 //! up to a cost bound, exact goal distances are computed on it, and loop-free plans are
 //! enumerated best-first over a prefix tree in nondecreasing cost; the bound grows until K
 //! plans are found or none remain.

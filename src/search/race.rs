@@ -1,36 +1,37 @@
 //! The automatic heuristic choice: optimal searches under different admissible heuristics
-//! take turns on one thread, and the first to prove a result wins.
+//! take turns on one thread, and the first to prove a result wins. Turns are measured in
+//! deterministic work units ([`StateSpace::work`]), not wall time, so the winner and hence
+//! the plans never depend on machine load.
 //!
 //! Which heuristic pays off cannot be told in advance: LM-cut prunes most states in
 //! logistics-like tasks but costs far more per state than it saves in tasks like termes or
 //! optical telegraphs, where blind search is an order of magnitude faster. Every lane is
 //! optimal, so whichever finishes first answers correctly. A search is done when its
 //! smallest open `f` reaches the optimal cost, so the lane whose smallest open `f` is
-//! strictly highest (the leader) gets [`LEADER_SHARE`] times the others' wall time: with two
+//! strictly highest (the leader) gets [`LEADER_SHARE`] times the others' work: with two
 //! lanes the race costs 4/3 of the faster search when that one leads and at most
 //! `LEADER_SHARE + 1` times it when it trails.
-
-use std::time::{Duration, Instant};
 
 use super::limits::{Budget, LimitReached};
 use super::state_space::{ExploreStop, StateSpace};
 
-/// Wall time one turn aims at: short enough that a lane that would finish quickly is not
-/// held up long, long enough that switching costs nothing measurable.
-const TURN: Duration = Duration::from_millis(2);
+/// Work one turn aims at (about a millisecond): short enough that a lane that would finish
+/// quickly is not held up long, long enough that switching costs nothing measurable.
+const TURN_WORK: u64 = 500_000;
 
-/// Expansions of a lane's first turn (later turns adapt to `TURN`).
+/// Expansions of a lane's first turn (later turns adapt to `TURN_WORK`).
 const FIRST_TURN_EXPANSIONS: usize = 16;
 
 /// Most expansions of one turn.
 const MAX_TURN_EXPANSIONS: usize = 1 << 20;
 
 /// Time share of the lane whose smallest open `f` is strictly the highest.
-const LEADER_SHARE: u32 = 3;
+const LEADER_SHARE: u64 = 3;
 
 struct Lane<'t> {
     space: StateSpace<'t>,
-    used: Duration,
+    /// Work done so far.
+    used: u64,
     expansions: usize,
     failed: Option<LimitReached>,
     /// Smallest open `f` after the last turn (the lower bound this lane has proved).
@@ -55,7 +56,7 @@ pub(crate) fn race<'t>(
         .chain(others)
         .map(|space| Lane {
             space,
-            used: Duration::ZERO,
+            used: 0,
             expansions: FIRST_TURN_EXPANSIONS,
             failed: None,
             bound: 0.0,
@@ -86,22 +87,21 @@ pub(crate) fn race<'t>(
             return (first.space, Err(why));
         };
         let lane = &mut lanes[i];
-        let start = Instant::now();
+        let before = lane.space.work();
         let result = lane
             .space
             .explore_for(f64::INFINITY, true, budget, lane.expansions);
-        let took = start.elapsed();
+        let took = lane.space.work().saturating_sub(before);
         lane.used += took;
         lane.bound = lane.space.open_min_f().unwrap_or(f64::INFINITY);
         match result {
             Ok(Some(stop)) => return (lanes.swap_remove(i).space, Ok(stop)),
             Ok(None) => {
-                // Aim the next turn at `TURN`, changing by at most 4× per turn.
-                let per = took.as_secs_f64() / lane.expansions as f64;
-                let want = if per > 0.0 {
-                    (TURN.as_secs_f64() / per) as usize
-                } else {
-                    lane.expansions * 4
+                // Aim the next turn at `TURN_WORK`, changing by at most 4× per turn.
+                let per = took / lane.expansions as u64;
+                let want = match per {
+                    0 => lane.expansions * 4,
+                    per => (TURN_WORK / per) as usize,
                 };
                 lane.expansions = want
                     .clamp(lane.expansions / 4, lane.expansions.saturating_mul(4))

@@ -13,6 +13,10 @@ use crate::task::{ActionId, GroundTask, StateBits};
 
 const NONE: u32 = u32::MAX;
 
+/// Cost of generating one successor in [`StateSpace::work`] units (measured: about 240 ns
+/// per generated state in blind search, about 2 ns per LM-cut index entry).
+pub(crate) const GENERATION_WORK: u64 = 120;
+
 /// Why [`StateSpace::explore`] returned.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum ExploreStop {
@@ -231,6 +235,13 @@ impl<'t> StateSpace<'t> {
             budget.check_states(self.registry.len())?;
         }
         Ok(None)
+    }
+
+    /// A deterministic measure of the time spent so far, in units of about one scanned
+    /// heuristic index entry: generating a successor (applicability, effects, hashing) costs
+    /// about as much as [`GENERATION_WORK`] of them.
+    pub(crate) fn work(&self) -> u64 {
+        self.heuristic.work() + self.generated as u64 * GENERATION_WORK
     }
 
     /// The heuristic guiding this exploration.

@@ -5,7 +5,7 @@
 //! that are never reachable make positive conditions impossible (the action, effect or
 //! axiom is dropped) and negative ones trivially true (the literal is dropped).
 
-use std::collections::HashMap;
+use hashbrown::HashMap;
 use std::sync::Arc;
 
 use crate::pddl::source::Location;

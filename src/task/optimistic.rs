@@ -1071,7 +1071,9 @@ mod tests {
 
     #[test]
     fn domainless_stream_fires_once_and_idle_streams_are_listed() {
-        let domain = "(define (domain d) (:predicates (v ?x) (w ?x) (never ?x)))";
+        // Streams are instantiated only when an action or the goal uses what they certify.
+        let domain = "(define (domain d) (:predicates (v ?x) (w ?x) (never ?x))
+            (:action use :parameters (?x) :precondition (and (v ?x) (w ?x) (never ?x)) :effect (and)))";
         let problem = "(define (problem p) (:domain d) (:objects) (:init) (:goal (and)))";
         let streams = "(define (stream s)
             (:stream make :outputs (?x) :certified (v ?x))
@@ -1087,8 +1089,24 @@ mod tests {
     }
 
     #[test]
+    fn stream_certifying_unused_facts_is_not_instantiated() {
+        let domain = "(define (domain d) (:predicates (v ?x) (motion ?x ?t))
+            (:action use :parameters (?x) :precondition (v ?x) :effect (and)))";
+        let problem = "(define (problem p) (:domain d) (:objects a) (:init (v a)) (:goal (and)))";
+        let streams = "(define (stream s)
+            (:stream plan :inputs (?x) :domain (v ?x) :outputs (?t) :certified (motion ?x ?t)))";
+        let (d, p, s) = setup(domain, problem, streams);
+        let opt = instantiate(&d, &p, &s, &OptimisticOptions::default()).unwrap();
+        assert_eq!(opt.irrelevant_streams, ["plan"]);
+        assert!(opt.placeholders.is_empty());
+        assert_eq!(opt.instances, 0);
+        assert!(opt.stream_instances.is_empty());
+    }
+
+    #[test]
     fn self_feeding_stream_stops_at_the_level_bound() {
-        let domain = "(define (domain d) (:predicates (v ?x) (next ?x ?y)))";
+        let domain = "(define (domain d) (:predicates (v ?x) (next ?x ?y))
+            (:action step :parameters (?x ?y) :precondition (next ?x ?y) :effect (and)))";
         let problem = "(define (problem p) (:domain d) (:objects a) (:init (v a)) (:goal (and)))";
         let streams = "(define (stream s)
             (:stream succ :inputs (?x) :domain (v ?x) :outputs (?y) :certified (and (v ?y) (next ?x ?y))))";

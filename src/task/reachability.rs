@@ -8,8 +8,12 @@
 //! by predicate and by argument), so each combination is found once, when its last fact
 //! arrives. Variables no body atom binds are enumerated over their typed objects.
 
-use std::collections::{HashMap, HashSet, VecDeque};
+use std::collections::VecDeque;
 use std::sync::Arc;
+
+// Faster hashing than std's SipHash; iteration order is never observed (records are
+// sorted, facts keep insertion order in `keys`).
+use hashbrown::{HashMap, HashSet};
 
 use super::normalize::{Arg, LiftedAtom, ObjectSet};
 
@@ -186,6 +190,9 @@ pub(crate) fn explore(
         }
     }
 
+    let mut binding: Vec<u32> = Vec::new();
+    let mut undo: Vec<u32> = Vec::new();
+    let mut remaining: Vec<usize> = Vec::new();
     while let Some(id) = queue.pop_front() {
         facts.process(id);
         let Some(&pred) = facts.keys.get(id as usize).and_then(|k| k.first()) else {
@@ -199,14 +206,16 @@ pub(crate) fn explore(
             let Some(atom) = rule.body.get(i) else {
                 continue;
             };
-            let mut binding = vec![UNBOUND; rule.vars.len()];
-            let mut undo = Vec::new();
+            binding.clear();
+            binding.resize(rule.vars.len(), UNBOUND);
+            undo.clear();
             if !unify(rule, atom, facts.args_of(id), &mut binding, &mut undo)
                 || !constraints_ok(rule, &binding)
             {
                 continue;
             }
-            let mut remaining: Vec<usize> = (0..rule.body.len()).filter(|&j| j != i).collect();
+            remaining.clear();
+            remaining.extend((0..rule.body.len()).filter(|&j| j != i));
             join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
                 if fired.len() <= FACT_LIMIT {
                     fired.push((r, b.to_vec()))
@@ -233,6 +242,22 @@ pub(crate) fn ground_key(atom: &LiftedAtom, binding: &[u32]) -> Vec<u32> {
     key.push(atom.pred);
     key.extend(atom.args.iter().map(|a| resolve(*a, binding)));
     key
+}
+
+/// True when `atom` under a complete binding is a known fact (no allocation for atoms of
+/// up to 15 arguments).
+#[inline]
+fn holds_ground(facts: &FactTable, atom: &LiftedAtom, binding: &[u32]) -> bool {
+    let mut buf = [0u32; 16];
+    let n = atom.args.len() + 1;
+    if n > buf.len() {
+        return facts.contains_key(&ground_key(atom, binding));
+    }
+    buf[0] = atom.pred;
+    for (slot, a) in buf[1..n].iter_mut().zip(&atom.args) {
+        *slot = resolve(*a, binding);
+    }
+    facts.contains_key(&buf[..n])
 }
 
 /// The object an argument stands for under `binding` ([`UNBOUND`] if not yet bound).
@@ -390,8 +415,7 @@ fn join_with(
     if let Some(atom) = rule.body.get(i) {
         let all_bound = atom.args.iter().all(|a| resolve(*a, binding) != UNBOUND);
         if all_bound {
-            let key = ground_key(atom, binding);
-            if facts.contains_key(&key) {
+            if holds_ground(facts, atom, binding) {
                 join_with(facts, rule, binding, remaining, emit, enumerate);
             }
         } else {
@@ -440,7 +464,7 @@ fn enumerate_free(
         let allowed = rule
             .forbidden
             .iter()
-            .all(|a| !facts.contains_key(&ground_key(a, binding)));
+            .all(|a| !holds_ground(facts, a, binding));
         if allowed && constraints_ok(rule, binding) {
             emit(binding);
         }

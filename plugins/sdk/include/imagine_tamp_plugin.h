@@ -22,7 +22,8 @@
  *    IMT_STATUS_INTERNAL.
  *  - Strings are UTF-8, not NUL-terminated (ImtStr).
  *  - The host may call streams from several threads at once, but never two calls on one
- *    instance at the same time.
+ *    instance at the same time. Call an ImtOutputSink's functions only on the thread that
+ *    called you, before you return.
  */
 #ifndef IMAGINE_TAMP_PLUGIN_H
 #define IMAGINE_TAMP_PLUGIN_H

@@ -251,7 +251,8 @@ pub struct ImtContext {
 /// For `evaluate_batch`: for each input tuple in order, every output as `push_value`… then
 /// optionally `set_cost`, then `end_output`; then `end_tuple` with the tuple's status and
 /// message. A callback returning something other than [`STATUS_OK`] means the host refused
-/// the value; the plugin should stop and return that status.
+/// the value; the plugin should stop and return that status. Callbacks may only be called on
+/// the thread that made the call, before it returns.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct ImtOutputSink {

@@ -28,6 +28,42 @@ struct PluginState {
 /// An instance as the host holds it: a thin pointer to this box.
 type InstanceBox = Box<dyn StreamInstance + 'static>;
 
+/// Spare handle boxes per thread: a handle is a thin pointer to a box holding the instance's
+/// fat pointer, and reusing those boxes spares a stream call one allocation.
+const SPARE_HANDLES: usize = 32;
+
+thread_local! {
+    #[allow(clippy::vec_box, reason = "the box's address is the handle the host holds")]
+    static HANDLES: RefCell<Vec<Box<Option<InstanceBox>>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// A handle box holding `instance`.
+fn boxed_instance(instance: InstanceBox) -> Box<Option<InstanceBox>> {
+    let spare = HANDLES
+        .try_with(|h| h.try_borrow_mut().ok().and_then(|mut h| h.pop()))
+        .ok()
+        .flatten();
+    match spare {
+        Some(mut slot) => {
+            *slot = Some(instance);
+            slot
+        }
+        None => Box::new(Some(instance)),
+    }
+}
+
+/// Drops the instance in `slot` and keeps the box for the next one.
+fn recycle(mut slot: Box<Option<InstanceBox>>) {
+    drop(slot.take());
+    let _ = HANDLES.try_with(|h| {
+        if let Ok(mut h) = h.try_borrow_mut() {
+            if h.len() < SPARE_HANDLES {
+                h.push(slot);
+            }
+        }
+    });
+}
+
 thread_local! {
     static LAST_ERROR: RefCell<String> = const { RefCell::new(String::new()) };
     static PANIC_LOCATION: Cell<Option<String>> = const { Cell::new(None) };
@@ -187,9 +223,15 @@ unsafe fn with_context<R>(
     ctx: *const ImtContext,
     f: impl FnOnce(&Context<'_>) -> Result<R, StreamError>,
 ) -> Result<R, StreamError> {
-    let empty = empty_context();
+    let empty;
     // SAFETY: per the contract.
-    let raw = unsafe { ctx.as_ref() }.unwrap_or(&empty);
+    let raw = match unsafe { ctx.as_ref() } {
+        Some(raw) => raw,
+        None => {
+            empty = empty_context();
+            &empty
+        }
+    };
     let needed = std::mem::size_of::<ImtContext>();
     if (raw.struct_size as usize) < needed {
         return Err(StreamError::Internal(format!(
@@ -213,15 +255,42 @@ unsafe fn values<'a>(ptr: *const ImtValue, len: usize) -> &'a [ImtValue] {
     }
 }
 
+thread_local! {
+    // Decoded inputs of `instantiate`, reused so a call allocates only what its values need.
+    static INPUTS: Cell<Vec<Value>> = const { Cell::new(Vec::new()) };
+}
+
+/// Runs `f` with this thread's (empty) input buffer.
+fn with_input_buffer<R>(f: impl FnOnce(&mut Vec<Value>) -> R) -> R {
+    let mut buffer = INPUTS.try_with(Cell::take).unwrap_or_default();
+    let result = f(&mut buffer);
+    buffer.clear();
+    let _ = INPUTS.try_with(|cell| cell.set(buffer));
+    result
+}
+
+fn decode_into(raw: &[ImtValue], expected: usize, out: &mut Vec<Value>) -> Result<(), StreamError> {
+    if raw.len() != expected {
+        // The host checks arity before calling, so this is the host's mistake.
+        return Err(StreamError::Internal(format!(
+            "given {} inputs, the stream takes {expected}",
+            raw.len()
+        )));
+    }
+    for (i, v) in raw.iter().enumerate() {
+        // SAFETY: the host keeps the inputs alive for the call.
+        out.push(unsafe { Value::decode(v) }.map_err(|e| StreamError::bad_input(i, e.0))?);
+    }
+    Ok(())
+}
+
 fn decode_tuple(raw: &[ImtValue], expected: usize) -> Result<Vec<Value>, StreamError> {
     if raw.len() != expected {
-        return Err(StreamError::bad_input(
-            raw.len(),
-            format!(
-                "count: given {} inputs, the stream takes {expected}",
-                raw.len()
-            ),
-        ));
+        // The host checks arity before calling, so this is the host's mistake.
+        return Err(StreamError::Internal(format!(
+            "given {} inputs, the stream takes {expected}",
+            raw.len()
+        )));
     }
     raw.iter()
         .enumerate()
@@ -268,15 +337,19 @@ unsafe extern "C" fn instantiate(
             return Err(StreamError::Internal("instance_out is null".into()));
         }
         // SAFETY: the host's inputs are valid for the call.
-        let inputs = decode_tuple(unsafe { values(inputs, inputs_len) }, stream.arity().inputs)?;
-        // SAFETY: the host's context is valid for the call.
-        let instance = unsafe { with_context(ctx, |ctx| stream.instantiate(&inputs, ctx)) }?;
+        let raw = unsafe { values(inputs, inputs_len) };
+        let inputs = with_input_buffer(|buffer| {
+            decode_into(raw, stream.arity().inputs, buffer)?;
+            // SAFETY: the host's context is valid for the call.
+            unsafe { with_context(ctx, |ctx| stream.instantiate(buffer, ctx)) }
+        });
+        let instance = inputs?;
         // SAFETY: the instance may borrow the stream, which lives in the plugin state; the
         // ABI requires every instance to be destroyed before `destroy_plugin`, so the borrow
         // never outlives what it points to.
         let instance: InstanceBox =
             unsafe { std::mem::transmute::<Box<dyn StreamInstance + '_>, InstanceBox>(instance) };
-        let handle = Box::into_raw(Box::new(instance));
+        let handle = Box::into_raw(boxed_instance(instance));
         // SAFETY: checked non-null above; the host owns the slot.
         unsafe { instance_out.write(handle.cast()) };
         Ok(abi::STATUS_OK)
@@ -291,7 +364,8 @@ unsafe extern "C" fn next(
     guard(|| {
         // SAFETY: a non-null handle is one `instantiate` returned and that is not destroyed;
         // the host never runs two calls on one instance at once.
-        let instance = unsafe { instance.cast::<InstanceBox>().as_mut() }
+        let instance = unsafe { instance.cast::<Option<InstanceBox>>().as_mut() }
+            .and_then(Option::as_mut)
             .ok_or_else(|| StreamError::Internal("next called with a null instance".into()))?;
         // SAFETY: the host's sink is valid for the call.
         let sink = unsafe { sink.as_ref() }
@@ -312,7 +386,7 @@ unsafe extern "C" fn destroy_instance(_plugin: *mut c_void, instance: *mut c_voi
     }
     guard(|| {
         // SAFETY: the handle came from `instantiate` and the host destroys it exactly once.
-        drop(unsafe { Box::from_raw(instance.cast::<InstanceBox>()) });
+        recycle(unsafe { Box::from_raw(instance.cast::<Option<InstanceBox>>()) });
         Ok(abi::STATUS_OK)
     });
 }
@@ -339,12 +413,14 @@ unsafe extern "C" fn evaluate_batch(
         })?;
         // SAFETY: the host's inputs are valid for the call.
         let raw = unsafe { values(inputs, total) };
-        let decoded: Vec<Result<Vec<Value>, StreamError>> = (0..tuples)
-            .map(|t| decode_tuple(&raw[t * width..(t + 1) * width], width))
-            .collect();
-        let valid: Vec<Vec<Value>> = decoded
-            .iter()
-            .filter_map(|d| d.as_ref().ok().cloned())
+        // Tuples that do not decode are answered alone; the rest go to the stream together.
+        let mut valid: Vec<Vec<Value>> = Vec::with_capacity(tuples);
+        let decoded: Vec<Result<(), StreamError>> = (0..tuples)
+            .map(|t| {
+                let tuple = decode_tuple(&raw[t * width..(t + 1) * width], width)?;
+                valid.push(tuple);
+                Ok(())
+            })
             .collect();
         // SAFETY: the host's context is valid for the call.
         let mut results = unsafe {

@@ -52,7 +52,7 @@ impl ParallelGripper {
             palm_clearance: 0.005,
             // Finger pads are 0.011 m in radius: 0.025 m keeps 14 mm of object above them.
             side_grasp_top_margin: 0.025,
-            approach_distance: 0.08,
+            approach_distance: 0.05,
             // Hand spheres span hand-frame z −0.015 … 0.08, i.e. TCP z −0.1184 … −0.0234.
             palm_center: Vector3::new(0.0, 0.0, -0.0709),
             palm_half_extents: Vector3::new(0.035, 0.11, 0.0475),

@@ -376,8 +376,8 @@ impl Stream for SampleGrasp {
                 ),
             ));
         }
-        // An upright object's grasps are tried in its upright frame; a tilted one only
-        // matters through the ranking, which uses its actual pose.
+        // Grasps live in the object's frame and hold wherever it goes; only their order
+        // depends on where it stands now.
         let base = ctx
             .robot
             .map_or(*scene.robot_base(), |r| r.world_from_base)

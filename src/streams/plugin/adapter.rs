@@ -121,6 +121,11 @@ impl PluginStream {
 
     /// Checks an output's shape against what the plugin declared.
     fn checked(&self, output: StreamOutput) -> Result<StreamOutput, CallFailure> {
+        self.check_shape(&output)?;
+        Ok(output)
+    }
+
+    fn check_shape(&self, output: &StreamOutput) -> Result<(), CallFailure> {
         let expected = self.info.arity.outputs;
         if output.values.len() != expected {
             return Err(CallFailure::Malformed(format!(
@@ -133,7 +138,7 @@ impl PluginStream {
                 "a cost stream's output has no cost (set_cost was not called)".into(),
             ));
         }
-        Ok(output)
+        Ok(())
     }
 
     fn check_width(&self, inputs: &[Value]) -> Result<(), StreamError> {
@@ -192,17 +197,17 @@ impl PluginStream {
                 outputs.len()
             ))));
         }
-        outputs
-            .into_iter()
-            .map(|o| self.checked(o).map_err(|f| self.error(f)))
-            .collect()
+        for output in &outputs {
+            self.check_shape(output).map_err(|f| self.error(f))?;
+        }
+        Ok(outputs)
     }
 }
 
 /// Where an instance is in its life. Instantiation is deferred to the first `next`, so a
 /// function call crosses the ABI (and, under a time limit, the thread boundary) once.
 enum InstanceState {
-    Pending(Box<(WireValues, WireContext)>),
+    Pending(WireValues, WireContext),
     Live(InstanceHandle),
     Done,
 }
@@ -216,7 +221,7 @@ struct PluginInstance<'s> {
 /// can give nothing more. Returns the handle if the instance lives on.
 fn step(
     library: &PluginLibrary,
-    index: u32,
+    info: (u32, usize),
     state: InstanceState,
     single_output: bool,
 ) -> (
@@ -226,15 +231,14 @@ fn step(
     let handle = match state {
         InstanceState::Done => return (None, Ok(None)),
         InstanceState::Live(handle) => handle,
-        InstanceState::Pending(pending) => {
-            let (inputs, ctx) = &*pending;
-            match calls::instantiate(library, index, inputs, ctx) {
+        InstanceState::Pending(inputs, ctx) => {
+            match calls::instantiate(library, info.0, &inputs, &ctx) {
                 Ok(handle) => handle,
                 Err(e) => return (None, Err(e)),
             }
         }
     };
-    let result = calls::next(library, &handle);
+    let result = calls::next(library, &handle, info.1);
     if matches!(result, Ok(Some(_))) && !single_output {
         (Some(handle), result)
     } else {
@@ -250,20 +254,27 @@ impl StreamInstance for PluginInstance<'_> {
             return Ok(None);
         }
         let stream = self.stream;
-        let library = Arc::clone(&stream.library);
-        let late = Arc::clone(&stream.library);
-        let index = stream.info.index;
+        let index = (stream.info.index, stream.info.arity.outputs);
         let single = stream.single_output();
-        let outcome = stream.limiter.run(
-            move || step(&library, index, state, single),
-            // An abandoned call that returns after all still owns its instance.
-            move |(handle, _)| {
-                if let Some(handle) = handle {
-                    calls::destroy(&late, handle);
-                }
-            },
-        );
-        let (handle, result) = outcome.map_err(|f| stream.error(f))?;
+        let (handle, result) = if stream.limiter.limit().is_none() {
+            // On the caller's thread: no need to share the library with a worker.
+            step(&stream.library, index, state, single)
+        } else {
+            let library = Arc::clone(&stream.library);
+            let late = Arc::clone(&stream.library);
+            stream
+                .limiter
+                .run(
+                    move || step(&library, index, state, single),
+                    // An abandoned call that returns after all still owns its instance.
+                    move |(handle, _)| {
+                        if let Some(handle) = handle {
+                            calls::destroy(&late, handle);
+                        }
+                    },
+                )
+                .map_err(|f| stream.error(f))?
+        };
         if let Some(handle) = handle {
             self.state = InstanceState::Live(handle);
         }
@@ -316,10 +327,9 @@ impl Stream for PluginStream {
         ctx: &StreamContext<'_>,
     ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
         self.check_width(inputs)?;
-        let pending = Box::new((WireValues::encode(inputs), WireContext::new(ctx)));
         Ok(Box::new(PluginInstance {
             stream: self,
-            state: InstanceState::Pending(pending),
+            state: InstanceState::Pending(WireValues::encode(inputs), WireContext::new(ctx)),
         }))
     }
 

@@ -70,6 +70,7 @@ pub fn instantiate(
     let fns = library.fns();
     let mut handle: *mut c_void = std::ptr::null_mut();
     let raw = inputs.as_slice();
+    let ctx = ctx.raw();
     // SAFETY: the inputs and context are owned by the caller for the whole call; `handle` is
     // a valid out slot.
     let status = unsafe {
@@ -78,7 +79,7 @@ pub fn instantiate(
             stream,
             raw.as_ptr(),
             raw.len(),
-            ctx.raw(),
+            &ctx,
             &mut handle,
         )
     };
@@ -91,13 +92,14 @@ pub fn instantiate(
     }
 }
 
-/// `next` on `handle`: `Ok(None)` when exhausted.
+/// `next` on `handle` (a stream of `outputs` output values): `Ok(None)` when exhausted.
 pub fn next(
     library: &PluginLibrary,
     handle: &InstanceHandle,
+    outputs: usize,
 ) -> Result<Option<StreamOutput>, CallFailure> {
     let fns = library.fns();
-    let mut collector = OutputCollector::for_next();
+    let mut collector = OutputCollector::for_next(outputs);
     let sink = collector.sink();
     // SAFETY: `handle` is live and used by this call only; `sink` points at `collector`,
     // which stays put until the call returns.
@@ -144,6 +146,7 @@ pub fn evaluate_batch(
     let mut collector = OutputCollector::for_batch(tuples, max_outputs);
     let sink = collector.sink();
     let raw = inputs.as_slice();
+    let ctx = ctx.raw();
     // SAFETY: as for `instantiate` and `next`.
     let status = unsafe {
         batch(
@@ -151,7 +154,7 @@ pub fn evaluate_batch(
             stream,
             raw.as_ptr(),
             tuples,
-            ctx.raw(),
+            &ctx,
             max_outputs,
             &sink,
         )

@@ -16,7 +16,7 @@ use super::super::value::{Grasp, GraspKind, Value, ViewpointValue};
 
 /// The wire form of a run of values: their numbers and names in two arenas, and one
 /// [`ImtValue`] per value pointing into them.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct WireValues {
     numbers: Vec<f64>,
     text: String,
@@ -26,6 +26,52 @@ pub struct WireValues {
 // SAFETY: the raw views only point into `numbers` and `text`, which this value owns; moving
 // it to another thread moves their heap storage untouched.
 unsafe impl Send for WireValues {}
+
+/// Buffers of dropped [`WireValues`], kept per thread for the next call to reuse: a stream
+/// call then allocates nothing for its inputs' wire form.
+struct BufferPool(Vec<(Vec<f64>, String, Vec<ImtValue>)>);
+
+/// At most this many spare buffer sets per thread.
+const POOL_SIZE: usize = 8;
+/// Buffers grown past this many bytes are freed rather than kept.
+const POOL_MAX_BYTES: usize = 64 << 10;
+
+thread_local! {
+    static POOL: std::cell::RefCell<BufferPool> = const {
+        std::cell::RefCell::new(BufferPool(Vec::new()))
+    };
+}
+
+impl Drop for WireValues {
+    fn drop(&mut self) {
+        let bytes = self.numbers.capacity() * 8
+            + self.text.capacity()
+            + self.raw.capacity() * std::mem::size_of::<ImtValue>();
+        if bytes > POOL_MAX_BYTES {
+            return;
+        }
+        let mut numbers = std::mem::take(&mut self.numbers);
+        let mut text = std::mem::take(&mut self.text);
+        let mut raw = std::mem::take(&mut self.raw);
+        numbers.clear();
+        text.clear();
+        raw.clear();
+        let _ = POOL.try_with(|pool| {
+            if let Ok(mut pool) = pool.try_borrow_mut() {
+                if pool.0.len() < POOL_SIZE {
+                    pool.0.push((numbers, text, raw));
+                }
+            }
+        });
+    }
+}
+
+fn pooled_buffers() -> (Vec<f64>, String, Vec<ImtValue>) {
+    POOL.try_with(|pool| pool.try_borrow_mut().ok().and_then(|mut p| p.0.pop()))
+        .ok()
+        .flatten()
+        .unwrap_or_default()
+}
 
 /// `[x, y, z, qx, qy, qz, qw]` of a pose.
 pub fn pose_array(p: &Pose) -> [f64; 7] {
@@ -37,42 +83,32 @@ pub fn pose_array(p: &Pose) -> [f64; 7] {
 impl WireValues {
     /// The wire form of `values`, in order.
     pub fn encode<'v>(values: impl IntoIterator<Item = &'v Value>) -> WireValues {
-        let values = values.into_iter();
-        let mut wire = WireValues {
-            raw: Vec::with_capacity(values.size_hint().0),
-            ..WireValues::default()
-        };
-        // Lay out the data first and point at it afterwards: the arenas may still grow.
-        let mut spans = Vec::with_capacity(wire.raw.capacity());
+        let (numbers, text, raw) = pooled_buffers();
+        let mut wire = WireValues { numbers, text, raw };
+        // Lay out the data first and point at it afterwards, as the arenas may still grow:
+        // meanwhile each view holds its offsets in place of its pointers.
         for value in values {
             let start = wire.numbers.len();
             let text_start = wire.text.len();
             let kind = wire.push_numbers(value);
-            spans.push((
+            wire.raw.push(ImtValue {
                 kind,
-                start,
-                wire.numbers.len() - start,
-                text_start,
-                wire.text.len() - text_start,
-            ));
+                reserved: 0,
+                data: std::ptr::without_provenance(start),
+                len: wire.numbers.len() - start,
+                name: ImtStr {
+                    ptr: std::ptr::without_provenance(text_start),
+                    len: wire.text.len() - text_start,
+                },
+            });
         }
         let numbers = wire.numbers.as_ptr();
         let text = wire.text.as_ptr();
-        wire.raw.extend(
-            spans
-                .into_iter()
-                .map(|(kind, start, len, text_start, text_len)| ImtValue {
-                    kind,
-                    reserved: 0,
-                    // SAFETY (of the later reads): offsets lie inside the arenas just built.
-                    data: numbers.wrapping_add(start),
-                    len,
-                    name: ImtStr {
-                        ptr: text.wrapping_add(text_start),
-                        len: text_len,
-                    },
-                }),
-        );
+        for raw in &mut wire.raw {
+            // The offsets lie inside the arenas just built.
+            raw.data = numbers.wrapping_add(raw.data.addr());
+            raw.name.ptr = text.wrapping_add(raw.name.ptr.addr());
+        }
         wire
     }
 

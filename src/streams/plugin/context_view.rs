@@ -12,20 +12,30 @@ use crate::geometry::Shape;
 use super::super::context::StreamContext;
 use super::codec::{WireValues, pose_array};
 
-/// An owned [`ImtContext`] and the arrays and strings it points to.
+/// An owned view of a [`StreamContext`]: the seed, and (unless the context is purely
+/// symbolic) the arrays and strings an [`ImtContext`] points to, boxed so they stay put.
 #[derive(Debug)]
 pub struct WireContext {
-    raw: ImtContext,
-    _text: String,
-    _conf: Vec<f64>,
-    _objects: Vec<ImtSceneObject>,
-    _regions: Vec<ImtRegion>,
-    _fluent_args: Vec<WireValues>,
-    _fluents: Vec<ImtFluent>,
+    seed: u64,
+    parts: Option<Box<ContextParts>>,
 }
 
-// SAFETY: every pointer in `raw` and in the arrays points into heap storage this value owns;
-// moving it to another thread does not move that storage.
+/// Everything but the seed, laid out for the C view.
+#[derive(Debug)]
+struct ContextParts {
+    flags: u32,
+    robot_base: [f64; 7],
+    target: ImtStr,
+    conf: Vec<f64>,
+    objects: Vec<ImtSceneObject>,
+    regions: Vec<ImtRegion>,
+    fluents: Vec<ImtFluent>,
+    _fluent_args: Vec<WireValues>,
+    _text: String,
+}
+
+// SAFETY: every pointer in the parts points into heap storage this value owns; moving it to
+// another thread does not move that storage.
 unsafe impl Send for WireContext {}
 
 /// Where a name sits in the text arena until the arena stops growing.
@@ -73,6 +83,52 @@ fn shape_code(shape: &Shape) -> (u32, [f64; 3]) {
 impl WireContext {
     /// The wire view of `ctx`.
     pub fn new(ctx: &StreamContext<'_>) -> WireContext {
+        let symbolic = ctx.scene.is_none() && ctx.robot.is_none() && ctx.fluents.is_empty();
+        WireContext {
+            seed: ctx.seed,
+            parts: (!symbolic).then(|| Box::new(ContextParts::new(ctx))),
+        }
+    }
+
+    /// The C view, valid while `self` is.
+    pub fn raw(&self) -> ImtContext {
+        let empty = ImtContext {
+            struct_size: std::mem::size_of::<ImtContext>() as u32,
+            flags: 0,
+            seed: self.seed,
+            robot_conf: std::ptr::null(),
+            robot_conf_len: 0,
+            robot_base: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0],
+            objects: std::ptr::null(),
+            objects_len: 0,
+            regions: std::ptr::null(),
+            regions_len: 0,
+            target: ImtStr::EMPTY,
+            fluents: std::ptr::null(),
+            fluents_len: 0,
+        };
+        let Some(p) = &self.parts else {
+            return empty;
+        };
+        ImtContext {
+            flags: p.flags,
+            robot_conf: p.conf.as_ptr(),
+            robot_conf_len: p.conf.len(),
+            robot_base: p.robot_base,
+            objects: p.objects.as_ptr(),
+            objects_len: p.objects.len(),
+            regions: p.regions.as_ptr(),
+            regions_len: p.regions.len(),
+            target: p.target,
+            fluents: p.fluents.as_ptr(),
+            fluents_len: p.fluents.len(),
+            ..empty
+        }
+    }
+}
+
+impl ContextParts {
+    fn new(ctx: &StreamContext<'_>) -> ContextParts {
         let mut text = String::new();
         let mut flags = 0;
         let mut objects = Vec::new();
@@ -131,7 +187,7 @@ impl WireContext {
             .collect();
 
         // The text arena is complete: point into it.
-        let objects: Vec<ImtSceneObject> = objects
+        let objects = objects
             .into_iter()
             .map(|(name, shape, movable, dimensions, pose)| ImtSceneObject {
                 name: name.view(&text),
@@ -141,7 +197,7 @@ impl WireContext {
                 pose,
             })
             .collect();
-        let regions: Vec<ImtRegion> = regions
+        let regions = regions
             .into_iter()
             .map(
                 |(name, surface, pose, half_extents, height_range)| ImtRegion {
@@ -153,7 +209,7 @@ impl WireContext {
                 },
             )
             .collect();
-        let fluents: Vec<ImtFluent> = fluent_names
+        let fluents = fluent_names
             .iter()
             .zip(&fluent_args)
             .map(|(name, args)| ImtFluent {
@@ -162,35 +218,17 @@ impl WireContext {
                 args_len: args.len(),
             })
             .collect();
-        let raw = ImtContext {
-            struct_size: std::mem::size_of::<ImtContext>() as u32,
+        ContextParts {
             flags,
-            seed: ctx.seed,
-            robot_conf: conf.as_ptr(),
-            robot_conf_len: conf.len(),
             robot_base,
-            objects: objects.as_ptr(),
-            objects_len: objects.len(),
-            regions: regions.as_ptr(),
-            regions_len: regions.len(),
             target: target.map_or(ImtStr::EMPTY, |t| t.view(&text)),
-            fluents: fluents.as_ptr(),
-            fluents_len: fluents.len(),
-        };
-        WireContext {
-            raw,
-            _text: text,
-            _conf: conf,
-            _objects: objects,
-            _regions: regions,
+            conf,
+            objects,
+            regions,
+            fluents,
             _fluent_args: fluent_args,
-            _fluents: fluents,
+            _text: text,
         }
-    }
-
-    /// The view, valid while `self` is.
-    pub fn raw(&self) -> &ImtContext {
-        &self.raw
     }
 }
 
@@ -250,9 +288,10 @@ mod tests {
             .with_scene(&scene, &collision)
             .with_fluents(&fluents);
         let wire = WireContext::new(&ctx);
-        assert_eq!(fluent_args(wire.raw(), 0).len(), 2);
+        let raw = wire.raw();
+        assert_eq!(fluent_args(&raw, 0).len(), 2);
         // SAFETY: `wire` is alive for the view's use.
-        let view = unsafe { Context::from_raw(wire.raw()) };
+        let view = unsafe { Context::from_raw(&raw) };
         assert_eq!(view.seed(), 99);
         assert!(view.has_scene());
         assert_eq!(view.robot_conf(), None);

@@ -36,9 +36,12 @@ pub struct OutputCollector {
 }
 
 impl OutputCollector {
-    /// A collector for one `next` call.
-    pub fn for_next() -> OutputCollector {
-        OutputCollector::default()
+    /// A collector for one `next` call of a stream with `outputs` output values.
+    pub fn for_next(outputs: usize) -> OutputCollector {
+        OutputCollector {
+            values: Vec::with_capacity(outputs),
+            ..OutputCollector::default()
+        }
     }
 
     /// A collector for a batch of at most `max_outputs` outputs per tuple.
@@ -210,7 +213,7 @@ mod tests {
 
     #[test]
     fn a_next_call_collects_one_output_and_stops_at_garbage() {
-        let mut c = OutputCollector::for_next();
+        let mut c = OutputCollector::for_next(1);
         let sink = c.sink();
         // SAFETY: `c` outlives the calls and is not moved meanwhile.
         unsafe {
