@@ -12,14 +12,13 @@ mod generate;
 mod plan;
 mod render;
 mod robot;
+mod solve;
 mod streams;
 mod validate;
 
 /// Exit status: success.
-#[allow(dead_code)]
 pub const EXIT_OK: u8 = 0;
 /// Exit status: no plan exists, the plan is invalid, or the task failed.
-#[allow(dead_code)]
 pub const EXIT_FAILED: u8 = 1;
 /// Exit status: the input could not be read or is malformed.
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -50,6 +49,8 @@ enum Command {
     Streams(streams::StreamsArgs),
     /// Write a seeded shelf, tabletop or cluster scene with a hidden target to a folder.
     Generate(generate::GenerateArgs),
+    /// Find and fetch the hidden target: one object-search trial on the simulator.
+    Solve(solve::SolveArgs),
 }
 
 /// Runs the parsed command line.
@@ -63,6 +64,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Bench(args) => bench::run(args),
         Command::Streams(args) => streams::run(args),
         Command::Generate(args) => generate::run(args),
+        Command::Solve(args) => solve::run(args),
     }
 }
 
@@ -79,7 +81,28 @@ pub(crate) fn default_config() -> std::path::PathBuf {
 
 /// The resolver for a run: built-ins, and plugin libraries with the config's time limits.
 pub(crate) fn stream_resolver(
-    _config: &imagine_tamp::config::RunConfig,
+    config: &imagine_tamp::config::RunConfig,
 ) -> Box<dyn imagine_tamp::streams::StreamResolver> {
-    Box::new(imagine_tamp::streams::BuiltinResolver)
+    use imagine_tamp::streams::plugin::{PluginOptions, PluginResolver};
+    // One limit for every plugin call: the longest any binding asks for (10 s by default).
+    let timeout = config
+        .stream_timeouts
+        .values()
+        .copied()
+        .fold(None, |acc: Option<f64>, t| {
+            Some(acc.map_or(t, |a| a.max(t)))
+        })
+        .map_or(
+            std::time::Duration::from_secs(10),
+            std::time::Duration::from_secs_f64,
+        );
+    Box::new(PluginResolver::new(PluginOptions {
+        timeout: Some(timeout),
+        base_dir: config
+            .source
+            .as_ref()
+            .and_then(|p| p.parent())
+            .map(std::path::Path::to_path_buf),
+        ..PluginOptions::default()
+    }))
 }

@@ -9,7 +9,7 @@ pub mod cost_terms;
 pub mod estimate;
 pub mod evaluator;
 pub mod problem;
-mod propagation;
+pub(crate) mod propagation;
 pub mod skeleton;
 
 pub use cost_terms::{

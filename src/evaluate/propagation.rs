@@ -49,6 +49,17 @@ impl Hypothesis {
     }
 }
 
+/// The priced candidate bindings of one action's free parameters.
+#[derive(Clone, Debug)]
+pub(crate) struct RankedCandidates {
+    /// Which cost term prices the action.
+    pub term: CostTerm,
+    /// How many candidates the streams produced (priced or not).
+    pub sampled: usize,
+    /// The priced candidates, cheapest first.
+    pub candidates: Vec<(f64, ValueTable)>,
+}
+
 /// Prices one action in `hypothesis` and advances it past the action.
 pub(crate) struct Stepper<'p, 'a> {
     pub problem: &'p EvaluationProblem<'a>,
@@ -177,6 +188,19 @@ impl<'p, 'a> Stepper<'p, 'a> {
 
     /// Prices `action` in `h` and returns the hypothesis after it.
     pub(crate) fn step(&self, h: &Hypothesis, action: &SkeletonAction, salt: u64) -> Hypothesis {
+        let ranked = self.ranked_candidates(h, action, salt);
+        let best = ranked.candidates.first().cloned();
+        self.advance(h, action, &ranked, best)
+    }
+
+    /// Every candidate binding of `action`'s free parameters in `h` that its cost stream
+    /// (or its constant cost) prices, cheapest first; ties keep the sampling order.
+    pub(crate) fn ranked_candidates(
+        &self,
+        h: &Hypothesis,
+        action: &SkeletonAction,
+        salt: u64,
+    ) -> RankedCandidates {
         let seed = derive_seed(self.problem.seed, salt);
         let ctx = StreamContext::symbolic(self.params, seed)
             .with_scene(&h.scene, &h.world)
@@ -202,8 +226,9 @@ impl<'p, 'a> Stepper<'p, 'a> {
             .actions
             .get(action.id.index())
             .map_or(1.0, |a| a.cost);
-        let mut best: Option<(f64, ValueTable)> = None;
-        for candidate in &candidates {
+        let sampled = candidates.len();
+        let mut priced: Vec<(f64, ValueTable)> = Vec::with_capacity(sampled);
+        for candidate in candidates {
             let cost = match (term, cost_stream) {
                 (Some((_, args)), Some(id)) => {
                     let inputs: Option<Vec<Value>> = args
@@ -212,23 +237,39 @@ impl<'p, 'a> Stepper<'p, 'a> {
                             CostArg::Param(i) => action
                                 .args
                                 .get(*i)
-                                .and_then(|n| self.value_of(n, h, candidate)),
-                            CostArg::Object(o) => self.value_of(o, h, candidate),
+                                .and_then(|n| self.value_of(n, h, &candidate)),
+                            CostArg::Object(o) => self.value_of(o, h, &candidate),
                         })
                         .collect();
                     inputs.and_then(|i| self.problem.streams.cost(id, &i, &ctx).ok())
                 }
                 _ => Some(constant),
             };
-            if let Some(c) = cost
-                && best.as_ref().is_none_or(|(b, _)| c < *b)
-            {
-                best = Some((c, candidate.clone()));
+            if let Some(c) = cost {
+                priced.push((c, candidate));
             }
         }
+        // A stable sort keeps the streams' own best-first order among equal costs.
+        priced.sort_by(|a, b| a.0.total_cmp(&b.0));
+        RankedCandidates {
+            term: kind,
+            sampled,
+            candidates: priced,
+        }
+    }
+
+    /// The hypothesis after `action` with `chosen` (a candidate of `ranked`) bound; `None`
+    /// prices the action at the infeasibility penalty and binds nothing.
+    pub(crate) fn advance(
+        &self,
+        h: &Hypothesis,
+        action: &SkeletonAction,
+        ranked: &RankedCandidates,
+        chosen: Option<(f64, ValueTable)>,
+    ) -> Hypothesis {
         let mut next = h.clone();
-        let feasible = best.is_some();
-        let cost = match best {
+        let feasible = chosen.is_some();
+        let cost = match chosen {
             Some((c, chosen)) => {
                 for p in self.problem.placeholders {
                     if let Some(v) = chosen.get(&p.name) {
@@ -242,9 +283,9 @@ impl<'p, 'a> Stepper<'p, 'a> {
         next.total += cost;
         next.estimates.push(ActionEstimate {
             action: action.pddl(),
-            term: kind,
+            term: ranked.term,
             cost,
-            candidates: candidates.len(),
+            candidates: ranked.sampled,
             feasible,
         });
         if let Some(ground) = self.problem.task.actions.get(action.id.index()) {

@@ -1,0 +1,202 @@
+//! `imagine-tamp solve [CONFIG | DIR] [--method uc|effort|mc] [--semantic none|simulated:ACC|openai]
+//! [--seed S] [--record run.mcap] [--json]`: one object-search trial on the simulator.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use imagine_tamp::config::{ConfigOverride, RunConfig};
+use imagine_tamp::runner::{Narrator, Silent, TrialRecord, TrialSetup, run_trial};
+
+use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, default_config, stream_resolver};
+
+/// Arguments of `solve`.
+#[derive(Debug, clap::Args)]
+pub struct SolveArgs {
+    /// A run config, or a folder written by `generate` (holding `config.toml`). Default: the
+    /// shipped shelf, problems/object-search/shelf.toml.
+    input: Option<PathBuf>,
+    /// Skeleton evaluator: uc (unit cost), effort (effort only) or mc (effort + visibility).
+    #[arg(long, value_name = "METHOD")]
+    method: Option<String>,
+    /// Semantic scorer: none, simulated:ACCURACY (e.g. simulated:0.8) or openai (configure
+    /// its endpoint in the config's [semantic] section).
+    #[arg(long, value_name = "SCORER")]
+    semantic: Option<String>,
+    /// Seed of every random choice.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write a run log (MCAP) viewable in Foxglove.
+    #[arg(long, value_name = "FILE")]
+    record: Option<PathBuf>,
+    /// Print the per-trial record as one JSON object instead of narrating.
+    #[arg(long)]
+    json: bool,
+    /// Override a config value, e.g. `--set planner.k=20`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+struct Stdout;
+
+impl Narrator for Stdout {
+    fn say(&mut self, line: &str) {
+        println!("{line}");
+    }
+}
+
+/// The config file `input` stands for.
+fn config_path(input: Option<PathBuf>) -> Result<PathBuf, String> {
+    let Some(input) = input else {
+        return Ok(default_config());
+    };
+    if input.is_dir() {
+        let config = input.join("config.toml");
+        if config.exists() {
+            return Ok(config);
+        }
+        return Err(format!(
+            "{}: not a folder written by `generate` (no config.toml in it)",
+            input.display()
+        ));
+    }
+    if input.extension().is_some_and(|e| e == "pddl") {
+        return Err(format!(
+            "{}: solve takes a run config (TOML) or a folder written by `generate`; the config names the domain, streams and scene (`plan` solves a PDDL problem symbolically)",
+            input.display()
+        ));
+    }
+    Ok(input)
+}
+
+/// The overrides the flags stand for.
+fn flag_overrides(args: &SolveArgs) -> Result<Vec<ConfigOverride>, String> {
+    let mut overrides = Vec::new();
+    for text in &args.set {
+        overrides.push(
+            ConfigOverride::parse(text)
+                .ok_or_else(|| format!("--set expects KEY=VALUE, got `{text}`"))?,
+        );
+    }
+    let mut push = |key: &str, value: String| {
+        overrides.push(ConfigOverride {
+            key: key.into(),
+            value,
+        });
+    };
+    if let Some(m) = &args.method {
+        push("planner.method", m.clone());
+    }
+    if let Some(s) = args.seed {
+        push("planner.seed", s.to_string());
+    }
+    if let Some(s) = &args.semantic {
+        match s.split_once(':') {
+            Some(("simulated", acc)) => {
+                push("semantic.scorer", "simulated".into());
+                push("semantic.accuracy", acc.into());
+            }
+            Some((other, _)) => {
+                return Err(format!(
+                    "--semantic: unknown scorer `{other}` (expected none, simulated:ACCURACY or openai)"
+                ));
+            }
+            None => push("semantic.scorer", s.clone()),
+        }
+    }
+    Ok(overrides)
+}
+
+/// Runs `solve`.
+pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
+    let bad = |message: String| {
+        eprintln!("error: {message}");
+        Ok(ExitCode::from(EXIT_BAD_INPUT))
+    };
+    let overrides = match flag_overrides(&args) {
+        Ok(o) => o,
+        Err(e) => return bad(e),
+    };
+    let path = match config_path(args.input.clone()) {
+        Ok(p) => p,
+        Err(e) => return bad(e),
+    };
+    let config = match RunConfig::load(&path, &overrides) {
+        Ok(c) => c,
+        Err(e) => return bad(e.to_string()),
+    };
+    let resolver = stream_resolver(&config);
+    let setup = match TrialSetup::from_config(&config, resolver.as_ref()) {
+        Ok(s) => s,
+        Err(e) => return bad(e.to_string()),
+    };
+    let mut exec = match setup.simulator(&config.executor) {
+        Ok(e) => e,
+        Err(e) => return bad(e.to_string()),
+    };
+    if let Some(record) = &args.record {
+        check_record_path(record).map_err(anyhow::Error::msg)?;
+    }
+    if !args.json {
+        println!(
+            "solving {} with {} (seed {})",
+            display(&path),
+            config.planner.method.name(),
+            config.planner.seed
+        );
+    }
+    let mut stdout = Stdout;
+    let mut silent = Silent;
+    let narrator: &mut dyn Narrator = if args.json { &mut silent } else { &mut stdout };
+    let record = match run_trial(&setup, &mut exec, narrator) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(EXIT_FAILED));
+        }
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&record)?);
+    } else {
+        summary(&record);
+    }
+    Ok(ExitCode::from(if record.success {
+        EXIT_OK
+    } else {
+        EXIT_FAILED
+    }))
+}
+
+fn check_record_path(path: &Path) -> Result<(), String> {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() && !p.is_dir() => Err(format!(
+            "--record {}: folder {} does not exist",
+            path.display(),
+            p.display()
+        )),
+        _ => Ok(()),
+    }
+}
+
+fn display(path: &Path) -> String {
+    path.display().to_string()
+}
+
+fn summary(r: &TrialRecord) {
+    println!(
+        "{}: {} after {} replans; {} occluders moved; trajectory {:.2} m; decisions {:.1} ms total (median {:.1} ms); refinement {:.2} s",
+        if r.success { "success" } else { "failure" },
+        r.ended,
+        r.replans,
+        r.occluders_removed,
+        r.trajectory_length_m,
+        r.decision_time_s * 1e3,
+        r.median_decision_time_s * 1e3,
+        r.refinement_time_s
+    );
+    if !r.success && !r.streams_never_succeeded.is_empty() {
+        println!(
+            "streams that never succeeded: {}",
+            r.streams_never_succeeded.join(", ")
+        );
+    }
+}

@@ -1,0 +1,352 @@
+//! Backtracking refinement over each action's priced candidates.
+//!
+//! Refinement walks the skeleton through the hypothetical states the evaluation used: for
+//! each action it draws the candidate bindings of its free parameters (grasps, placements,
+//! viewpoints, IK configurations), tries them cheapest first, and for each one plans the arm
+//! motion from where the previous action left the arm, in the scene the previous actions
+//! left, carrying what the hand holds. The first candidate whose motion exists is kept; when
+//! none of an action's candidates works, the previous action's next candidate is tried (a
+//! single best sample is not enough in practice), within a budget of motion attempts.
+
+use std::time::Instant;
+
+use serde::Serialize;
+use thiserror::Error;
+
+use super::primitive::{ExecutionPrimitive, HOLDING_FLUENT};
+use super::refined_plan::{RefinedAction, RefinedPlan};
+use crate::evaluate::problem::cost_terms;
+use crate::evaluate::propagation::{Hypothesis, RankedCandidates, Stepper};
+use crate::evaluate::{EvaluationProblem, Skeleton, SkeletonAction};
+use crate::geometry::collision::CollisionWorld;
+use crate::robot::JointTrajectory;
+use crate::robot::trajectory::joint_distance;
+use crate::streams::{FluentFact, StreamContext, StreamId, StreamParams, Value};
+
+/// Configurations closer than this (radians, summed over joints) need no motion.
+const SAME_CONF: f64 = 1e-6;
+
+/// Budgets of refinement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefinerConfig {
+    /// Candidates tried per action (cheapest first) before backtracking.
+    pub candidates_per_action: usize,
+    /// Motion plans attempted per skeleton.
+    pub motion_attempts: usize,
+    /// Skeletons tried before refinement gives up.
+    pub max_skeletons: usize,
+    /// The stream that plans arm motions (inputs: two configurations; output: a trajectory).
+    pub motion_stream: String,
+}
+
+impl Default for RefinerConfig {
+    fn default() -> Self {
+        RefinerConfig {
+            candidates_per_action: 4,
+            motion_attempts: 24,
+            max_skeletons: 10,
+            motion_stream: "plan-motion".into(),
+        }
+    }
+}
+
+/// Why no skeleton could be refined.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum RefineError {
+    /// The stream set has no motion planner under the configured name.
+    #[error("no stream `{0}` is bound to plan arm motions (refinement needs one)")]
+    NoMotionStream(String),
+    /// Every skeleton tried failed.
+    #[error("none of the {tried} skeletons tried could be refined ({reasons})")]
+    Exhausted {
+        /// Skeletons tried.
+        tried: usize,
+        /// The first failing action of each, `; `-separated.
+        reasons: String,
+    },
+}
+
+/// What refinement did, for the per-trial record.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct RefinementReport {
+    /// Skeletons tried (1 when the cheapest refined).
+    pub skeletons_tried: usize,
+    /// Candidate bindings tried over all actions.
+    pub candidates_tried: usize,
+    /// Motions planned successfully.
+    pub motions_planned: usize,
+    /// Motions that failed.
+    pub motion_failures: usize,
+    /// Wall time, seconds.
+    pub time_s: f64,
+}
+
+/// Refines skeletons of one evaluation problem.
+pub struct Refiner<'p, 'a> {
+    problem: &'p EvaluationProblem<'a>,
+    params: StreamParams,
+    config: RefinerConfig,
+    motion: StreamId,
+}
+
+/// The state of the walk after a prefix: the hypothesis plus what the hand holds.
+#[derive(Clone)]
+struct Walk {
+    hypothesis: Hypothesis,
+    held: Option<(String, Value)>,
+}
+
+impl<'p, 'a> Refiner<'p, 'a> {
+    /// A refiner pricing candidates with `params` (the evaluator's parameters, so viewpoints
+    /// and grasps are tried in the order the method prefers).
+    pub fn new(
+        problem: &'p EvaluationProblem<'a>,
+        params: StreamParams,
+        config: RefinerConfig,
+    ) -> Result<Self, RefineError> {
+        let motion = problem
+            .streams
+            .id(&config.motion_stream)
+            .ok_or_else(|| RefineError::NoMotionStream(config.motion_stream.clone()))?;
+        Ok(Refiner {
+            problem,
+            params,
+            config,
+            motion,
+        })
+    }
+
+    /// Refines the first of `order` (indices into `skeletons`) that can be refined.
+    pub fn refine_first(
+        &self,
+        skeletons: &[Skeleton],
+        order: &[usize],
+    ) -> (Result<RefinedPlan, RefineError>, RefinementReport) {
+        let start = Instant::now();
+        let mut report = RefinementReport::default();
+        let mut reasons = Vec::new();
+        for &index in order.iter().take(self.config.max_skeletons) {
+            let Some(skeleton) = skeletons.get(index) else {
+                continue;
+            };
+            report.skeletons_tried += 1;
+            match self.refine(skeleton, index, &mut report) {
+                Ok(plan) => {
+                    report.time_s = start.elapsed().as_secs_f64();
+                    return (Ok(plan), report);
+                }
+                Err(reason) => reasons.push(format!("{}: {reason}", skeleton.outline())),
+            }
+        }
+        report.time_s = start.elapsed().as_secs_f64();
+        (
+            Err(RefineError::Exhausted {
+                tried: report.skeletons_tried,
+                reasons: reasons.join("; "),
+            }),
+            report,
+        )
+    }
+
+    /// Refines one skeleton; the error names the action that could not be refined.
+    fn refine(
+        &self,
+        skeleton: &Skeleton,
+        index: usize,
+        report: &mut RefinementReport,
+    ) -> Result<RefinedPlan, String> {
+        let terms = cost_terms(self.problem.domain);
+        let stepper = Stepper::new(self.problem, &self.params, &terms);
+        let root = Walk {
+            hypothesis: Hypothesis::initial(self.problem),
+            held: None,
+        };
+        let mut budget = self.config.motion_attempts;
+        let mut deepest = 0;
+        let mut out = Vec::with_capacity(skeleton.len());
+        if self.walk(
+            &stepper,
+            skeleton,
+            0,
+            &root,
+            &mut budget,
+            &mut deepest,
+            &mut out,
+            report,
+        ) {
+            out.reverse();
+            return Ok(RefinedPlan {
+                skeleton: index,
+                actions: out,
+            });
+        }
+        let failed = skeleton
+            .actions
+            .get(deepest)
+            .map_or_else(|| "?".to_string(), SkeletonAction::pddl);
+        Err(if budget == 0 {
+            format!("motion budget spent at {failed}")
+        } else {
+            format!("no candidate of {failed} has a motion")
+        })
+    }
+
+    /// Depth-first over candidates; pushes the refined actions in reverse on success.
+    #[allow(clippy::too_many_arguments)]
+    fn walk(
+        &self,
+        stepper: &Stepper<'_, 'a>,
+        skeleton: &Skeleton,
+        depth: usize,
+        walk: &Walk,
+        budget: &mut usize,
+        deepest: &mut usize,
+        out: &mut Vec<RefinedAction>,
+        report: &mut RefinementReport,
+    ) -> bool {
+        let Some(action) = skeleton.actions.get(depth) else {
+            return true;
+        };
+        // Execution stops at the first observation or scene change and replans from what it
+        // learns; the actions after it are only estimated, not refined.
+        if out_of_horizon(depth, skeleton, self.problem.task, walk) {
+            return true;
+        }
+        *deepest = (*deepest).max(depth);
+        let salt = 0x5eed_0f4e_f10e_u64 ^ ((depth as u64) << 32) ^ u64::from(action.id.0);
+        let ranked: RankedCandidates = stepper.ranked_candidates(&walk.hypothesis, action, salt);
+        for candidate in ranked
+            .candidates
+            .iter()
+            .take(self.config.candidates_per_action)
+        {
+            if *budget == 0 {
+                return false;
+            }
+            report.candidates_tried += 1;
+            let next = stepper.advance(&walk.hypothesis, action, &ranked, Some(candidate.clone()));
+            let values: Vec<Option<Value>> = action
+                .args
+                .iter()
+                .map(|a| {
+                    next.bindings
+                        .get(a)
+                        .or_else(|| self.problem.values.get(a))
+                        .cloned()
+                })
+                .collect();
+            let Some(ground) = self.problem.task.actions.get(action.id.index()) else {
+                return false;
+            };
+            let primitive = ExecutionPrimitive::of(self.problem.task, ground, &values);
+            let motion =
+                if joint_distance(&walk.hypothesis.robot.conf, &next.robot.conf) > SAME_CONF {
+                    *budget -= 1;
+                    match self.plan_motion(walk, &next.robot.conf) {
+                        Some(t) => {
+                            report.motions_planned += 1;
+                            Some(t)
+                        }
+                        None => {
+                            report.motion_failures += 1;
+                            continue;
+                        }
+                    }
+                } else {
+                    None
+                };
+            let held = match &primitive {
+                ExecutionPrimitive::Grasp { object, grasp } => grasp
+                    .clone()
+                    .map(|g| (object.clone(), Value::Grasp(g)))
+                    .or_else(|| walk.held.clone()),
+                ExecutionPrimitive::Release { .. } => None,
+                _ => walk.held.clone(),
+            };
+            let after = Walk {
+                hypothesis: next,
+                held,
+            };
+            if self.walk(
+                stepper,
+                skeleton,
+                depth + 1,
+                &after,
+                budget,
+                deepest,
+                out,
+                report,
+            ) {
+                out.push(RefinedAction {
+                    pddl: action.pddl(),
+                    schema: action.schema.clone(),
+                    values,
+                    primitive,
+                    motion,
+                    cost: candidate.0,
+                    term: ranked.term,
+                });
+                return true;
+            }
+        }
+        false
+    }
+
+    /// The arm motion from the walk's configuration to `goal` in the walk's scene.
+    fn plan_motion(&self, walk: &Walk, goal: &[f64]) -> Option<JointTrajectory> {
+        let h = &walk.hypothesis;
+        let fluents: Vec<FluentFact> = walk
+            .held
+            .iter()
+            .map(|(object, grasp)| FluentFact {
+                predicate: HOLDING_FLUENT.into(),
+                args: vec![Value::Symbol(object.clone()), grasp.clone()],
+            })
+            .collect();
+        let world: &CollisionWorld = &h.world;
+        let ctx = StreamContext::symbolic(&self.params, self.problem.seed)
+            .with_scene(&h.scene, world)
+            .with_robot(&h.robot)
+            .with_fluents(&fluents);
+        let inputs = [
+            Value::Conf(h.robot.conf.clone()),
+            Value::Conf(goal.to_vec()),
+        ];
+        let outputs = self
+            .problem
+            .streams
+            .call(self.motion, &inputs, &ctx, 1)
+            .ok()?;
+        outputs
+            .into_iter()
+            .next()
+            .and_then(|o| o.values.into_iter().next())
+            .and_then(|v| match v {
+                Value::Trajectory(t) => Some(t),
+                _ => None,
+            })
+    }
+}
+
+/// Whether the action at `depth` lies beyond the refinement horizon: after the first action
+/// that senses or releases something.
+fn out_of_horizon(
+    depth: usize,
+    skeleton: &Skeleton,
+    task: &crate::task::GroundTask,
+    walk: &Walk,
+) -> bool {
+    skeleton.actions.iter().take(depth).any(|a| {
+        task.actions.get(a.id.index()).is_some_and(|g| {
+            let values: Vec<Option<Value>> = a
+                .args
+                .iter()
+                .map(|n| walk.hypothesis.bindings.get(n).cloned())
+                .collect();
+            matches!(
+                ExecutionPrimitive::of(task, g, &values),
+                ExecutionPrimitive::Sense { .. } | ExecutionPrimitive::Release { .. }
+            )
+        })
+    })
+}

@@ -1,0 +1,160 @@
+//! One task-level decision (the paper's Sec. IV-E…H): the iteration's problem, its optimistic
+//! instantiation, the K best skeletons, and their prices under the chosen evaluator. This is
+//! what the decision time measures; refinement and execution come after it.
+
+use std::time::Instant;
+
+use crate::config::{Method, PlannerParams};
+use crate::evaluate::{
+    EvaluationProblem, GeometricEvaluator, Skeleton, SkeletonEstimate, SkeletonEvaluator,
+    UnitCostEvaluator,
+};
+use crate::geometry::Scene;
+use crate::pddl::ast::{Domain, StreamFile};
+use crate::render::Camera;
+use crate::search::{SearchConfig, search};
+use crate::streams::{RobotContext, StreamParams, StreamSet};
+use crate::task::optimistic::{OptimisticOptions, OptimisticProblem, instantiate};
+use crate::task::{GroundTask, ground};
+
+use super::error::RunError;
+use super::occluders::occluders_of_target;
+use super::planning_problem::{PlanningProblem, ProblemState};
+
+/// The fluent of the object-search domain naming where objects rest.
+pub const POSE_FLUENT: &str = "at-pose";
+
+/// Everything one decision reads.
+pub struct DecisionInput<'a> {
+    /// The domain.
+    pub domain: &'a Domain,
+    /// Its streams, all files merged.
+    pub stream_file: &'a StreamFile,
+    /// The bound streams.
+    pub streams: &'a StreamSet,
+    /// The determinized scene (the ghost is its target).
+    pub scene: &'a Scene,
+    /// The robot now.
+    pub robot: &'a RobotContext,
+    /// The planner's parameters.
+    pub params: &'a PlannerParams,
+    /// The streams' parameters (the paper's λs and σ).
+    pub stream_params: &'a StreamParams,
+    /// Whether the target has been detected.
+    pub target_located: bool,
+    /// Cameras from which occluders are judged.
+    pub cameras: &'a [Camera],
+    /// Most objects offered as occluders.
+    pub max_occluders: usize,
+    /// Seed of this decision.
+    pub seed: u64,
+}
+
+/// The outcome of one decision.
+pub struct Decision {
+    /// The iteration's problem.
+    pub problem: PlanningProblem,
+    /// Its optimistic instantiation.
+    pub optimistic: OptimisticProblem,
+    /// The grounded task.
+    pub task: GroundTask,
+    /// The K skeletons, in search order.
+    pub skeletons: Vec<Skeleton>,
+    /// Their prices, same order.
+    pub estimates: Vec<SkeletonEstimate>,
+    /// Skeleton indices best first (feasible before infeasible, then by cost).
+    pub order: Vec<usize>,
+    /// Wall time of the decision, seconds.
+    pub time_s: f64,
+}
+
+impl Decision {
+    /// The evaluation problem of this decision, for refinement.
+    pub fn evaluation_problem<'a>(&'a self, input: &DecisionInput<'a>) -> EvaluationProblem<'a> {
+        EvaluationProblem {
+            domain: input.domain,
+            task: &self.task,
+            placeholders: &self.optimistic.placeholders,
+            streams: input.streams,
+            values: &self.problem.values,
+            scene: input.scene,
+            robot: input.robot,
+            params: input.stream_params,
+            pose_fluent: POSE_FLUENT,
+            samples_per_action: input.params.samples_per_action,
+            seed: input.seed,
+        }
+    }
+}
+
+/// The evaluator of `method`.
+pub fn evaluator(method: Method) -> Box<dyn SkeletonEvaluator> {
+    match method {
+        Method::Uc => Box::new(UnitCostEvaluator),
+        Method::Effort => Box::new(GeometricEvaluator::effort_only()),
+        Method::Mc => Box::new(GeometricEvaluator::effort_and_visibility()),
+    }
+}
+
+/// Makes one decision.
+pub fn decide(input: &DecisionInput<'_>) -> Result<Decision, RunError> {
+    let start = Instant::now();
+    let target = input
+        .scene
+        .target()
+        .map(|t| t.name().to_string())
+        .ok_or_else(|| RunError::NoGhost("<target>".into()))?;
+    let occluders = occluders_of_target(input.scene, input.cameras, input.max_occluders);
+    let problem = PlanningProblem::object_search(
+        input.domain,
+        input.scene,
+        &ProblemState {
+            target: &target,
+            target_located: input.target_located,
+            occluders: &occluders,
+        },
+    )?;
+    let optimistic = instantiate(
+        input.domain,
+        &problem.problem,
+        input.stream_file,
+        &OptimisticOptions::default(),
+    )
+    .map_err(|e| RunError::Problem(e.to_string()))?;
+    let task =
+        ground(input.domain, &optimistic.problem).map_err(|e| RunError::Problem(e.to_string()))?;
+    let skeletons: Vec<Skeleton> = match search(&task, &SearchConfig::top_k(input.params.k.max(1)))
+    {
+        Ok(result) => result
+            .plans
+            .iter()
+            .map(|p| Skeleton::from_plan(p, &task))
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    let mut decision = Decision {
+        problem,
+        optimistic,
+        task,
+        skeletons,
+        estimates: Vec::new(),
+        order: Vec::new(),
+        time_s: 0.0,
+    };
+    let estimates = {
+        let problem = decision.evaluation_problem(input);
+        evaluator(input.params.method).evaluate(&decision.skeletons, &problem)
+    };
+    let mut order: Vec<usize> = (0..estimates.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (ea, eb) = (&estimates[a], &estimates[b]);
+        eb.feasible()
+            .cmp(&ea.feasible())
+            .then(ea.total.total_cmp(&eb.total))
+            .then(a.cmp(&b))
+    });
+    decision.estimates = estimates;
+    decision.order = order;
+    decision.time_s = start.elapsed().as_secs_f64();
+    Ok(decision)
+}

@@ -1,0 +1,17 @@
+//! The loop: observe → update belief → imagine → determinize → decide → refine → execute →
+//! replan, with the per-trial record the experiments aggregate.
+
+pub mod decision;
+pub mod error;
+pub mod imagination;
+pub mod occluders;
+pub mod planning_problem;
+pub mod setup;
+pub mod trial;
+pub mod trial_record;
+
+pub use decision::{Decision, DecisionInput, decide, evaluator};
+pub use error::RunError;
+pub use planning_problem::{PlanningProblem, ProblemState};
+pub use trial::{Narrator, Silent, TrialSetup, run_trial, stream_params};
+pub use trial_record::{IterationRecord, TrialRecord};

@@ -1,0 +1,48 @@
+//! Which known objects could be hiding the ghost target: those in front of it, pixel by
+//! pixel, from the cameras the robot could look through. Only these are offered to the
+//! skeleton search as objects to move, which keeps the search to the choices that matter.
+
+use std::collections::HashMap;
+
+use crate::geometry::{ObjectId, Scene};
+use crate::render::{Camera, PreparedScene};
+
+/// The movable objects of `scene` that cover part of its target from any of `cameras`,
+/// most covering first (ties by name), at most `max`.
+pub fn occluders_of_target(scene: &Scene, cameras: &[Camera], max: usize) -> Vec<String> {
+    let Some(target) = scene.target() else {
+        return Vec::new();
+    };
+    let mut alone = Scene::new("target alone");
+    let Ok(alone_id) = alone.insert(target.clone()) else {
+        return Vec::new();
+    };
+    let (Ok(full), Ok(alone_prepared)) = (PreparedScene::new(scene), PreparedScene::new(&alone))
+    else {
+        return Vec::new();
+    };
+    let mut covered: HashMap<ObjectId, usize> = HashMap::new();
+    for camera in cameras {
+        let seen = full.segment(camera);
+        let target_only = alone_prepared.segment(camera);
+        for (ghost, label) in target_only.labels().zip(seen.labels()) {
+            if ghost == Some(alone_id)
+                && let Some(id) = label
+                && id != target.id()
+            {
+                *covered.entry(id).or_default() += 1;
+            }
+        }
+    }
+    let mut ranked: Vec<(usize, String)> = covered
+        .into_iter()
+        .filter_map(|(id, n)| {
+            scene
+                .object(id)
+                .filter(|o| o.is_movable())
+                .map(|o| (n, o.name().to_string()))
+        })
+        .collect();
+    ranked.sort_by(|a, b| b.0.cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
+    ranked.into_iter().take(max).map(|(_, n)| n).collect()
+}

@@ -1,0 +1,610 @@
+//! The loop (the paper's Fig. 2): observe, update the belief, imagine the scene, put a ghost
+//! target at the most likely particle, decide (K skeletons, priced), refine the cheapest that
+//! refines, execute it until a detection fails or the scene changes, and replan — within a
+//! budget of replans.
+
+use nalgebra::Point3;
+
+use crate::belief::{
+    BeliefConfig, ClusterOption, NoSemantics, OpenAiConfig, OpenAiScorer, ParticleBelief,
+    SemanticAnswer, SemanticQuery, SemanticScorer, SemanticShaping, SensingView, SimulatedScorer,
+    SimulatedTruth, TargetModel,
+};
+use crate::config::{ImaginationKind, PlannerParams, SemanticConfig};
+use crate::exec::{CaptureSource, Executor, Observation};
+use crate::geometry::{ObjectId, Pose, Scene};
+use crate::pddl::ast::{Domain, StreamFile};
+use crate::refine::{ExecutionPrimitive, RefinedPlan, Refiner, RefinerConfig};
+use crate::render::{Camera, RenderFilter};
+use crate::robot::RobotModel;
+use crate::robot::panda::PANDA_TCP_LINK;
+use crate::scenario::ScenarioTruth;
+use crate::streams::{RobotContext, StreamParams, StreamSet, Value};
+
+use super::decision::{Decision, DecisionInput, decide};
+use super::error::RunError;
+use super::imagination::SceneMemory;
+use super::trial_record::{BeliefRecord, IterationRecord, NamedStreamStats, TrialRecord, median};
+use crate::refine::refined_plan::RefinedActionRecord;
+
+/// Most objects offered to the search as occluders in one decision.
+pub const MAX_OCCLUDERS: usize = 4;
+
+/// Everything a trial needs, loaded and checked.
+pub struct TrialSetup {
+    /// The domain.
+    pub domain: Domain,
+    /// All stream files merged.
+    pub stream_file: StreamFile,
+    /// The bound streams.
+    pub streams: StreamSet,
+    /// The true scene the executor starts from (the simulator's; the planner never reads it).
+    pub scene: Scene,
+    /// The scenario's ground truth (for the simulated scorer), when known.
+    pub truth: Option<ScenarioTruth>,
+    /// Planner parameters.
+    pub params: PlannerParams,
+    /// Semantic scorer.
+    pub semantic: SemanticConfig,
+    /// Imagination.
+    pub imagination: ImaginationKind,
+    /// Refinement budgets.
+    pub refiner: RefinerConfig,
+}
+
+/// A line of narration, as it happens.
+pub trait Narrator {
+    /// Says `line`.
+    fn say(&mut self, line: &str);
+}
+
+/// Narration that goes nowhere.
+pub struct Silent;
+
+impl Narrator for Silent {
+    fn say(&mut self, _line: &str) {}
+}
+
+/// The stream parameters of `params`.
+pub fn stream_params(params: &PlannerParams) -> StreamParams {
+    StreamParams {
+        lambda_vis: params.lambda_vis,
+        lambda_effort: params.lambda_effort,
+        sigma_pix: params.sigma_pix,
+        d_max: params.d_max,
+        ..StreamParams::default()
+    }
+}
+
+/// The scorer of `config` for this trial (the simulated one needs the ground truth).
+pub fn semantic_scorer(
+    config: &SemanticConfig,
+    truth: Option<&SimulatedTruth>,
+    seed: u64,
+) -> Result<Box<dyn SemanticScorer>, RunError> {
+    match config {
+        SemanticConfig::None => Ok(Box::new(NoSemantics)),
+        SemanticConfig::Simulated { accuracy } => {
+            let truth = truth.cloned().ok_or_else(|| {
+                RunError::Setup(
+                    "semantic.scorer = \"simulated\" needs to know which occluder hides the target, and this scene does not say"
+                        .into(),
+                )
+            })?;
+            Ok(Box::new(
+                SimulatedScorer::new(truth, *accuracy, seed)
+                    .map_err(|e| RunError::Setup(format!("semantic.accuracy: {e}")))?,
+            ))
+        }
+        SemanticConfig::OpenAi {
+            endpoint,
+            model,
+            api_key_env,
+            timeout_s,
+            retries,
+        } => {
+            let api_key = api_key_env.as_ref().and_then(|v| std::env::var(v).ok());
+            let config = OpenAiConfig {
+                base_url: endpoint.clone(),
+                model: model.clone(),
+                api_key,
+                timeout: std::time::Duration::from_secs_f64(*timeout_s),
+                retries: u32::try_from(*retries).unwrap_or(u32::MAX),
+                ..OpenAiConfig::default()
+            };
+            Ok(Box::new(
+                OpenAiScorer::new(config).map_err(|e| RunError::Setup(format!("semantic: {e}")))?,
+            ))
+        }
+    }
+}
+
+/// What the simulated scorer should answer: the scenario's truth, or else the object that
+/// covers most of the target from the first camera in the true scene.
+pub fn simulated_truth(
+    truth: Option<&ScenarioTruth>,
+    scene: &Scene,
+    camera: &Camera,
+) -> Option<SimulatedTruth> {
+    if let Some(t) = truth {
+        if let Some(c) = &t.true_cluster {
+            return Some(SimulatedTruth::Cluster(c.clone()));
+        }
+        return Some(SimulatedTruth::Occluder(t.hiding_occluder.clone()));
+    }
+    super::occluders::occluders_of_target(scene, std::slice::from_ref(camera), 1)
+        .into_iter()
+        .next()
+        .map(SimulatedTruth::Occluder)
+}
+
+/// The state of one trial.
+struct Trial<'s> {
+    setup: &'s TrialSetup,
+    exec: &'s mut dyn Executor,
+    narrator: &'s mut dyn Narrator,
+    model: RobotModel,
+    target: TargetModel,
+    memory: SceneMemory,
+    belief: ParticleBelief,
+    stream_params: StreamParams,
+    located: Option<Pose>,
+    held: Option<String>,
+    last_camera: Option<Camera>,
+    focus: Option<Point3<f64>>,
+    trajectory_length: f64,
+    occluders_removed: usize,
+    detections: usize,
+}
+
+/// Runs one trial on `exec`, whose scene is `setup.scene`.
+pub fn run_trial(
+    setup: &TrialSetup,
+    exec: &mut dyn Executor,
+    narrator: &mut dyn Narrator,
+) -> Result<TrialRecord, RunError> {
+    let params = &setup.params;
+    let target = TargetModel::from_scene(&setup.scene)?;
+    let memory = SceneMemory::new(&setup.scene, setup.imagination);
+    let belief_config = BeliefConfig {
+        num_particles: params.particles,
+        ..BeliefConfig::default()
+    };
+    let belief = ParticleBelief::new(memory.scene(), target.clone(), belief_config, params.seed)?;
+    setup.streams.reset_stats();
+    let mut trial = Trial {
+        setup,
+        exec,
+        narrator,
+        model: RobotModel::panda(),
+        target,
+        memory,
+        belief,
+        stream_params: stream_params(params),
+        located: None,
+        held: None,
+        last_camera: None,
+        focus: None,
+        trajectory_length: 0.0,
+        occluders_removed: 0,
+        detections: 0,
+    };
+    trial.run()
+}
+
+impl Trial<'_> {
+    fn run(&mut self) -> Result<TrialRecord, RunError> {
+        let params = self.setup.params.clone();
+        let tcp = self.exec.robot_state()?.tcp;
+        self.focus = Some(Point3::from(tcp.translation.vector));
+        // The first look, from wherever the camera points at the start.
+        let first = self.exec.capture(&CaptureSource::Mounted)?;
+        let scorer_truth = simulated_truth(
+            self.setup.truth.as_ref(),
+            &self
+                .exec
+                .scene_snapshot()
+                .unwrap_or_else(|_| self.setup.scene.clone()),
+            &first.camera,
+        );
+        let mut scorer = semantic_scorer(
+            &self.setup.semantic,
+            scorer_truth.as_ref(),
+            crate::robot::derive_seed(params.seed, 0x5e3a),
+        )?;
+        let semantic_name = scorer.name();
+        let first_outcome = self.observe(&first, Some(scorer.as_mut()))?;
+        self.narrator.say(&format!("start: {first_outcome}"));
+
+        let mut iterations = Vec::new();
+        let mut decision_times = Vec::new();
+        let mut ended = String::from("replan budget spent");
+        for iteration in 0..=params.replan_budget {
+            if self.held.as_deref() == Some(self.target.name()) {
+                ended = "target grasped".into();
+                break;
+            }
+            let record = self.iterate(iteration)?;
+            decision_times.push(record.decision_time_s);
+            let stop = record.chosen.is_none();
+            iterations.push(record);
+            if stop {
+                ended = "no skeleton could be refined".into();
+                break;
+            }
+        }
+        let grasped = self.held.as_deref() == Some(self.target.name());
+        if grasped {
+            ended = "target grasped".into();
+        }
+        let refinement_time_s = iterations.iter().map(|i| i.refinement.time_s).sum();
+        let skeletons_considered = iterations.iter().map(|i| i.skeletons_considered).sum();
+        let skeletons_tried = iterations
+            .iter()
+            .map(|i| i.refinement.skeletons_tried)
+            .sum();
+        let candidates_tried = iterations
+            .iter()
+            .map(|i| i.refinement.candidates_tried)
+            .sum();
+        Ok(TrialRecord {
+            method: params.method.name().to_string(),
+            semantic: semantic_name,
+            seed: params.seed,
+            success: grasped,
+            detected: self.located.is_some() || grasped,
+            grasped,
+            replans: iterations.len().saturating_sub(1),
+            occluders_removed: self.occluders_removed,
+            trajectory_length_m: self.trajectory_length,
+            decision_time_s: decision_times.iter().sum(),
+            median_decision_time_s: median(&decision_times),
+            refinement_time_s,
+            skeletons_considered,
+            skeletons_tried,
+            candidates_tried,
+            detections: self.detections,
+            ended,
+            iterations,
+            streams: self
+                .setup
+                .streams
+                .stats()
+                .into_iter()
+                .map(|(name, stats)| NamedStreamStats { name, stats })
+                .collect(),
+            streams_never_succeeded: self.setup.streams.never_succeeded(),
+        })
+    }
+
+    /// Folds an observation into the belief and the scene memory; returns a narration.
+    fn observe(
+        &mut self,
+        observation: &Observation,
+        scorer: Option<&mut dyn SemanticScorer>,
+    ) -> Result<String, RunError> {
+        self.detections += 1;
+        self.last_camera = Some(observation.camera.clone());
+        self.memory.observe(observation, self.exec)?;
+        if let Some(pose) = observation.detected {
+            self.belief.observe_detection(pose);
+            self.located = Some(pose);
+            return Ok(format!(
+                "target seen at ({:.3}, {:.3}, {:.3})",
+                pose.translation.x, pose.translation.y, pose.translation.z
+            ));
+        }
+        let view = SensingView::new(self.memory.scene(), observation.camera.clone())?;
+        let mut shaping = None;
+        let mut said = String::from("target not seen");
+        if let Some(scorer) = scorer {
+            match self.semantic_shaping(scorer, observation) {
+                Ok(Some(s)) => shaping = Some(s),
+                Ok(None) => {}
+                Err(e) => said.push_str(&format!(" (semantic scorer skipped: {e})")),
+            }
+        }
+        let report = self
+            .belief
+            .update(&view, self.setup.params.p_det, shaping.as_ref())?;
+        said.push_str(&format!(
+            "; belief: {} particles visible, ESS {:.0}{}",
+            report.visible_particles,
+            report.ess,
+            if report.semantic_applied {
+                ", shaped by the semantic scorer"
+            } else {
+                ""
+            }
+        ));
+        Ok(said)
+    }
+
+    fn semantic_shaping(
+        &mut self,
+        scorer: &mut dyn SemanticScorer,
+        observation: &Observation,
+    ) -> Result<Option<SemanticShaping>, RunError> {
+        let truth = self.exec.scene_snapshot()?;
+        let clusters: Vec<ClusterOption> = self
+            .setup
+            .truth
+            .as_ref()
+            .map(|t| {
+                t.clusters
+                    .iter()
+                    .map(|c| ClusterOption {
+                        name: c.name.clone(),
+                        members: c.members.clone(),
+                    })
+                    .collect()
+            })
+            .unwrap_or_default();
+        // The strict check: the real image must not show a single target pixel.
+        let query = SemanticQuery::from_scene(
+            &truth,
+            &observation.camera,
+            &RenderFilter::all(),
+            &self.target,
+            clusters,
+        )?;
+        let answer = scorer.score(&query)?;
+        if let SemanticAnswer::Abstain { reason } = &answer {
+            if !matches!(self.setup.semantic, SemanticConfig::None) {
+                self.narrator.say(&format!(
+                    "semantic scorer {} abstained: {reason}",
+                    scorer.name()
+                ));
+            }
+            return Ok(None);
+        }
+        self.narrator
+            .say(&format!("semantic scorer {}: {answer:?}", scorer.name()));
+        Ok(Some(SemanticShaping::new(
+            &answer,
+            self.setup.params.lambda_sem,
+        )?))
+    }
+
+    /// One planning iteration.
+    fn iterate(&mut self, iteration: usize) -> Result<IterationRecord, RunError> {
+        let setup = self.setup;
+        let params = &setup.params;
+        let stream_params = self.stream_params.clone();
+        let state = self.exec.robot_state()?;
+        let tcp = self
+            .model
+            .require_link(PANDA_TCP_LINK)
+            .map_err(|e| RunError::Setup(e.to_string()))?;
+        let robot = RobotContext::new(self.model.clone(), tcp, state.base, state.joints.clone())
+            .map_err(|e| RunError::Setup(e.to_string()))?;
+        let (ghost_scene, ghost_pose) = self.determinize()?;
+        let summary = self.belief.summary();
+        let cameras = self.judging_cameras(&ghost_scene, &ghost_pose, &stream_params);
+        let seed = crate::robot::derive_seed(params.seed, 1 + iteration as u64);
+        let input = DecisionInput {
+            domain: &setup.domain,
+            stream_file: &setup.stream_file,
+            streams: &setup.streams,
+            scene: &ghost_scene,
+            robot: &robot,
+            params,
+            stream_params: &stream_params,
+            target_located: self.located.is_some(),
+            cameras: &cameras,
+            max_occluders: MAX_OCCLUDERS,
+            seed,
+        };
+        let decision = decide(&input)?;
+        let mut record = IterationRecord {
+            iteration,
+            belief: BeliefRecord::from(&summary),
+            ghost: [
+                ghost_pose.translation.x,
+                ghost_pose.translation.y,
+                ghost_pose.translation.z,
+            ],
+            occluders: decision.problem.occluders.clone(),
+            skeletons_considered: decision.skeletons.len(),
+            chosen: None,
+            estimated_cost: None,
+            cost_terms: Vec::new(),
+            executed: Vec::new(),
+            decision_time_s: decision.time_s,
+            refinement: Default::default(),
+            outcome: String::new(),
+        };
+        self.narrator.say(&format!(
+            "iteration {iteration}: belief {summary}; ghost at ({:.2}, {:.2}, {:.2}); {} skeletons in {:.1} ms",
+            ghost_pose.translation.x,
+            ghost_pose.translation.y,
+            ghost_pose.translation.z,
+            decision.skeletons.len(),
+            decision.time_s * 1e3
+        ));
+        for &i in decision.order.iter().take(3) {
+            if let (Some(s), Some(e)) = (decision.skeletons.get(i), decision.estimates.get(i)) {
+                let terms: Vec<String> =
+                    e.actions.iter().map(|a| format!("{:.3}", a.cost)).collect();
+                self.narrator.say(&format!(
+                    "  {:>7.3}  {}  [{}]",
+                    e.total,
+                    s.outline(),
+                    terms.join(" + ")
+                ));
+            }
+        }
+        let plan = self.refine(&decision, &input, &mut record)?;
+        let Some(plan) = plan else {
+            record.outcome = "refinement failed".into();
+            self.narrator.say("  no skeleton could be refined");
+            return Ok(record);
+        };
+        record.outcome = self.execute(&plan, &mut record)?;
+        self.narrator.say(&format!("  -> {}", record.outcome));
+        Ok(record)
+    }
+
+    /// The planning scene with a ghost target at the most likely particle (or the detection).
+    fn determinize(&self) -> Result<(Scene, Pose), RunError> {
+        let pose = match (self.located, self.belief.most_likely()) {
+            (Some(p), _) => p,
+            (None, Some((particle, _))) => *particle.pose(),
+            (None, None) => return Err(RunError::NoGhost(self.target.name().into())),
+        };
+        let mut scene = self.memory.scene().clone();
+        if let Some(held) = &self.held
+            && let Some(id) = scene.find(held).map(|o| o.id())
+        {
+            // What the hand holds is not on the shelf; the plan starts with it in hand.
+            scene.remove(id);
+        }
+        let ghost = crate::geometry::SceneObject::new(
+            self.target.name(),
+            self.target.shape().clone(),
+            pose,
+        )
+        .with_colour(self.target.colour());
+        let id = scene
+            .insert(ghost)
+            .map_err(|e| RunError::Imagine(e.to_string()))?;
+        scene
+            .set_target(Some(id))
+            .map_err(|e| RunError::Imagine(e.to_string()))?;
+        Ok((scene, pose))
+    }
+
+    fn refine(
+        &mut self,
+        decision: &Decision,
+        input: &DecisionInput<'_>,
+        record: &mut IterationRecord,
+    ) -> Result<Option<RefinedPlan>, RunError> {
+        let problem = decision.evaluation_problem(input);
+        let mut params = self.stream_params.clone();
+        if self.setup.params.method == crate::config::Method::Effort {
+            params.lambda_vis = 0.0;
+        }
+        let refiner = match Refiner::new(&problem, params, self.setup.refiner.clone()) {
+            Ok(r) => r,
+            Err(e) => return Err(RunError::Setup(e.to_string())),
+        };
+        let (result, report) = refiner.refine_first(&decision.skeletons, &decision.order);
+        record.refinement = report;
+        match result {
+            Ok(plan) => {
+                if let Some(e) = decision.estimates.get(plan.skeleton) {
+                    record.estimated_cost = Some(e.total);
+                    record.cost_terms = e.actions.clone();
+                }
+                record.chosen = Some(plan.outline());
+                self.narrator.say(&format!(
+                    "  refined {} (skeleton #{}, {} tried, {:.0} ms)",
+                    plan.outline(),
+                    plan.skeleton + 1,
+                    record.refinement.skeletons_tried,
+                    record.refinement.time_s * 1e3
+                ));
+                Ok(Some(plan))
+            }
+            Err(e) => {
+                self.narrator.say(&format!("  {e}"));
+                Ok(None)
+            }
+        }
+    }
+
+    /// Executes `plan` until a detection ends the iteration or the scene changes.
+    fn execute(
+        &mut self,
+        plan: &RefinedPlan,
+        record: &mut IterationRecord,
+    ) -> Result<String, RunError> {
+        for action in &plan.actions {
+            let snapshot = self.exec.scene_snapshot().ok();
+            let id_of = |name: &str| -> Option<ObjectId> {
+                snapshot.as_ref().and_then(|s| s.find(name)).map(|o| o.id())
+            };
+            let contacts: Vec<ObjectId> = match &action.primitive {
+                ExecutionPrimitive::Grasp { object, .. }
+                | ExecutionPrimitive::Release { object } => id_of(object).into_iter().collect(),
+                _ => Vec::new(),
+            };
+            if let Some(motion) = &action.motion
+                && let Err(e) = self.exec.execute_trajectory(motion, &contacts)
+            {
+                record.executed.push(RefinedActionRecord::from(action));
+                return Ok(format!("motion of {} refused: {e}", action.pddl));
+            }
+            record.executed.push(RefinedActionRecord::from(action));
+            match &action.primitive {
+                ExecutionPrimitive::Sense { viewpoint, .. } => {
+                    self.travel_to(Point3::from(viewpoint.viewpoint.eye.coords));
+                    let observation = self.exec.capture(&CaptureSource::Mounted)?;
+                    let said = self.observe(&observation, None)?;
+                    return Ok(format!("{}: {said}", action.pddl));
+                }
+                ExecutionPrimitive::Grasp { object, .. } => {
+                    if let Some(o) = snapshot.as_ref().and_then(|s| s.find(object)) {
+                        self.travel_to(o.aabb().center());
+                    }
+                    let Some(id) = id_of(object) else {
+                        return Ok(format!("{}: no object {object} to grasp", action.pddl));
+                    };
+                    if let Err(e) = self.exec.grasp(id) {
+                        return Ok(format!("{}: grasp failed: {e}", action.pddl));
+                    }
+                    self.held = Some(object.clone());
+                    if object == self.target.name() {
+                        return Ok(format!("{}: target grasped", action.pddl));
+                    }
+                }
+                ExecutionPrimitive::Release { object } => {
+                    if let Err(e) = self.exec.release() {
+                        return Ok(format!("{}: release failed: {e}", action.pddl));
+                    }
+                    self.held = None;
+                    self.occluders_removed += 1;
+                    let placed = action.values.iter().flatten().find_map(|v| match v {
+                        Value::Pose(p) => Some(*p),
+                        _ => None,
+                    });
+                    if let Some(p) = placed {
+                        self.travel_to(Point3::from(p.translation.vector));
+                    }
+                    self.memory.moved(object, self.exec)?;
+                    // The scene changed: replan with the occluder out of the way.
+                    return Ok(format!("{}: {object} moved out of the way", action.pddl));
+                }
+                ExecutionPrimitive::Move => {}
+            }
+        }
+        Ok("plan executed".into())
+    }
+
+    /// The cameras occluders are judged from: the last one looked through and every fourth
+    /// candidate viewpoint around the ghost.
+    fn judging_cameras(&self, scene: &Scene, ghost: &Pose, params: &StreamParams) -> Vec<Camera> {
+        let mut cameras: Vec<Camera> = self.last_camera.iter().cloned().collect();
+        let centre = self.target.center_at(ghost);
+        if let Ok((_, views)) =
+            crate::render::viewpoints::scene_viewpoints(scene, &centre, &params.viewpoints)
+        {
+            cameras.extend(
+                views
+                    .iter()
+                    .step_by(4)
+                    .filter_map(|v| v.camera(params.render_size, params.render_size).ok()),
+            );
+        }
+        cameras
+    }
+
+    /// Adds the planar distance from the last focus point to `p`.
+    fn travel_to(&mut self, p: Point3<f64>) {
+        if let Some(f) = self.focus {
+            self.trajectory_length += ((p.x - f.x).powi(2) + (p.y - f.y).powi(2)).sqrt();
+        }
+        self.focus = Some(p);
+    }
+}

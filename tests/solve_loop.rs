@@ -1,0 +1,249 @@
+//! The object-search loop end to end: the iteration's problem, one seeded trial per method
+//! (reproducible, bounded by its budget), and `solve` as a user runs it.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test helpers outside #[test] functions
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use imagine_tamp::config::{ConfigOverride, RunConfig};
+use imagine_tamp::geometry::{Scene, SceneObject};
+use imagine_tamp::pddl::{lower_domain, read_source};
+use imagine_tamp::render::Viewpoint;
+use imagine_tamp::runner::occluders::occluders_of_target;
+use imagine_tamp::runner::{
+    PlanningProblem, ProblemState, Silent, TrialRecord, TrialSetup, run_trial,
+};
+use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
+use imagine_tamp::streams::BuiltinResolver;
+use nalgebra::{Point3, Vector3};
+
+const BIN: &str = env!("CARGO_BIN_EXE_imagine-tamp");
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(tag: &str) -> TempDir {
+        let path =
+            std::env::temp_dir().join(format!("imagine-tamp-solve-{tag}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&path);
+        TempDir(path)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn path(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// A generated shelf scenario written to `dir`.
+fn scenario(dir: &Path, occluders: usize, seed: u64) -> PathBuf {
+    let spec = ScenarioSpec::new(ScenarioKind::Shelf, occluders, seed).unwrap();
+    generate(&spec).unwrap().write_to(dir, true).unwrap();
+    dir.join("config.toml")
+}
+
+fn trial(config: &Path, method: &str, budget: usize) -> TrialRecord {
+    let overrides = [
+        ConfigOverride {
+            key: "planner.method".into(),
+            value: method.into(),
+        },
+        ConfigOverride {
+            key: "planner.replan_budget".into(),
+            value: budget.to_string(),
+        },
+    ];
+    let config = RunConfig::load(config, &overrides).unwrap();
+    let setup = TrialSetup::from_config(&config, &BuiltinResolver).unwrap();
+    let mut exec = setup.simulator(&config.executor).unwrap();
+    run_trial(&setup, &mut exec, &mut Silent).unwrap()
+}
+
+/// What must not change between two runs with the same seed (times may).
+fn outline(r: &TrialRecord) -> Vec<String> {
+    let mut out = vec![format!(
+        "{} {} {} {} {:.9}",
+        r.success, r.detected, r.replans, r.occluders_removed, r.trajectory_length_m
+    )];
+    for i in &r.iterations {
+        out.push(format!(
+            "{:?} {:?} {:?} {}",
+            i.chosen, i.estimated_cost, i.occluders, i.outcome
+        ));
+    }
+    out
+}
+
+#[test]
+fn the_iteration_problem_offers_the_objects_hiding_the_ghost_as_occluders() {
+    let mut scene = Scene::load(&path("problems/shelf/scene.toml")).unwrap();
+    let target = scene.target().unwrap().clone();
+    scene.remove(target.id());
+    let ghost = SceneObject::new(target.name(), target.shape().clone(), *target.pose());
+    let id = scene.insert(ghost).unwrap();
+    scene.set_target(Some(id)).unwrap();
+    // Looking at the can from the robot's side: the cereal box stands in front of it.
+    let centre = target.aabb().center();
+    let eye = Point3::new(0.2, centre.y, centre.z + 0.05);
+    let camera = Viewpoint::aimed(eye, centre, &Vector3::z(), &Vector3::x())
+        .unwrap()
+        .camera(64, 64)
+        .unwrap();
+    let occluders = occluders_of_target(&scene, &[camera], 4);
+    assert_eq!(
+        occluders.first().map(String::as_str),
+        Some("cereal_box"),
+        "{occluders:?}"
+    );
+    assert!(!occluders.iter().any(|o| o == target.name()));
+
+    let (domain, _) =
+        lower_domain(&read_source(&path("domains/object-search/domain.pddl")).unwrap()).unwrap();
+    let problem = PlanningProblem::object_search(
+        &domain,
+        &scene,
+        &ProblemState {
+            target: target.name(),
+            target_located: false,
+            occluders: &occluders,
+        },
+    )
+    .unwrap();
+    assert!(
+        problem.text.contains("(occluder cereal_box)"),
+        "{}",
+        problem.text
+    );
+    assert!(problem.text.contains("(target soup_can)"));
+    assert!(!problem.text.contains("(located soup_can)"));
+    assert!(problem.text.contains("(located cereal_box)"));
+    assert!(problem.values.get("p-soup_can").is_some());
+    assert_eq!(
+        problem.problem.objects.len(),
+        scene.movable_objects().count() * 2 + scene.regions().len()
+    );
+}
+
+#[test]
+fn one_seeded_trial_per_method_is_reproducible_and_within_its_budget() {
+    let dir = TempDir::new("methods");
+    let config = scenario(&dir.0, 6, 2);
+    for method in ["uc", "effort", "mc"] {
+        let first = trial(&config, method, 4);
+        let again = trial(&config, method, 4);
+        assert_eq!(outline(&first), outline(&again), "{method}");
+        assert_eq!(first.method, method);
+        assert!(
+            first.iterations.len() <= 5,
+            "{method}: {}",
+            first.iterations.len()
+        );
+        assert_eq!(first.replans, first.iterations.len().saturating_sub(1));
+        assert!(!first.iterations.is_empty());
+        // Every iteration decided on skeletons of the object-search domain.
+        for i in &first.iterations {
+            assert!(i.skeletons_considered >= 1, "{method}: {i:?}");
+            assert!(i.decision_time_s > 0.0);
+        }
+        if first.success {
+            assert!(first.detected && first.grasped, "{method}");
+        }
+        // Moving an occluder is counted and shows in the narration of that iteration.
+        let moved = first
+            .iterations
+            .iter()
+            .filter(|i| i.outcome.contains("moved out of the way"))
+            .count();
+        assert_eq!(moved, first.occluders_removed, "{method}");
+    }
+}
+
+#[test]
+fn solve_json_prints_the_per_trial_record() {
+    let dir = TempDir::new("json");
+    scenario(&dir.0, 5, 1);
+    let out = Command::new(BIN)
+        .args([
+            "solve",
+            "--json",
+            "--set",
+            "planner.replan_budget=2",
+            "--method",
+            "mc",
+            "--seed",
+            "4",
+        ])
+        .arg(&dir.0)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let record: serde_json::Value = serde_json::from_str(&text)
+        .unwrap_or_else(|e| panic!("{e}: {text} {}", String::from_utf8_lossy(&out.stderr)));
+    for key in [
+        "success",
+        "replans",
+        "occluders_removed",
+        "trajectory_length_m",
+        "decision_time_s",
+        "iterations",
+        "streams",
+    ] {
+        assert!(record.get(key).is_some(), "missing {key}: {text}");
+    }
+    assert_eq!(record["method"], "mc");
+    assert_eq!(record["seed"], 4);
+    let success = record["success"].as_bool().unwrap();
+    assert_eq!(out.status.code(), Some(if success { 0 } else { 1 }));
+}
+
+#[test]
+fn solve_refuses_bad_input_with_exit_code_2() {
+    let dir = TempDir::new("bad");
+    std::fs::create_dir_all(&dir.0).unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec![
+                "solve".into(),
+                dir.0.join("missing.toml").display().to_string(),
+            ],
+            "missing.toml",
+        ),
+        (
+            vec![
+                "solve".into(),
+                path("problems/object-search/shelf-hidden-soup.pddl")
+                    .display()
+                    .to_string(),
+            ],
+            "run config",
+        ),
+        (
+            vec!["solve".into(), dir.0.display().to_string()],
+            "no config.toml",
+        ),
+        (
+            vec!["solve".into(), "--semantic".into(), "psychic:1".into()],
+            "unknown scorer `psychic`",
+        ),
+        (
+            vec!["solve".into(), "--method".into(), "fastest".into()],
+            "planner.method",
+        ),
+        (
+            vec!["solve".into(), "--set".into(), "planner.k=-3".into()],
+            "planner.k",
+        ),
+    ];
+    for (args, expected) in cases {
+        let out = Command::new(BIN).args(&args).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(expected), "{args:?}: {err}");
+    }
+}
