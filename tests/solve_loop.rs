@@ -112,6 +112,7 @@ fn the_iteration_problem_offers_the_objects_hiding_the_ghost_as_occluders() {
             target: target.name(),
             target_located: false,
             occluders: &occluders,
+            held: None,
         },
     )
     .unwrap();

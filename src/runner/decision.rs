@@ -42,6 +42,8 @@ pub struct DecisionInput<'a> {
     pub stream_params: &'a StreamParams,
     /// Whether the target has been detected.
     pub target_located: bool,
+    /// What the hand holds, with its grasp.
+    pub held: Option<(&'a str, crate::streams::Grasp)>,
     /// Cameras from which occluders are judged.
     pub cameras: &'a [Camera],
     /// Most objects offered as occluders.
@@ -112,6 +114,7 @@ pub fn decide(input: &DecisionInput<'_>) -> Result<Decision, RunError> {
             target: &target,
             target_located: input.target_located,
             occluders: &occluders,
+            held: input.held.clone(),
         },
     )?;
     let optimistic = instantiate(

@@ -8,7 +8,7 @@ use crate::geometry::Scene;
 use crate::pddl::ast::{Domain, Problem};
 use crate::pddl::source::SourceFile;
 use crate::pddl::{check_problem, lower_problem};
-use crate::streams::{Value, ValueTable};
+use crate::streams::{Grasp, Value, ValueTable};
 
 use super::error::RunError;
 
@@ -34,6 +34,13 @@ pub struct ProblemState<'s> {
     pub target_located: bool,
     /// The objects that may be moved out of the way, most occluding first.
     pub occluders: &'s [String],
+    /// What the hand holds, with its grasp (the object is not in the scene then).
+    pub held: Option<(&'s str, Grasp)>,
+}
+
+/// The grasp object naming how `object` is held.
+pub fn grasp_object(object: &str) -> String {
+    format!("g-{object}")
 }
 
 /// The pose object naming where `object` rests now.
@@ -68,7 +75,26 @@ impl PlanningProblem {
                 writeln!(init, "    (located {name})").ok();
             }
         }
-        if !objects.contains(&state.target) {
+        let mut hand = String::from("    (hand-empty)\n");
+        let mut extra_objects = Vec::new();
+        if let Some((held, grasp)) = &state.held {
+            check_name(held)?;
+            let g = grasp_object(held);
+            hand = format!("    (holding {held} {g}) (held {held}) (grasp {held} {g})\n");
+            if *held != state.target {
+                writeln!(
+                    init,
+                    "    (located {held}) (occluder {held}) (pickable {held})"
+                )
+                .ok();
+            }
+            values.insert(g.clone(), Value::Grasp(grasp.clone()));
+            extra_objects.push(held.to_string());
+            extra_objects.push(g);
+        }
+        if !objects.contains(&state.target)
+            && state.held.as_ref().is_none_or(|(h, _)| *h != state.target)
+        {
             return Err(RunError::NoGhost(state.target.to_string()));
         }
         for occluder in state.occluders {
@@ -96,11 +122,11 @@ impl PlanningProblem {
         for o in &objects {
             write!(text, " {}", pose_object(o)).ok();
         }
-        writeln!(
-            text,
-            ")\n  (:init\n    (hand-empty)\n    (= (total-cost) 0)"
-        )
-        .ok();
+        for o in &extra_objects {
+            write!(text, " {o}").ok();
+        }
+        writeln!(text, ")\n  (:init\n    (= (total-cost) 0)").ok();
+        text.push_str(&hand);
         text.push_str(&init);
         writeln!(
             text,

@@ -150,6 +150,7 @@ struct Trial<'s> {
     stream_params: StreamParams,
     located: Option<Pose>,
     held: Option<String>,
+    held_grasp: Option<crate::streams::Grasp>,
     last_camera: Option<Camera>,
     focus: Option<Point3<f64>>,
     trajectory_length: f64,
@@ -183,6 +184,7 @@ pub fn run_trial(
         stream_params: stream_params(params),
         located: None,
         held: None,
+        held_grasp: None,
         last_camera: None,
         focus: None,
         trajectory_length: 0.0,
@@ -380,6 +382,7 @@ impl Trial<'_> {
             .map_err(|e| RunError::Setup(e.to_string()))?;
         let (ghost_scene, ghost_pose) = self.determinize()?;
         let summary = self.belief.summary();
+        let held = self.held.clone();
         let cameras = self.judging_cameras(&ghost_scene, &ghost_pose, &stream_params);
         let seed = crate::robot::derive_seed(params.seed, 1 + iteration as u64);
         let input = DecisionInput {
@@ -391,6 +394,7 @@ impl Trial<'_> {
             params,
             stream_params: &stream_params,
             target_located: self.located.is_some(),
+            held: held.as_deref().zip(self.held_grasp.clone()),
             cameras: &cameras,
             max_occluders: MAX_OCCLUDERS,
             seed,
@@ -544,7 +548,7 @@ impl Trial<'_> {
                     let said = self.observe(&observation, None)?;
                     return Ok(format!("{}: {said}", action.pddl));
                 }
-                ExecutionPrimitive::Grasp { object, .. } => {
+                ExecutionPrimitive::Grasp { object, grasp } => {
                     if let Some(o) = snapshot.as_ref().and_then(|s| s.find(object)) {
                         self.travel_to(o.aabb().center());
                     }
@@ -555,6 +559,7 @@ impl Trial<'_> {
                         return Ok(format!("{}: grasp failed: {e}", action.pddl));
                     }
                     self.held = Some(object.clone());
+                    self.held_grasp = grasp.clone();
                     if object == self.target.name() {
                         return Ok(format!("{}: target grasped", action.pddl));
                     }
@@ -564,6 +569,7 @@ impl Trial<'_> {
                         return Ok(format!("{}: release failed: {e}", action.pddl));
                     }
                     self.held = None;
+                    self.held_grasp = None;
                     self.occluders_removed += 1;
                     let placed = action.values.iter().flatten().find_map(|v| match v {
                         Value::Pose(p) => Some(*p),
