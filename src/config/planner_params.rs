@@ -64,6 +64,9 @@ pub struct PlannerParams {
     pub samples_per_action: usize,
     /// Seed of every random choice.
     pub seed: u64,
+    /// Support surfaces or placement regions the target is searched on (by name, e.g.
+    /// `shelf.tier0`); empty: every support surface of the scene.
+    pub search_supports: Vec<String>,
 }
 
 impl Default for PlannerParams {
@@ -82,6 +85,7 @@ impl Default for PlannerParams {
             min_target_pixels: 20,
             samples_per_action: 8,
             seed: 0,
+            search_supports: Vec::new(),
         }
     }
 }

@@ -179,6 +179,8 @@ struct RawPlanner {
     samples_per_action: Option<i64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     seed: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    search_supports: Option<Vec<String>>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -500,6 +502,15 @@ fn planner(path: &KeyPath, raw: &RawPlanner) -> Check<PlannerParams> {
     if let Some(s) = raw.seed {
         p.seed = u64::try_from(s)
             .map_err(|_| invalid(&path.key("seed"), format!("{s} is not a non-negative seed")))?;
+    }
+    if let Some(names) = &raw.search_supports {
+        if let Some(blank) = names.iter().find(|n| n.trim().is_empty()) {
+            return Err(invalid(
+                &path.key("search_supports"),
+                format!("`{blank}` is not a surface or region name"),
+            ));
+        }
+        p.search_supports = names.clone();
     }
     Ok(p)
 }

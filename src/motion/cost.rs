@@ -574,28 +574,30 @@ impl<T: Real> TrajectoryCost<T> {
                 }
                 let first = chunk * 64;
                 let last = (first + 64).min(count);
-                // Distances first (a branch-free loop the compiler vectorises), then a scan.
+                // Ball-to-box clearances minus reach in a branch-free loop the compiler
+                // vectorises, folded into a bit mask, so the scan below visits only the
+                // groups that are near (usually none) instead of every allowed group.
                 let range = first..last;
                 let out = &mut ws.bd2[range.clone()];
                 let balls = ws.bx[range.clone()]
                     .iter()
                     .zip(&ws.by[range.clone()])
-                    .zip(&ws.bz[range.clone()]);
-                for (d2, ((&x, &y), &z)) in out.iter_mut().zip(balls) {
+                    .zip(&ws.bz[range.clone()])
+                    .zip(&ws.br2[range]);
+                for (d2, (((&x, &y), &z), &r2)) in out.iter_mut().zip(balls) {
                     let gap = |l: T, h: T, v: T| (l - v).max(v - h).max(T::ZERO);
                     let (dx, dy, dz) = (gap(lo.x, hi.x, x), gap(lo.y, hi.y, y), gap(lo.z, hi.z, z));
-                    *d2 = dx * dx + dy * dy + dz * dz;
+                    *d2 = dx * dx + dy * dy + dz * dz - r2;
                 }
-                let mut near = allowed;
+                let close = out.iter().enumerate().fold(0u64, |mask, (bit, &v)| {
+                    mask | (u64::from(v <= T::ZERO) << bit)
+                });
+                let mut near = allowed & close;
                 while near != 0 {
                     let bit = near.trailing_zeros() as usize;
                     near &= near - 1;
                     let gi = first + bit;
-                    let close = matches!(
-                        (ws.bd2.get(gi), ws.br2.get(gi)),
-                        (Some(d2), Some(r2)) if d2 <= r2
-                    );
-                    if close && let Some(group) = groups.get(gi) {
+                    if let Some(group) = groups.get(gi) {
                         self.narrow_phase(ws, obstacle, group, &pass, totals);
                     }
                 }

@@ -46,6 +46,18 @@ impl TrialSetup {
                 scene_path.display()
             )));
         }
+        for name in &config.planner.search_supports {
+            let known =
+                scene.surfaces().iter().any(|s| &s.name == name) || scene.region(name).is_some();
+            if !known {
+                let surfaces: Vec<String> = scene.surfaces().into_iter().map(|s| s.name).collect();
+                return Err(RunError::Setup(format!(
+                    "planner.search_supports: `{name}` is not a support surface or placement region of {} (surfaces: {})",
+                    scene_path.display(),
+                    surfaces.join(", ")
+                )));
+            }
+        }
         let truth_path = scene_path
             .parent()
             .unwrap_or(Path::new("."))

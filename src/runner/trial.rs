@@ -8,7 +8,7 @@ use nalgebra::Point3;
 use crate::belief::{
     BeliefConfig, ClusterOption, NoSemantics, OpenAiConfig, OpenAiScorer, ParticleBelief,
     SemanticAnswer, SemanticQuery, SemanticScorer, SemanticShaping, SensingView, SimulatedScorer,
-    SimulatedTruth, TargetModel,
+    SimulatedTruth, SupportSelection, TargetModel,
 };
 use crate::config::{ImaginationKind, PlannerParams, SemanticConfig};
 use crate::exec::{CaptureSource, Executor, Observation};
@@ -169,6 +169,11 @@ pub fn run_trial(
     let memory = SceneMemory::new(&setup.scene, setup.imagination);
     let belief_config = BeliefConfig {
         num_particles: params.particles,
+        supports: if params.search_supports.is_empty() {
+            SupportSelection::Surfaces
+        } else {
+            SupportSelection::Named(params.search_supports.clone())
+        },
         ..BeliefConfig::default()
     };
     let belief = ParticleBelief::new(memory.scene(), target.clone(), belief_config, params.seed)?;
@@ -449,12 +454,33 @@ impl Trial<'_> {
         Ok(record)
     }
 
+    /// The most likely target pose: the heaviest particle of the belief's densest cell.
+    ///
+    /// After resampling, particles carry equal weights and the single heaviest one is an
+    /// arbitrary tie; the mass of a small cell of space measures likelihood instead, and its
+    /// heaviest particle (nearest the cell's mean on ties) stands for it.
+    fn most_likely_pose(&self) -> Option<Pose> {
+        let summary = self.belief.summary();
+        let Some(mode) = summary.top_mode else {
+            return self.belief.most_likely().map(|(p, _)| *p.pose());
+        };
+        let cell = self.belief.config().mode_cell_size;
+        self.belief
+            .iter()
+            .map(|(p, w)| (p, w, (p.position() - mode.position).norm()))
+            .filter(|(_, _, d)| *d <= cell)
+            .min_by(|a, b| b.1.total_cmp(&a.1).then(a.2.total_cmp(&b.2)))
+            .map(|(p, _, _)| *p.pose())
+            .or_else(|| self.belief.most_likely().map(|(p, _)| *p.pose()))
+    }
+
     /// The planning scene with a ghost target at the most likely particle (or the detection).
     fn determinize(&self) -> Result<(Scene, Pose), RunError> {
-        let pose = match (self.located, self.belief.most_likely()) {
-            (Some(p), _) => p,
-            (None, Some((particle, _))) => *particle.pose(),
-            (None, None) => return Err(RunError::NoGhost(self.target.name().into())),
+        let pose = match self.located {
+            Some(p) => p,
+            None => self
+                .most_likely_pose()
+                .ok_or_else(|| RunError::NoGhost(self.target.name().into()))?,
         };
         let mut scene = self.memory.scene().clone();
         if let Some(held) = &self.held

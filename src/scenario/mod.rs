@@ -94,7 +94,7 @@ impl GeneratedScenario {
 
     /// `config.toml`: the run config for this scene.
     pub fn config_toml(&self) -> String {
-        run_config_text(&self.spec)
+        run_config_text(&self.spec, &self.truth.support)
     }
 
     /// `truth.toml`.

@@ -22,7 +22,7 @@ pub const OBJECT_SEARCH_DOMAIN: &str = include_str!("../../domains/object-search
 pub const OBJECT_SEARCH_STREAMS: &str = include_str!("../../streams/object-search.pddl");
 
 /// The run config text for `spec`'s scene; paths are relative to the folder it is written to.
-pub fn run_config_text(spec: &ScenarioSpec) -> String {
+pub fn run_config_text(spec: &ScenarioSpec, support: &str) -> String {
     let p = PlannerParams {
         seed: spec.seed,
         ..PlannerParams::default()
@@ -80,6 +80,8 @@ min_target_pixels = {min_target_pixels}
 # Candidate grasps / placements sampled per manipulation action when pricing it.
 samples_per_action = {samples_per_action}
 seed = {seed}
+# Where the target is searched for (the task: "find it on this support").
+search_supports = ["{support}"]
 
 [semantic]
 {semantic_hint}scorer = "none"
@@ -117,7 +119,7 @@ mod tests {
     fn the_config_parses_with_the_defaults_and_the_seed() {
         for kind in ScenarioKind::ALL {
             let spec = ScenarioSpec::new(kind, kind.default_occluders(), 17).unwrap();
-            let text = run_config_text(&spec);
+            let text = run_config_text(&spec, "shelf.tier0");
             let dir = std::path::Path::new("/some/dir");
             let config = RunConfig::from_toml_str(&text, "config.toml", dir, &[]).unwrap();
             assert_eq!(config.domain, dir.join(DOMAIN_FILE));
@@ -125,6 +127,7 @@ mod tests {
             assert_eq!(config.scene, Some(dir.join(SCENE_FILE)));
             let expected = PlannerParams {
                 seed: 17,
+                search_supports: vec!["shelf.tier0".into()],
                 ..PlannerParams::default()
             };
             assert_eq!(config.planner, expected);
