@@ -9,6 +9,7 @@ use std::process::Command;
 use imagine_tamp::config::{ConfigOverride, RunConfig};
 use imagine_tamp::geometry::{Scene, SceneObject};
 use imagine_tamp::pddl::{lower_domain, read_source};
+use imagine_tamp::record::NullRecorder;
 use imagine_tamp::render::Viewpoint;
 use imagine_tamp::runner::occluders::occluders_of_target;
 use imagine_tamp::runner::{
@@ -62,7 +63,7 @@ fn trial(config: &Path, method: &str, budget: usize) -> TrialRecord {
     let config = RunConfig::load(config, &overrides).unwrap();
     let setup = TrialSetup::from_config(&config, &BuiltinResolver).unwrap();
     let mut exec = setup.simulator(&config.executor).unwrap();
-    run_trial(&setup, &mut exec, &mut Silent).unwrap()
+    run_trial(&setup, &mut exec, &mut Silent, &mut NullRecorder).unwrap()
 }
 
 /// What must not change between two runs with the same seed (times may).
@@ -240,6 +241,14 @@ fn solve_refuses_bad_input_with_exit_code_2() {
             vec!["solve".into(), "--set".into(), "planner.k=-3".into()],
             "planner.k",
         ),
+        (
+            vec![
+                "solve".into(),
+                "--record".into(),
+                dir.0.join("no-such-folder/run.mcap").display().to_string(),
+            ],
+            "--record: cannot create run log",
+        ),
     ];
     for (args, expected) in cases {
         let out = Command::new(BIN).args(&args).output().unwrap();
@@ -247,4 +256,54 @@ fn solve_refuses_bad_input_with_exit_code_2() {
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(err.contains(expected), "{args:?}: {err}");
     }
+}
+
+#[test]
+fn solve_record_writes_an_mcap_with_one_planner_event_per_iteration() {
+    let dir = TempDir::new("record");
+    scenario(&dir.0, 5, 3);
+    let log = dir.0.join("run.mcap");
+    let out = Command::new(BIN)
+        .args(["solve", "--set", "planner.replan_budget=2", "--record"])
+        .arg(&log)
+        .arg(&dir.0)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("run log:"), "{stdout}");
+    let iterations = stdout
+        .lines()
+        .filter(|l| l.starts_with("iteration "))
+        .count();
+    assert!(iterations >= 1, "{stdout}");
+
+    let bytes = std::fs::read(&log).unwrap();
+    let mut counts: std::collections::BTreeMap<String, (String, usize)> = Default::default();
+    for message in mcap::MessageStream::new(&bytes).unwrap() {
+        let message = message.unwrap();
+        let schema = message
+            .channel
+            .schema
+            .as_ref()
+            .map(|s| s.name.clone())
+            .unwrap_or_default();
+        counts
+            .entry(message.channel.topic.clone())
+            .or_insert((schema, 0))
+            .1 += 1;
+    }
+    let count = |topic: &str| counts.get(topic).map_or(0, |c| c.1);
+    let schema = |topic: &str| counts.get(topic).map(|c| c.0.clone()).unwrap_or_default();
+    assert_eq!(count("/planner/iteration"), iterations, "{counts:?}");
+    assert_eq!(count("/planner/outcome"), 1);
+    // One state snapshot per iteration plus the final one.
+    assert_eq!(count("/scene/truth"), iterations + 1);
+    assert_eq!(count("/belief/particles"), iterations + 1);
+    assert_eq!(schema("/scene/truth"), "foxglove.SceneUpdate");
+    assert_eq!(schema("/belief/particles"), "foxglove.PointCloud");
+    assert_eq!(schema("/cameras/mounted/rgb"), "foxglove.RawImage");
+    // The first look and one capture per executed detect.
+    let detects = stdout.matches("(detect ").count();
+    assert_eq!(count("/cameras/mounted/rgb"), 1 + detects, "{stdout}");
+    assert!(count("/tf") > iterations);
 }

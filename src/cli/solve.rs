@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use imagine_tamp::config::{ConfigOverride, RunConfig};
+use imagine_tamp::record::{McapRecorder, NullRecorder, Recorder};
 use imagine_tamp::runner::{Narrator, Silent, TrialRecord, TrialSetup, run_trial};
 
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, default_config, stream_resolver};
@@ -133,9 +134,13 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         Ok(e) => e,
         Err(e) => return bad(e.to_string()),
     };
-    if let Some(record) = &args.record {
-        check_record_path(record).map_err(anyhow::Error::msg)?;
-    }
+    let mut recorder: Box<dyn Recorder> = match &args.record {
+        Some(path) => match McapRecorder::create(path) {
+            Ok(r) => Box::new(r),
+            Err(e) => return bad(format!("--record: {e}")),
+        },
+        None => Box::new(NullRecorder),
+    };
     if !args.json {
         println!(
             "solving {} with {} (seed {})",
@@ -147,13 +152,34 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     let mut stdout = Stdout;
     let mut silent = Silent;
     let narrator: &mut dyn Narrator = if args.json { &mut silent } else { &mut stdout };
-    let record = match run_trial(&setup, &mut exec, narrator) {
+    let outcome = run_trial(&setup, &mut exec, narrator, recorder.as_mut());
+    // The log is closed whatever happened, so a failed run can be looked at too.
+    let log = recorder.finish();
+    let record = match outcome {
         Ok(r) => r,
         Err(e) => {
             eprintln!("error: {e}");
             return Ok(ExitCode::from(EXIT_FAILED));
         }
     };
+    match log {
+        Ok(summary) => {
+            if let Some(path) = &summary.path
+                && !args.json
+            {
+                println!(
+                    "run log: {} ({} messages, {} bytes)",
+                    path.display(),
+                    summary.total_messages(),
+                    summary.bytes
+                );
+            }
+        }
+        Err(e) => {
+            eprintln!("error: run log: {e}");
+            return Ok(ExitCode::from(EXIT_FAILED));
+        }
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&record)?);
     } else {
@@ -164,17 +190,6 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     } else {
         EXIT_FAILED
     }))
-}
-
-fn check_record_path(path: &Path) -> Result<(), String> {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() && !p.is_dir() => Err(format!(
-            "--record {}: folder {} does not exist",
-            path.display(),
-            p.display()
-        )),
-        _ => Ok(()),
-    }
 }
 
 fn display(path: &Path) -> String {

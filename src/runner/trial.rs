@@ -25,6 +25,7 @@ use super::decision::{Decision, DecisionInput, decide};
 use super::error::RunError;
 use super::imagination::SceneMemory;
 use super::trial_record::{BeliefRecord, IterationRecord, NamedStreamStats, TrialRecord, median};
+use crate::record::Recorder;
 use crate::refine::refined_plan::RefinedActionRecord;
 
 /// Most objects offered to the search as occluders in one decision.
@@ -143,6 +144,9 @@ struct Trial<'s> {
     setup: &'s TrialSetup,
     exec: &'s mut dyn Executor,
     narrator: &'s mut dyn Narrator,
+    recorder: &'s mut dyn Recorder,
+    /// Run time for the log: executed motion time plus a fixed time per capture, seconds.
+    clock: f64,
     model: RobotModel,
     target: TargetModel,
     memory: SceneMemory,
@@ -158,11 +162,16 @@ struct Trial<'s> {
     detections: usize,
 }
 
-/// Runs one trial on `exec`, whose scene is `setup.scene`.
+/// Log time one capture takes, seconds.
+const CAPTURE_TIME: f64 = 0.5;
+
+/// Runs one trial on `exec`, whose scene is `setup.scene`, narrating to `narrator` and
+/// logging to `recorder` (a [`crate::record::NullRecorder`] logs nothing).
 pub fn run_trial(
     setup: &TrialSetup,
     exec: &mut dyn Executor,
     narrator: &mut dyn Narrator,
+    recorder: &mut dyn Recorder,
 ) -> Result<TrialRecord, RunError> {
     let params = &setup.params;
     let target = TargetModel::from_scene(&setup.scene)?;
@@ -182,6 +191,8 @@ pub fn run_trial(
         setup,
         exec,
         narrator,
+        recorder,
+        clock: 0.0,
         model: RobotModel::panda(),
         target,
         memory,
@@ -206,6 +217,7 @@ impl Trial<'_> {
         self.focus = Some(Point3::from(tcp.translation.vector));
         // The first look, from wherever the camera points at the start.
         let first = self.exec.capture(&CaptureSource::Mounted)?;
+        self.log_observation(&first)?;
         let scorer_truth = simulated_truth(
             self.setup.truth.as_ref(),
             &self
@@ -232,6 +244,7 @@ impl Trial<'_> {
                 break;
             }
             let record = self.iterate(iteration)?;
+            self.log_event("iteration", &record)?;
             decision_times.push(record.decision_time_s);
             let stop = record.chosen.is_none();
             iterations.push(record);
@@ -254,7 +267,7 @@ impl Trial<'_> {
             .iter()
             .map(|i| i.refinement.candidates_tried)
             .sum();
-        Ok(TrialRecord {
+        let record = TrialRecord {
             method: params.method.name().to_string(),
             semantic: semantic_name,
             seed: params.seed,
@@ -281,7 +294,19 @@ impl Trial<'_> {
                 .map(|(name, stats)| NamedStreamStats { name, stats })
                 .collect(),
             streams_never_succeeded: self.setup.streams.never_succeeded(),
-        })
+        };
+        let located = self.located;
+        self.log_state(located.as_ref())?;
+        self.log_event(
+            "outcome",
+            &serde_json::json!({
+                "success": record.success,
+                "ended": record.ended,
+                "replans": record.replans,
+                "occluders_removed": record.occluders_removed,
+            }),
+        )?;
+        Ok(record)
     }
 
     /// Folds an observation into the belief and the scene memory; returns a narration.
@@ -386,6 +411,7 @@ impl Trial<'_> {
         let robot = RobotContext::new(self.model.clone(), tcp, state.base, state.joints.clone())
             .map_err(|e| RunError::Setup(e.to_string()))?;
         let (ghost_scene, ghost_pose) = self.determinize()?;
+        self.log_state(Some(&ghost_pose))?;
         let summary = self.belief.summary();
         let held = self.held.clone();
         let cameras = self.judging_cameras(&ghost_scene, &ghost_pose, &stream_params);
@@ -560,17 +586,23 @@ impl Trial<'_> {
                 | ExecutionPrimitive::Release { object } => id_of(object).into_iter().collect(),
                 _ => Vec::new(),
             };
-            if let Some(motion) = &action.motion
-                && let Err(e) = self.exec.execute_trajectory(motion, &contacts)
-            {
-                record.executed.push(RefinedActionRecord::from(action));
-                return Ok(format!("motion of {} refused: {e}", action.pddl));
+            if let Some(motion) = &action.motion {
+                let state = self.exec.robot_state()?;
+                self.recorder
+                    .trajectory(self.clock, &self.model, &state.base, motion)
+                    .map_err(|e| RunError::Record(e.to_string()))?;
+                if let Err(e) = self.exec.execute_trajectory(motion, &contacts) {
+                    record.executed.push(RefinedActionRecord::from(action));
+                    return Ok(format!("motion of {} refused: {e}", action.pddl));
+                }
+                self.clock += motion.duration();
             }
             record.executed.push(RefinedActionRecord::from(action));
             match &action.primitive {
                 ExecutionPrimitive::Sense { viewpoint, .. } => {
                     self.travel_to(Point3::from(viewpoint.viewpoint.eye.coords));
                     let observation = self.exec.capture(&CaptureSource::Mounted)?;
+                    self.log_observation(&observation)?;
                     let said = self.observe(&observation, None)?;
                     return Ok(format!("{}: {said}", action.pddl));
                 }
@@ -612,6 +644,48 @@ impl Trial<'_> {
             }
         }
         Ok("plan executed".into())
+    }
+
+    /// Logs the true and believed scenes, the robot and the belief at the current time.
+    fn log_state(&mut self, ghost: Option<&Pose>) -> Result<(), RunError> {
+        let t = self.clock;
+        let rec = |e: crate::record::RecordError| RunError::Record(e.to_string());
+        if let Ok(truth) = self.exec.scene_snapshot() {
+            self.recorder
+                .scene(t, "/scene/truth", &truth)
+                .map_err(rec)?;
+        }
+        self.recorder
+            .scene(t, "/scene/imagined", self.memory.scene())
+            .map_err(rec)?;
+        let state = self.exec.robot_state()?;
+        self.recorder
+            .robot(t, &self.model, &state.base, &state.joints)
+            .map_err(rec)?;
+        self.recorder.ghost(t, &self.target, ghost).map_err(rec)?;
+        self.recorder.particles(t, &self.belief).map_err(rec)
+    }
+
+    /// Logs a capture.
+    fn log_observation(&mut self, observation: &Observation) -> Result<(), RunError> {
+        let rec = |e: crate::record::RecordError| RunError::Record(e.to_string());
+        self.clock += CAPTURE_TIME;
+        let t = self.clock;
+        self.recorder
+            .camera(t, "mounted", &observation.camera)
+            .map_err(rec)?;
+        self.recorder
+            .observation(t, "mounted", observation)
+            .map_err(rec)
+    }
+
+    /// Logs a planner event.
+    fn log_event<T: serde::Serialize>(&mut self, topic: &str, event: &T) -> Result<(), RunError> {
+        let value =
+            serde_json::to_value(event).map_err(|e| RunError::Record(format!("{topic}: {e}")))?;
+        self.recorder
+            .event(self.clock, topic, &value)
+            .map_err(|e| RunError::Record(e.to_string()))
     }
 
     /// The cameras occluders are judged from: the last one looked through and every fourth
