@@ -1,0 +1,84 @@
+//! Task-level decision time (issue "the loop": goal median ≤ 5 ms on the shelf with 15
+//! occluders, K = 10, 25 viewpoints): the iteration's problem, optimistic instantiation,
+//! top-K search and evaluation, as `decide` runs them in `solve`. The scene is a generated
+//! shelf (seed 0, 15 occluders) with the ghost target at the target's true pose, the robot at
+//! the configuration that takes the first look, occluders judged from the initial view.
+
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use imagine_tamp::config::{Method, RunConfig};
+use imagine_tamp::exec::Executor;
+use imagine_tamp::render::Viewpoint;
+use imagine_tamp::robot::RobotModel;
+use imagine_tamp::robot::panda::PANDA_TCP_LINK;
+use imagine_tamp::runner::{DecisionInput, TrialSetup, decide, stream_params};
+use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
+use imagine_tamp::streams::{BuiltinResolver, RobotContext};
+use nalgebra::{Point3, Vector3};
+
+fn decision(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!(
+        "imagine-tamp-bench-decision-{}",
+        std::process::id()
+    ));
+    let spec = ScenarioSpec::new(ScenarioKind::Shelf, 15, 0).unwrap();
+    let scenario = generate(&spec).unwrap();
+    scenario.write_to(&dir, true).unwrap();
+    let config = RunConfig::load(&dir.join("config.toml"), &[]).unwrap();
+    let setup = TrialSetup::from_config(&config, &BuiltinResolver).unwrap();
+    let mut exec = setup.simulator(&config.executor).unwrap();
+    let state = exec.robot_state().unwrap();
+    let model = RobotModel::panda();
+    let tcp = model.require_link(PANDA_TCP_LINK).unwrap();
+    let robot = RobotContext::new(model, tcp, state.base, state.joints).unwrap();
+    let view = scenario.truth.initial_view;
+    let camera = Viewpoint::aimed(
+        Point3::from(view.eye),
+        Point3::from(view.look_at),
+        &Vector3::z(),
+        &Vector3::x(),
+    )
+    .unwrap()
+    .camera(64, 64)
+    .unwrap();
+    let cameras = [camera];
+    let stream_params = stream_params(&setup.params);
+    let mut group = c.benchmark_group("decision/shelf-15");
+    group.sample_size(20);
+    for method in [Method::Uc, Method::Effort, Method::Mc] {
+        let mut params = setup.params.clone();
+        params.method = method;
+        let input = DecisionInput {
+            domain: &setup.domain,
+            stream_file: &setup.stream_file,
+            streams: &setup.streams,
+            scene: &setup.scene,
+            robot: &robot,
+            params: &params,
+            stream_params: &stream_params,
+            target_located: false,
+            held: None,
+            cameras: &cameras,
+            max_occluders: imagine_tamp::runner::trial::MAX_OCCLUDERS,
+            seed: 1,
+        };
+        let first = decide(&input).unwrap();
+        println!(
+            "{}: {} skeletons, occluders {:?}",
+            method.name(),
+            first.skeletons.len(),
+            first.problem.occluders
+        );
+        group.bench_function(method.name(), |b| {
+            b.iter(|| black_box(decide(black_box(&input)).unwrap().order.len()))
+        });
+    }
+    group.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(benches, decision);
+criterion_main!(benches);
