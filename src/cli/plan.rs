@@ -48,7 +48,7 @@ pub struct PlanArgs {
     /// Stop the search after this many seconds.
     #[arg(long, value_name = "S")]
     time_limit: Option<f64>,
-    /// Heuristic: auto (LM-cut, or h_max with conditional effects), lmcut, hmax, blind.
+    /// Heuristic: auto (A* under LM-cut raced against blind A*; the first to finish wins), lmcut, hmax, blind.
     #[arg(long, default_value = "auto", value_parser = ["auto", "lmcut", "hmax", "blind"])]
     heuristic: String,
 }
