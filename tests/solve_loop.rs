@@ -244,6 +244,14 @@ fn solve_refuses_bad_input_with_exit_code_2() {
         (
             vec![
                 "solve".into(),
+                "--set".into(),
+                "imagination.kind=primitive-completion".into(),
+            ],
+            "primitive-completion\" is not supported by solve yet",
+        ),
+        (
+            vec![
+                "solve".into(),
                 "--record".into(),
                 dir.0.join("no-such-folder/run.mcap").display().to_string(),
             ],
