@@ -315,3 +315,20 @@ fn solve_record_writes_an_mcap_with_one_planner_event_per_iteration() {
     assert_eq!(count("/cameras/mounted/rgb"), 1 + detects, "{stdout}");
     assert!(count("/tf") > iterations);
 }
+
+#[test]
+fn default_solve_moves_an_occluder_before_the_detect_that_finds_the_soup_can() {
+    let out = Command::new(BIN)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["solve", "--method", "mc"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    let moved = text
+        .find("moved out of the way")
+        .unwrap_or_else(|| panic!("{text}"));
+    let seen = text.find("target seen").unwrap_or_else(|| panic!("{text}"));
+    assert!(moved < seen, "{text}");
+    assert!(text.contains("target grasped"), "{text}");
+}
