@@ -66,10 +66,15 @@ impl Narrator for Silent {
     fn say(&mut self, _line: &str) {}
 }
 
-/// The stream parameters of `params`.
+/// The stream parameters of `params`; the `effort` method prices viewpoints with λ_vis = 0
+/// (the paper's effort-only baseline), in evaluation and refinement alike.
 pub fn stream_params(params: &PlannerParams) -> StreamParams {
     StreamParams {
-        lambda_vis: params.lambda_vis,
+        lambda_vis: if params.method == crate::config::Method::Effort {
+            0.0
+        } else {
+            params.lambda_vis
+        },
         lambda_effort: params.lambda_effort,
         sigma_pix: params.sigma_pix,
         d_max: params.d_max,
@@ -537,11 +542,11 @@ impl Trial<'_> {
         record: &mut IterationRecord,
     ) -> Result<Option<RefinedPlan>, RunError> {
         let problem = decision.evaluation_problem(input);
-        let mut params = self.stream_params.clone();
-        if self.setup.params.method == crate::config::Method::Effort {
-            params.lambda_vis = 0.0;
-        }
-        let refiner = match Refiner::new(&problem, params, self.setup.refiner.clone()) {
+        let refiner = match Refiner::new(
+            &problem,
+            self.stream_params.clone(),
+            self.setup.refiner.clone(),
+        ) {
             Ok(r) => r,
             Err(e) => return Err(RunError::Setup(e.to_string())),
         };
