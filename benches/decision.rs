@@ -63,15 +63,41 @@ fn decision(c: &mut Criterion) {
             held: None,
             cameras: &cameras,
             max_occluders: imagine_tamp::runner::trial::MAX_OCCLUDERS,
+            offered: None,
             seed: 1,
         };
+        setup.streams.reset_stats();
         let first = decide(&input).unwrap();
         println!(
-            "{}: {} skeletons, occluders {:?}",
+            "{}: {} skeletons, occluders {:?}, {:.2} ms",
             method.name(),
             first.skeletons.len(),
-            first.problem.occluders
+            first.problem.occluders,
+            first.time_s * 1e3
         );
+        for (skeleton, estimate) in first.skeletons.iter().zip(&first.estimates) {
+            let costs: Vec<String> = estimate
+                .actions
+                .iter()
+                .map(|a| format!("{:.4}/{}", a.cost, a.candidates))
+                .collect();
+            println!(
+                "  {:.4} {} [{}]",
+                estimate.total,
+                skeleton.outline(),
+                costs.join(", ")
+            );
+        }
+        for (name, stats) in setup.streams.stats() {
+            if stats.calls > 0 {
+                println!(
+                    "  {name}: {} calls ({} ok), {:.2} ms",
+                    stats.calls,
+                    stats.successes,
+                    stats.total_time_s * 1e3
+                );
+            }
+        }
         group.bench_function(method.name(), |b| {
             b.iter(|| black_box(decide(black_box(&input)).unwrap().order.len()))
         });

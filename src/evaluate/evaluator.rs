@@ -3,6 +3,7 @@
 
 use std::collections::HashMap;
 
+use crate::robot::IkConfig;
 use crate::task::ActionId;
 
 use super::estimate::{ActionEstimate, CostTerm, SkeletonEstimate};
@@ -58,23 +59,46 @@ impl SkeletonEvaluator for UnitCostEvaluator {
     }
 }
 
+/// IK restarts per solve while pricing skeletons (refinement keeps the robot's own budget).
+///
+/// Evaluation is approximate by design (Sec. IV-F prices an action by the IK-feasible
+/// parameters it happens to sample); most of its time went into IK calls whose 50 seeded
+/// restarts all failed. A solution found within this many attempts is found exactly as with
+/// the full budget (the first attempts draw the same seeds), so capping only turns the rare
+/// late successes into infeasible candidates.
+pub const EVALUATION_IK_ATTEMPTS: usize = 16;
+
 /// Non-unit geometric costs: ĉ_effort for manipulation, ĉ_view for detection, each priced in
 /// the state the skeleton's earlier actions leave. With `visibility` off this is the
 /// paper's `effort` evaluator (λ_vis = 0); with it on, `mc`.
 #[derive(Debug, Clone, Copy)]
 pub struct GeometricEvaluator {
     visibility: bool,
+    ik_attempts: usize,
 }
 
 impl GeometricEvaluator {
     /// Effort plus visibility (`mc`).
     pub fn effort_and_visibility() -> Self {
-        GeometricEvaluator { visibility: true }
+        GeometricEvaluator {
+            visibility: true,
+            ik_attempts: EVALUATION_IK_ATTEMPTS,
+        }
     }
 
     /// Effort only (`effort`): λ_vis is taken as 0.
     pub fn effort_only() -> Self {
-        GeometricEvaluator { visibility: false }
+        GeometricEvaluator {
+            visibility: false,
+            ik_attempts: EVALUATION_IK_ATTEMPTS,
+        }
+    }
+
+    /// At most `attempts` IK restarts per solve while pricing (at least 1; never more than
+    /// the robot's own solver allows). `usize::MAX` keeps the robot's budget.
+    pub fn with_ik_attempts(mut self, attempts: usize) -> Self {
+        self.ik_attempts = attempts.max(1);
+        self
     }
 }
 
@@ -97,7 +121,14 @@ impl SkeletonEvaluator for GeometricEvaluator {
         // Skeletons share prefixes (the same first pick, the same detect); each prefix's
         // hypothesis is computed once.
         let mut cache: HashMap<Vec<ActionId>, Hypothesis> = HashMap::new();
-        let root = Hypothesis::initial(problem);
+        let mut root = Hypothesis::initial(problem);
+        let ik = *root.robot.ik.config();
+        if ik.max_attempts > self.ik_attempts {
+            root.robot.ik = root.robot.ik.clone().with_config(IkConfig {
+                max_attempts: self.ik_attempts,
+                ..ik
+            });
+        }
         skeletons
             .iter()
             .map(|skeleton| {

@@ -17,6 +17,8 @@ pub use cost_terms::{
     viewpoint_reach_effort, visibility_cost,
 };
 pub use estimate::{ActionEstimate, CostTerm, SkeletonEstimate};
-pub use evaluator::{GeometricEvaluator, SkeletonEvaluator, UnitCostEvaluator, cheapest};
+pub use evaluator::{
+    EVALUATION_IK_ATTEMPTS, GeometricEvaluator, SkeletonEvaluator, UnitCostEvaluator, cheapest,
+};
 pub use problem::EvaluationProblem;
 pub use skeleton::{Skeleton, SkeletonAction};

@@ -8,7 +8,8 @@ use crate::geometry::collision::CollisionWorld;
 use crate::geometry::{Pose, Scene};
 use crate::robot::derive_seed;
 use crate::streams::{
-    RobotContext, StreamContext, StreamId, StreamKind, StreamParams, Value, ValueTable,
+    RobotContext, StreamContext, StreamError, StreamId, StreamKind, StreamOutput, StreamParams,
+    Value, ValueTable,
 };
 use crate::task::StateBits;
 use crate::task::optimistic::Placeholder;
@@ -146,7 +147,13 @@ impl<'p, 'a> Stepper<'p, 'a> {
                 }
                 _ => 1,
             };
+            let kind = self
+                .problem
+                .streams
+                .get(id)
+                .map(|b| b.implementation.kind());
             let mut next = Vec::new();
+            let mut pending: Vec<(ValueTable, Vec<Value>)> = Vec::new();
             for partial in current {
                 if partial.get(&ph.name).is_some() {
                     next.push(partial);
@@ -158,7 +165,22 @@ impl<'p, 'a> Stepper<'p, 'a> {
                     .map(|i| self.value_of(i, h, &partial))
                     .collect();
                 let Some(inputs) = inputs else { continue };
-                let Ok(outputs) = self.problem.streams.call(id, &inputs, ctx, draws) else {
+                pending.push((partial, inputs));
+            }
+            // A function (IK) on several candidates goes through the stream's batch entry,
+            // whose results equal one call per tuple (the built-in solves them on rayon).
+            let results: Vec<Result<Vec<StreamOutput>, StreamError>> =
+                if kind == Some(StreamKind::Function) && pending.len() > 1 {
+                    let tuples: Vec<Vec<Value>> = pending.iter().map(|(_, i)| i.clone()).collect();
+                    self.problem.streams.call_batch(id, &tuples, ctx, draws)
+                } else {
+                    pending
+                        .iter()
+                        .map(|(_, inputs)| self.problem.streams.call(id, inputs, ctx, draws))
+                        .collect()
+                };
+            for ((partial, _), result) in pending.into_iter().zip(results) {
+                let Ok(outputs) = result else {
                     continue;
                 };
                 for out in outputs {

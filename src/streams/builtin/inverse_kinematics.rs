@@ -13,6 +13,14 @@
 //! - the approach pose, backed off by `g.approach_distance` along the tool's approach axis,
 //!   is reachable from it by IK and collision-free too.
 //!
+//! Before any IK is run, the hand is checked where the grasp and the approach put it: the
+//! links carried by the arm's last joint (hand and fingers, at both finger settings) are
+//! rigid with the tool link, so their collision spheres stand wherever the tool is. A sphere
+//! that is within the world's margin of a body even after shrinking it by the IK tolerances'
+//! worst displacement of its centre (the position tolerance plus the angle tolerance times
+//! its distance from the tool point) collides at every configuration IK could return, so
+//! the tuple fails at once, exactly as the 50 rejected attempts would have failed it.
+//!
 //! Values outside the arm's chain (the fingers) are copied from the current configuration,
 //! so consecutive configurations differ only in the arm joints a motion planner moves.
 //! Batches run the same per-tuple solve on rayon; every tuple's seed is derived from the
@@ -26,9 +34,9 @@ use rayon::prelude::*;
 use super::gripper::ParallelGripper;
 use super::inputs;
 use super::seeding::call_seed;
-use crate::geometry::Pose;
-use crate::geometry::collision::RobotCollisionChecker;
-use crate::robot::{IkConfig, IkError};
+use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
+use crate::geometry::{ObjectId, Pose};
+use crate::robot::{IkConfig, IkError, LinkId, RobotModel};
 use crate::streams::context::{RobotContext, StreamContext};
 use crate::streams::error::StreamError;
 use crate::streams::kind::{StreamArity, StreamKind};
@@ -40,9 +48,17 @@ use crate::streams::value::Value;
 pub const NAME: &str = "inverse-kinematics";
 
 /// Collision-free IK for a grasp of an object at a pose.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct InverseKinematics {
     gripper: ParallelGripper,
+    hand_check: bool,
+}
+
+impl Default for InverseKinematics {
+    /// The Panda hand, with the hand check before IK.
+    fn default() -> Self {
+        InverseKinematics::new(ParallelGripper::default())
+    }
 }
 
 /// A solved grasp: the configuration and its approach configuration.
@@ -57,7 +73,17 @@ pub struct GraspConfiguration {
 impl InverseKinematics {
     /// IK for `gripper` (its finger joint and clearance set the opening checked).
     pub fn new(gripper: ParallelGripper) -> Self {
-        InverseKinematics { gripper }
+        InverseKinematics {
+            gripper,
+            hand_check: true,
+        }
+    }
+
+    /// The same stream without the hand check before IK (see the module docs): every tuple
+    /// runs the full solve. Outputs are the same; failures only take longer.
+    pub fn without_hand_check(mut self) -> Self {
+        self.hand_check = false;
+        self
     }
 
     /// Solves one `(object, pose, grasp)` tuple.
@@ -108,6 +134,29 @@ impl InverseKinematics {
                 .map(|s| s.q)
         };
         let accept = |q: &[f64]| usable(q) && solve_approach(q).is_some();
+
+        let opened = self
+            .gripper
+            .with_opening(&robot.model, &robot.conf, opening);
+        let hand_blocked = self.hand_check
+            && [&target, &approach_target].into_iter().any(|tool| {
+                [robot.conf.as_slice(), opened.as_slice()]
+                    .into_iter()
+                    .any(|q| hand_collides(robot, &world, object.id(), tool, q))
+            });
+        if hand_blocked {
+            return Err(StreamError::failed(
+                NAME,
+                format!(
+                    "the hand collides grasping `{}` with the tool at ({:.3}, {:.3}, {:.3}) or \
+                     at its approach, whatever the arm configuration",
+                    object.name(),
+                    tcp.translation.vector.x,
+                    tcp.translation.vector.y,
+                    tcp.translation.vector.z
+                ),
+            ));
+        }
 
         let mut rng = ChaCha8Rng::seed_from_u64(call_seed(ctx.seed, NAME, inputs));
         match robot
@@ -171,6 +220,76 @@ impl InverseKinematics {
         let solved = self.solve(inputs, ctx)?;
         Ok(vec![StreamOutput::one(Value::Conf(solved.q))])
     }
+}
+
+/// The links whose pose relative to the tool link is fixed once the values outside the IK
+/// chain are: the descendants of the child link of the chain's last moving joint, reached
+/// through joints that are not chain variables.
+fn links_rigid_with_tool(robot: &RobotContext) -> Vec<LinkId> {
+    let model: &RobotModel = &robot.model;
+    let chain = robot.ik.chain();
+    let is_chain_joint = |link: LinkId| {
+        model
+            .link(link)
+            .and_then(|l| l.parent_joint)
+            .and_then(|j| model.joint(j))
+            .and_then(|j| j.variable)
+            .is_some_and(|v| chain.variables().contains(&v))
+    };
+    let path = model.path_from_root(robot.tool_link);
+    let Some(&carrier) = path.iter().rev().find(|&&l| is_chain_joint(l)) else {
+        return Vec::new();
+    };
+    (0..model.links().len())
+        .map(LinkId)
+        .filter(|&link| {
+            let path = model.path_from_root(link);
+            match path.iter().position(|&l| l == carrier) {
+                Some(at) => !path.iter().skip(at + 1).any(|&l| is_chain_joint(l)),
+                None => false,
+            }
+        })
+        .collect()
+}
+
+/// Whether the hand collides with `world` (ignoring `object`) wherever IK puts the tool link
+/// within its tolerances of `tool` (base frame), the values outside the chain as in `q`.
+fn hand_collides(
+    robot: &RobotContext,
+    world: &CollisionWorld,
+    object: ObjectId,
+    tool: &Pose,
+    q: &[f64],
+) -> bool {
+    let Ok(poses) = robot.model.link_poses(q) else {
+        return false;
+    };
+    let Some(tool_now) = poses.get(robot.tool_link.0) else {
+        return false;
+    };
+    let tool_from_base = tool_now.inverse();
+    let config = robot.ik.config();
+    if config.mode != crate::robot::IkMode::Pose {
+        return false;
+    }
+    let world_from_tool = robot.world_from_base * tool;
+    let rigid = links_rigid_with_tool(robot);
+    robot
+        .model
+        .collision_spheres()
+        .iter()
+        .filter(|s| rigid.contains(&s.link))
+        .any(|s| {
+            let Some(link_pose) = poses.get(s.link.0) else {
+                return false;
+            };
+            // The centre in the tool frame, then where the target tool pose puts it.
+            let local = tool_from_base * (link_pose * s.center);
+            let slack =
+                config.position_tolerance + config.angle_tolerance * local.coords.norm() + 1e-9;
+            let shrunk = s.radius - slack;
+            shrunk > 0.0 && world.sphere_collides(&(world_from_tool * local), shrunk, &[object])
+        })
 }
 
 struct IkInstance<'s> {

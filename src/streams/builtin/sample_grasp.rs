@@ -28,8 +28,10 @@ use rand_chacha::ChaCha8Rng;
 use super::gripper::ParallelGripper;
 use super::inputs;
 use super::seeding::call_seed;
+#[cfg(test)]
 use super::test_cfree::shapes_intersect;
 use crate::geometry::collision::{CollisionWorld, signed_distance_local};
+use crate::geometry::convert::shape_to_parry;
 use crate::geometry::{ObjectId, Pose, Shape};
 use crate::streams::context::StreamContext;
 use crate::streams::error::StreamError;
@@ -48,8 +50,11 @@ const TOP_GRASP_SCORE: f64 = 0.5;
 const HIGH_SIDE_BONUS: f64 = 0.05;
 /// Downward tilts of the tilted side grasps, degrees, with their bonuses.
 const TILTS: [(f64, f64); 3] = [(25.0, 0.04), (45.0, 0.03), (65.0, 0.02)];
-/// Bisection steps placing the TCP (the bracket shrinks below a micrometre).
+/// Most bisection steps placing the TCP.
 const PLACEMENT_STEPS: usize = 30;
+/// Bisection stops once the bracket is this narrow, metres (parry tests in `f32`, whose
+/// resolution at these distances is about 0.1 µm).
+const PLACEMENT_BRACKET: f64 = 1e-6;
 /// Penalty of a grasp whose palm collides at the object's current pose.
 const PALM_COLLISION_PENALTY: f64 = 3.0;
 /// Side grasps taken high only when that is at least this far above the centre, metres.
@@ -198,14 +203,32 @@ impl SampleGrasp {
         ));
         let tcp_at =
             |back: f64| Pose::from_parts(Translation3::from(reference - approach * back), rotation);
+        // The grown palm and the object converted for parry once, not once per test: the
+        // same test as `shapes_intersect` (an AABB rejection, then parry's intersection).
+        let (palm, _) = self
+            .gripper
+            .palm_grown_at(&Pose::identity(), self.gripper.palm_clearance);
+        let (palm_parry, shape_parry) = (shape_to_parry(&palm), shape_to_parry(shape));
+        let shape_aabb = shape.aabb(&Pose::identity());
+        let shape_pose = shape_parry.world_pose(&Pose::identity());
         let clear = |back: f64| {
-            let (palm, palm_pose) = self
+            let (_, palm_pose) = self
                 .gripper
                 .palm_grown_at(&tcp_at(back), self.gripper.palm_clearance);
-            shapes_intersect(&palm, &palm_pose, shape, &Pose::identity()) == Some(false)
+            if !palm.aabb(&palm_pose).loosened(1e-6).intersects(&shape_aabb) {
+                return true;
+            }
+            parry3d::query::intersection_test(
+                &palm_parry.world_pose(&palm_pose),
+                &*palm_parry.shape,
+                &shape_pose,
+                &*shape_parry.shape,
+            )
+            .is_ok_and(|i| !i.intersecting)
         };
         // The palm overlaps the object over one interval of back-off distances (both are
-        // convex), so the smallest clear distance is found by bisection.
+        // convex), so the smallest clear distance is found by bisection, down to a bracket
+        // below a micrometre.
         let back = if clear(0.0) {
             0.0
         } else {
@@ -218,6 +241,9 @@ impl SampleGrasp {
             }
             let mut lo = 0.0;
             for _ in 0..PLACEMENT_STEPS {
+                if hi - lo <= PLACEMENT_BRACKET {
+                    break;
+                }
                 let mid = 0.5 * (lo + hi);
                 if clear(mid) {
                     hi = mid;
