@@ -271,6 +271,37 @@ impl ParticleBelief {
         Ok(report)
     }
 
+    /// [`Self::update`] for a capture whose camera pose is known only up to the difference
+    /// between `view` (the camera the executor reports) and `alternatives` (e.g. the
+    /// viewpoint it was commanded to): `ν_i` is the mean of the visibilities from all of them,
+    /// a two-point expectation over that pose error. A hypothesis seen only through a gap
+    /// narrower than a pixel's ray spacing from one pose and not the other then counts half,
+    /// instead of flickering between fully informative and not at all.
+    pub fn update_from_views(
+        &mut self,
+        view: &SensingView,
+        alternatives: &[SensingView],
+        p_det: f64,
+        semantic: Option<&SemanticShaping>,
+    ) -> Result<UpdateReport, BeliefError> {
+        check_probability("p_det", p_det)?;
+        let mut nu = self.visibilities(view)?;
+        for other in alternatives {
+            for (n, m) in nu.iter_mut().zip(self.visibilities(other)?) {
+                *n += m;
+            }
+        }
+        let views = (1 + alternatives.len()) as f64;
+        nu.iter_mut().for_each(|n| *n /= views);
+        let mut weights = self.weights.clone();
+        let detection_probability = apply_failed_detection(&mut weights, &nu, p_det)?;
+        let semantic_applied = self.shape_into(&mut weights, view, semantic);
+        let report =
+            self.finish_update(weights, view, semantic_applied, detection_probability, &nu)?;
+        self.detected = None;
+        Ok(report)
+    }
+
     /// Semantic shaping alone (e.g. of the first observation, before any `Detect`):
     /// `w̄_i ∝ w_i (ε + ℓ_sem(x_i))^λ_sem` with the occlusion cones of `view`'s camera, then
     /// normalise and resample when needed. An uninformative shaping (an abstention,

@@ -122,6 +122,21 @@ impl SensingView {
         let (u_range, v_range) = pixel_bounds(&self.camera, &target.shape().aabb(pose));
         let width = self.camera.width() as usize;
         let (target_depths, known_depths) = (scratch.depths(), self.known.depths());
+        let centre_pixel = self
+            .camera
+            .project(&target.center_at(pose))
+            .filter(|(x, y, _)| {
+                *x >= 0.0
+                    && *y >= 0.0
+                    && *x < f64::from(self.camera.width())
+                    && *y < f64::from(self.camera.height())
+            })
+            .map(|(x, y, _)| y as usize * width + x as usize);
+        if let Some(i) = centre_pixel
+            && let (Some(t), Some(k)) = (target_depths.get(i), known_depths.get(i))
+        {
+            pixels.centre_visible = t.is_finite() && t < k;
+        }
         for v in v_range {
             let row = v as usize * width;
             let span = row + u_range.start as usize..row + u_range.end as usize;

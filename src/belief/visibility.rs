@@ -17,10 +17,22 @@ pub const DEFAULT_MIN_TARGET_PIXELS: usize = 10;
 /// How `ν(v, x)` follows from the rendered pixel counts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VisibilityModel {
-    /// `ν = 1` when the target at `x` would be detected — inside the camera's field of view
-    /// with at least `min_target_pixels` unoccluded pixels — else `0`. This matches a
-    /// detector that fires on that many target pixels (the simulator executor's rule).
+    /// `ν = 1` when the target at `x` would be detected — inside the camera's field of view,
+    /// its centre in sight and at least `min_target_pixels` unoccluded pixels — else `0`.
+    /// This is the simulator executor's detector, taken as exact.
     Detection {
+        /// Unoccluded target pixels a detection needs (at least 1).
+        min_target_pixels: usize,
+    },
+    /// `ν = 1` when the target at `x` would be detected (as [`Self::Detection`]); otherwise
+    /// `ν = ½ · min(1, n_vis / min_target_pixels)`.
+    ///
+    /// The counts come from the imagined scene and the camera the executor reports, both
+    /// approximations of what the detector saw; a hypothesis that should have shown some of
+    /// its pixels is therefore weaker evidence than a hidden one even below the detection
+    /// threshold. Without this, a ghost showing a few pixels from the best viewpoint keeps its
+    /// weight after every failed look and the planner repeats the same uninformative detect.
+    GradedDetection {
         /// Unoccluded target pixels a detection needs (at least 1).
         min_target_pixels: usize,
     },
@@ -45,6 +57,9 @@ pub struct TargetPixels {
     pub visible: usize,
     /// Pixels the target covers when nothing else is rendered (`n_free ≥ n_vis`).
     pub silhouette: usize,
+    /// Whether the pixel holding the projection of the target's centre shows the target:
+    /// the line of sight from the camera to the centre meets nothing else first.
+    pub centre_visible: bool,
 }
 
 impl VisibilityModel {
@@ -52,6 +67,9 @@ impl VisibilityModel {
     pub fn validate(&self) -> Result<(), BeliefError> {
         match self {
             Self::Detection {
+                min_target_pixels: 0,
+            }
+            | Self::GradedDetection {
                 min_target_pixels: 0,
             } => Err(BeliefError::InvalidConfig {
                 key: "visibility.min_target_pixels",
@@ -66,10 +84,17 @@ impl VisibilityModel {
     pub fn nu(&self, pixels: TargetPixels) -> f64 {
         match *self {
             Self::Detection { min_target_pixels } => {
-                if pixels.visible >= min_target_pixels.max(1) {
+                if detected(pixels, min_target_pixels) {
                     1.0
                 } else {
                     0.0
+                }
+            }
+            Self::GradedDetection { min_target_pixels } => {
+                if detected(pixels, min_target_pixels) {
+                    1.0
+                } else {
+                    0.5 * (pixels.visible as f64 / min_target_pixels.max(1) as f64).min(1.0)
                 }
             }
             Self::VisibleFraction => {
@@ -81,6 +106,11 @@ impl VisibilityModel {
             }
         }
     }
+}
+
+/// The detector's rule: centre in sight and enough unoccluded pixels.
+fn detected(pixels: TargetPixels, min_target_pixels: usize) -> bool {
+    pixels.centre_visible && pixels.visible >= min_target_pixels.max(1)
 }
 
 #[cfg(test)]
@@ -95,9 +125,29 @@ mod tests {
         let px = |visible, silhouette| TargetPixels {
             visible,
             silhouette,
+            centre_visible: true,
         };
         assert_eq!(detect.nu(px(9, 40)), 0.0);
         assert_eq!(detect.nu(px(10, 40)), 1.0);
+        let centre_hidden = TargetPixels {
+            centre_visible: false,
+            ..px(30, 40)
+        };
+        assert_eq!(detect.nu(centre_hidden), 0.0);
+        let graded = VisibilityModel::GradedDetection {
+            min_target_pixels: 20,
+        };
+        assert_eq!(graded.nu(px(20, 40)), 1.0);
+        assert_eq!(graded.nu(px(10, 40)), 0.25);
+        assert_eq!(graded.nu(px(0, 40)), 0.0);
+        assert_eq!(graded.nu(centre_hidden), 0.5);
+        assert!(
+            VisibilityModel::GradedDetection {
+                min_target_pixels: 0
+            }
+            .validate()
+            .is_err()
+        );
         assert_eq!(VisibilityModel::VisibleFraction.nu(px(10, 40)), 0.25);
         assert_eq!(VisibilityModel::VisibleFraction.nu(px(0, 0)), 0.0);
         assert!(

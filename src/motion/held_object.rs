@@ -18,6 +18,8 @@ pub struct HeldObject {
     grasp: Pose,
     ignore_objects: Vec<ObjectId>,
     ignore_links: Vec<LinkId>,
+    touching: Vec<ObjectId>,
+    touch_depth: f64,
 }
 
 impl HeldObject {
@@ -29,7 +31,23 @@ impl HeldObject {
             grasp,
             ignore_objects: Vec::new(),
             ignore_links: vec![link],
+            touching: Vec::new(),
+            touch_depth: 0.0,
         }
+    }
+
+    /// Scene bodies it may rest against, penetrating them at most `depth` anywhere along the
+    /// motion (its support when it is picked up or put down): unlike ignored bodies, it
+    /// cannot be dragged through them.
+    pub fn touching(mut self, objects: impl IntoIterator<Item = ObjectId>, depth: f64) -> Self {
+        self.touching.extend(objects);
+        self.touch_depth = depth.max(0.0);
+        self
+    }
+
+    /// Bodies it may rest against, and how deep.
+    pub fn touched_objects(&self) -> (&[ObjectId], f64) {
+        (&self.touching, self.touch_depth)
     }
 
     /// Scene bodies it may touch (itself while still in the scene, its support surface).
@@ -74,6 +92,7 @@ impl HeldObject {
         AttachedObject::new(self.shape.clone(), self.link, self.grasp)
             .ignoring_objects(self.ignore_objects.iter().copied())
             .ignoring_links(self.ignore_links.iter().copied())
+            .touching(self.touching.iter().copied(), self.touch_depth)
     }
 
     /// Spheres (centre in the holding link's frame, radius) whose union contains the shape.

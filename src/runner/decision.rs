@@ -48,6 +48,10 @@ pub struct DecisionInput<'a> {
     pub cameras: &'a [Camera],
     /// Most objects offered as occluders.
     pub max_occluders: usize,
+    /// The objects to offer as movable, when the caller chose them (the loop adds what
+    /// blocks grasps, [`super::blockers`]); `None`: the occluders of the target seen from
+    /// `cameras`.
+    pub offered: Option<&'a [String]>,
     /// Seed of this decision.
     pub seed: u64,
 }
@@ -106,7 +110,10 @@ pub fn decide(input: &DecisionInput<'_>) -> Result<Decision, RunError> {
         .target()
         .map(|t| t.name().to_string())
         .ok_or_else(|| RunError::NoGhost("<target>".into()))?;
-    let occluders = occluders_of_target(input.scene, input.cameras, input.max_occluders);
+    let occluders = match input.offered {
+        Some(offered) => offered.to_vec(),
+        None => occluders_of_target(input.scene, input.cameras, input.max_occluders),
+    };
     let problem = PlanningProblem::object_search(
         input.domain,
         input.scene,

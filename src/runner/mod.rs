@@ -1,6 +1,7 @@
 //! The loop: observe → update belief → imagine → determinize → decide → refine → execute →
 //! replan, with the per-trial record the experiments aggregate.
 
+pub mod blockers;
 pub mod decision;
 pub mod error;
 pub mod imagination;

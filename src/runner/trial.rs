@@ -8,28 +8,34 @@ use nalgebra::Point3;
 use crate::belief::{
     BeliefConfig, ClusterOption, NoSemantics, OpenAiConfig, OpenAiScorer, ParticleBelief,
     SemanticAnswer, SemanticQuery, SemanticScorer, SemanticShaping, SensingView, SimulatedScorer,
-    SimulatedTruth, SupportSelection, TargetModel,
+    SimulatedTruth, SupportSelection, TargetModel, VisibilityModel,
 };
 use crate::config::{ImaginationKind, PlannerParams, SemanticConfig};
 use crate::exec::{CaptureSource, Executor, Observation};
 use crate::geometry::{ObjectId, Pose, Scene};
 use crate::pddl::ast::{Domain, StreamFile};
 use crate::refine::{ExecutionPrimitive, RefinedPlan, Refiner, RefinerConfig};
+use crate::render::viewpoints::{CameraMount, PANDA_CAMERA_LINK};
 use crate::render::{Camera, RenderFilter};
 use crate::robot::RobotModel;
 use crate::robot::panda::PANDA_TCP_LINK;
 use crate::scenario::ScenarioTruth;
 use crate::streams::{RobotContext, StreamParams, StreamSet, Value};
 
+use super::blockers::GraspBlockers;
 use super::decision::{Decision, DecisionInput, decide};
 use super::error::RunError;
 use super::imagination::SceneMemory;
+use super::occluders::occluders_of_target;
 use super::trial_record::{BeliefRecord, IterationRecord, NamedStreamStats, TrialRecord, median};
 use crate::record::Recorder;
 use crate::refine::refined_plan::RefinedActionRecord;
 
 /// Most objects offered to the search as occluders in one decision.
 pub const MAX_OCCLUDERS: usize = 4;
+/// Most objects offered to the search as movable in one decision: occluders and what blocks
+/// the grasps of the target and of them.
+pub const MAX_OFFERED: usize = 6;
 
 /// Everything a trial needs, loaded and checked.
 pub struct TrialSetup {
@@ -144,6 +150,25 @@ pub fn simulated_truth(
         .map(SimulatedTruth::Occluder)
 }
 
+/// Where the simulator's mounted camera (on [`PANDA_CAMERA_LINK`], as its default
+/// [`crate::exec::sim::CameraConfig`] puts it) sits in the tool link's frame, so that a
+/// viewpoint reached by the streams' IK is the camera the executor captures from.
+fn camera_on_tool(
+    model: &RobotModel,
+    tool: crate::robot::LinkId,
+    q: &[f64],
+) -> Result<CameraMount, RunError> {
+    let kin = |e: crate::robot::KinematicsError| RunError::Setup(e.to_string());
+    let camera_link = model.require_link(PANDA_CAMERA_LINK).map_err(kin)?;
+    let world_from_tool = model.link_pose(q, tool).map_err(kin)?;
+    let world_from_camera_link = model.link_pose(q, camera_link).map_err(kin)?;
+    Ok(CameraMount {
+        link_from_camera: world_from_tool.inverse()
+            * world_from_camera_link
+            * CameraMount::default().link_from_camera,
+    })
+}
+
 /// The state of one trial.
 struct Trial<'s> {
     setup: &'s TrialSetup,
@@ -155,9 +180,12 @@ struct Trial<'s> {
     model: RobotModel,
     target: TargetModel,
     memory: SceneMemory,
+    blockers: GraspBlockers,
     belief: ParticleBelief,
     stream_params: StreamParams,
     located: Option<Pose>,
+    /// The ghost of the current iteration (none before the first, or once located).
+    ghost: Option<Pose>,
     held: Option<String>,
     held_grasp: Option<crate::streams::Grasp>,
     last_camera: Option<Camera>,
@@ -188,6 +216,11 @@ pub fn run_trial(
         } else {
             SupportSelection::Named(params.search_supports.clone())
         },
+        // The executor's detection threshold, so a hypothesis the detector would have seen
+        // loses its weight and one it would have missed keeps most of it.
+        visibility: VisibilityModel::GradedDetection {
+            min_target_pixels: params.min_target_pixels,
+        },
         ..BeliefConfig::default()
     };
     let belief = ParticleBelief::new(memory.scene(), target.clone(), belief_config, params.seed)?;
@@ -200,10 +233,12 @@ pub fn run_trial(
         clock: 0.0,
         model: RobotModel::panda(),
         target,
+        blockers: GraspBlockers::new(&setup.scene).map_err(RunError::Setup)?,
         memory,
         belief,
         stream_params: stream_params(params),
         located: None,
+        ghost: None,
         held: None,
         held_grasp: None,
         last_camera: None,
@@ -237,7 +272,7 @@ impl Trial<'_> {
             crate::robot::derive_seed(params.seed, 0x5e3a),
         )?;
         let semantic_name = scorer.name();
-        let first_outcome = self.observe(&first, Some(scorer.as_mut()))?;
+        let first_outcome = self.observe(&first, None, Some(scorer.as_mut()))?;
         self.narrator.say(&format!("start: {first_outcome}"));
 
         let mut iterations = Vec::new();
@@ -318,6 +353,7 @@ impl Trial<'_> {
     fn observe(
         &mut self,
         observation: &Observation,
+        commanded: Option<&Camera>,
         scorer: Option<&mut dyn SemanticScorer>,
     ) -> Result<String, RunError> {
         self.detections += 1;
@@ -334,6 +370,19 @@ impl Trial<'_> {
         let view = SensingView::new(self.memory.scene(), observation.camera.clone())?;
         let mut shaping = None;
         let mut said = String::from("target not seen");
+        if let Some(ghost) = self.ghost {
+            let px = view.target_pixels(&self.target, &ghost)?;
+            said.push_str(&format!(
+                " (the ghost would have shown {} of {} pixels{})",
+                px.visible,
+                px.silhouette,
+                if px.centre_visible {
+                    ", centre in sight"
+                } else {
+                    ""
+                }
+            ));
+        }
         if let Some(scorer) = scorer {
             match self.semantic_shaping(scorer, observation) {
                 Ok(Some(s)) => shaping = Some(s),
@@ -341,9 +390,16 @@ impl Trial<'_> {
                 Err(e) => said.push_str(&format!(" (semantic scorer skipped: {e})")),
             }
         }
-        let report = self
-            .belief
-            .update(&view, self.setup.params.p_det, shaping.as_ref())?;
+        let alternatives = match commanded {
+            Some(c) => vec![SensingView::new(self.memory.scene(), c.clone())?],
+            None => Vec::new(),
+        };
+        let report = self.belief.update_from_views(
+            &view,
+            &alternatives,
+            self.setup.params.p_det,
+            shaping.as_ref(),
+        )?;
         said.push_str(&format!(
             "; belief: {} particles visible, ESS {:.0}{}",
             report.visible_particles,
@@ -413,14 +469,25 @@ impl Trial<'_> {
             .model
             .require_link(PANDA_TCP_LINK)
             .map_err(|e| RunError::Setup(e.to_string()))?;
-        let robot = RobotContext::new(self.model.clone(), tcp, state.base, state.joints.clone())
-            .map_err(|e| RunError::Setup(e.to_string()))?;
+        let mut robot =
+            RobotContext::new(self.model.clone(), tcp, state.base, state.joints.clone())
+                .map_err(|e| RunError::Setup(e.to_string()))?;
+        robot.camera_mount = camera_on_tool(&self.model, tcp, &state.joints)?;
         let (ghost_scene, ghost_pose) = self.determinize()?;
+        self.ghost = self.located.is_none().then_some(ghost_pose);
         self.log_state(Some(&ghost_pose))?;
         let summary = self.belief.summary();
         let held = self.held.clone();
         let cameras = self.judging_cameras(&ghost_scene, &ghost_pose, &stream_params);
         let seed = crate::robot::derive_seed(params.seed, 1 + iteration as u64);
+        // Part of the decision: what hides the ghost, and what stands in the way of grasping
+        // it or those.
+        let choosing = std::time::Instant::now();
+        let occluders = occluders_of_target(&ghost_scene, &cameras, MAX_OCCLUDERS);
+        let offered =
+            self.blockers
+                .obstructions(&ghost_scene, self.target.name(), &occluders, MAX_OFFERED);
+        let choosing_s = choosing.elapsed().as_secs_f64();
         let input = DecisionInput {
             domain: &setup.domain,
             stream_file: &setup.stream_file,
@@ -433,9 +500,11 @@ impl Trial<'_> {
             held: held.as_deref().zip(self.held_grasp.clone()),
             cameras: &cameras,
             max_occluders: MAX_OCCLUDERS,
+            offered: Some(&offered),
             seed,
         };
-        let decision = decide(&input)?;
+        let mut decision = decide(&input)?;
+        decision.time_s += choosing_s;
         let mut record = IterationRecord {
             iteration,
             belief: BeliefRecord::from(&summary),
@@ -608,7 +677,12 @@ impl Trial<'_> {
                     self.travel_to(Point3::from(viewpoint.viewpoint.eye.coords));
                     let observation = self.exec.capture(&CaptureSource::Mounted)?;
                     self.log_observation(&observation)?;
-                    let said = self.observe(&observation, None)?;
+                    // The camera the viewpoint asked for, with the captured one's optics.
+                    let commanded = observation
+                        .camera
+                        .clone()
+                        .with_pose(viewpoint.viewpoint.pose);
+                    let said = self.observe(&observation, Some(&commanded), None)?;
                     return Ok(format!("{}: {said}", action.pddl));
                 }
                 ExecutionPrimitive::Grasp { object, grasp } => {

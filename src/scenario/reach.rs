@@ -130,6 +130,37 @@ impl ReachChecker {
         )
     }
 
+    /// Up to `max` reachable grasps of `shape` standing upright at `pose`, in the order of
+    /// [`candidate_grasps`], with the same seeding as [`Self::grasp_shape`].
+    pub fn reachable_grasps(
+        &self,
+        shape: &Shape,
+        pose: &Pose,
+        seed: u64,
+        max: usize,
+    ) -> Vec<GraspReach> {
+        let checker = RobotCollisionChecker::new(&self.model, &self.fixtures, self.base);
+        let free = |q: &[f64]| checker.is_free(q);
+        let world_to_base = self.base.inverse();
+        candidate_grasps(shape, pose, &self.base)
+            .into_iter()
+            .enumerate()
+            .filter_map(|(k, (kind, tcp_pose))| {
+                let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, k as u64));
+                let target = world_to_base * tcp_pose;
+                self.solver
+                    .solve_with(&target, Some(&self.ready), &free, &mut rng)
+                    .ok()
+                    .map(|solution| GraspReach {
+                        kind,
+                        tcp_pose,
+                        configuration: solution.q,
+                    })
+            })
+            .take(max)
+            .collect()
+    }
+
     /// The first reachable grasp of `shape` standing upright at `pose`.
     pub fn grasp_shape(&self, shape: &Shape, pose: &Pose, seed: u64) -> Option<GraspReach> {
         let checker = RobotCollisionChecker::new(&self.model, &self.fixtures, self.base);

@@ -17,6 +17,8 @@ pub struct AttachedObject {
     grasp: Pose,
     ignore_objects: Vec<ObjectId>,
     ignore_links: Vec<LinkId>,
+    touching: Vec<ObjectId>,
+    touch_depth: f64,
 }
 
 impl AttachedObject {
@@ -29,7 +31,17 @@ impl AttachedObject {
             grasp,
             ignore_objects: Vec::new(),
             ignore_links: vec![link],
+            touching: Vec::new(),
+            touch_depth: 0.0,
         }
+    }
+
+    /// Scene bodies it may rest against, penetrating them at most `depth` (its support while
+    /// it is lifted off or set down): contact with them counts only when deeper.
+    pub fn touching(mut self, objects: impl IntoIterator<Item = ObjectId>, depth: f64) -> Self {
+        self.touching.extend(objects);
+        self.touch_depth = depth.max(0.0);
+        self
     }
 
     /// Scene bodies it may touch: itself (when it is still in the scene) and the surface it
@@ -68,21 +80,45 @@ impl AttachedObject {
     /// Whether it collides with a scene body other than the ignored ones, given the holding
     /// link's world pose.
     pub fn collides_with_scene(&self, world: &CollisionWorld, link_pose: &Pose) -> bool {
-        world.shape_collides_prepared(
-            &self.parry,
-            &self.shape,
-            &self.world_pose(link_pose),
-            &self.ignore_objects,
-        )
+        let pose = self.world_pose(link_pose);
+        if self.touching.is_empty() {
+            return world.shape_collides_prepared(
+                &self.parry,
+                &self.shape,
+                &pose,
+                &self.ignore_objects,
+            );
+        }
+        let mut ignore = self.ignore_objects.clone();
+        ignore.extend(&self.touching);
+        world.shape_collides_prepared(&self.parry, &self.shape, &pose, &ignore)
+            || world.shape_penetrates_prepared(
+                &self.parry,
+                &self.shape,
+                &pose,
+                &self.touching,
+                self.touch_depth,
+            )
     }
 
     /// Scene bodies it collides with.
     pub fn scene_contacts(&self, world: &CollisionWorld, link_pose: &Pose) -> Vec<ObjectId> {
-        world.shape_contacts(
-            &self.shape,
-            &self.world_pose(link_pose),
-            &self.ignore_objects,
-        )
+        let pose = self.world_pose(link_pose);
+        let mut ignore = self.ignore_objects.clone();
+        ignore.extend(&self.touching);
+        let mut hits = world.shape_contacts(&self.shape, &pose, &ignore);
+        for id in &self.touching {
+            if world.shape_penetrates_prepared(
+                &self.parry,
+                &self.shape,
+                &pose,
+                std::slice::from_ref(id),
+                self.touch_depth,
+            ) {
+                hits.push(*id);
+            }
+        }
+        hits
     }
 
     /// Whether it overlaps a robot sphere on a link other than the ignored ones.

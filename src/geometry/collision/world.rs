@@ -428,6 +428,37 @@ impl CollisionWorld {
         self.shape_query(parry, shape, pose, ignore, |_| true)
     }
 
+    /// Whether a shape placed at `pose` penetrates one of the bodies `only` deeper than
+    /// `depth` (bodies it merely touches, or penetrates less, do not count).
+    pub(crate) fn shape_penetrates_prepared(
+        &self,
+        parry: &ParryShape,
+        shape: &Shape,
+        pose: &Pose,
+        only: &[ObjectId],
+        depth: f64,
+    ) -> bool {
+        let aabb = shape.aabb(pose);
+        let parry_pose = parry.world_pose(pose);
+        only.iter().any(|id| {
+            let Some(body) = self.slot(*id).and_then(|s| self.bodies.get(s)) else {
+                return false;
+            };
+            if !body.aabb.intersects(&aabb) {
+                return false;
+            }
+            let body_pose = body.parry.world_pose(&body.pose);
+            parry3d::query::contact(
+                &parry_pose,
+                &*parry.shape,
+                &body_pose,
+                &*body.parry.shape,
+                0.0,
+            )
+            .is_ok_and(|c| c.is_some_and(|c| -f64::from(c.dist) > depth))
+        })
+    }
+
     fn shape_query(
         &self,
         parry: &ParryShape,

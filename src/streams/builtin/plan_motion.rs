@@ -11,7 +11,8 @@
 //! Contacts that the actions themselves make are allowed: movable objects that the fingers
 //! touch at `q1` or `q2` (the object about to be grasped or just released), and
 //! bodies the held object touches at either end (its support when it is picked up or put
-//! down). Only the arm's joints are planned; when `q2`'s other values (the fingers) differ
+//! down), which it may rest against along the way but not sink into by more than
+//! [`HELD_TOUCH_DEPTH`] (so a carry cannot drag it through a shelf board). Only the arm's joints are planned; when `q2`'s other values (the fingers) differ
 //! from `q1`'s, the trajectory ends with a final segment moving only them, checked too.
 //!
 //! [`StreamParams::collision_resolution`]: crate::streams::StreamParams::collision_resolution
@@ -88,7 +89,7 @@ impl PlanMotion {
             Some(h) => {
                 let touched =
                     held_contacts(robot, &motion_scene, &h, &[q1, q2]).map_err(|e| bad_conf(&e))?;
-                Some(h.ignoring_objects(touched))
+                Some(h.touching(touched, HELD_TOUCH_DEPTH))
             }
             None => None,
         };
@@ -264,6 +265,11 @@ fn apply_fluents(
 fn object_id(scene: &Scene, name: &str) -> Option<ObjectId> {
     scene.find(name).map(|o| o.id())
 }
+
+/// How deep a held object may sink into what it rests on at either end of a motion, metres:
+/// a settled object already penetrates its support by up to about a millimetre, and the
+/// simulator refuses more than 2 mm.
+pub const HELD_TOUCH_DEPTH: f64 = 1.5e-3;
 
 /// Movable objects that the finger links touch at any of `confs`.
 fn finger_contacts(

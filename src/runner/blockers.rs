@@ -1,0 +1,160 @@
+//! Which known objects stand in the way of grasping another: the movable bodies the arm
+//! would hit at the least obstructed grasp it can reach with every movable object gone.
+//!
+//! Occluders alone (what covers the ghost's pixels) are not enough to offer the search: on a
+//! crowded shelf the target at the back, and the occluders in front of it, can often be
+//! grasped only after a neighbour is cleared. Offering those neighbours lets a skeleton start
+//! with a pick that refines, and replanning clears the way one object at a time.
+
+use std::collections::HashMap;
+
+use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
+use crate::geometry::{ObjectId, Pose, Scene, Shape};
+use crate::scenario::reach::{GraspReach, ReachChecker, object_seed};
+
+/// Reachable grasps kept per object and pose.
+const GRASPS_PER_OBJECT: usize = 6;
+/// How deep blockers of blockers are followed.
+const MAX_DEPTH: usize = 3;
+/// Distances behind a grasp's TCP, along its approach, at which the hand is checked too
+/// (the hand comes in from there), metres.
+const APPROACH_OFFSETS: [f64; 2] = [0.05, 0.1];
+/// A box around the Panda hand in the TCP frame (palm and finger roots), half extents and
+/// centre, metres.
+const HAND_HALF_EXTENTS: [f64; 3] = [0.035, 0.11, 0.05];
+const HAND_CENTRE_Z: f64 = -0.07;
+
+/// Finds grasp blockers, remembering each object's reachable grasps while it stays put.
+pub struct GraspBlockers {
+    reach: ReachChecker,
+    grasps: HashMap<(String, [i64; 3]), Vec<GraspReach>>,
+}
+
+impl GraspBlockers {
+    /// Blockers for the robot and fixtures of `scene` (fixtures never move in a trial).
+    pub fn new(scene: &Scene) -> Result<Self, String> {
+        Ok(GraspBlockers {
+            reach: ReachChecker::panda(scene).map_err(|e| e.to_string())?,
+            grasps: HashMap::new(),
+        })
+    }
+
+    fn reachable(&mut self, name: &str, shape: &Shape, pose: &Pose) -> &[GraspReach] {
+        let t = pose.translation.vector;
+        // Millimetre keys: a settled object that did not move keeps its grasps.
+        let key = (
+            name.to_string(),
+            [t.x, t.y, t.z].map(|c| (c * 1e3).round() as i64),
+        );
+        let reach = &self.reach;
+        self.grasps.entry(key).or_insert_with(|| {
+            reach.reachable_grasps(shape, pose, object_seed(name, pose), GRASPS_PER_OBJECT)
+        })
+    }
+
+    /// The movable objects of `scene` that the arm or hand hits at the least obstructed
+    /// reachable grasp of `object` (ties: the earlier grasp), most of the way first; `None`
+    /// when no grasp is reachable even with every movable object gone (or no such object).
+    pub fn blockers_of(
+        &mut self,
+        scene: &Scene,
+        world: &CollisionWorld,
+        object: &str,
+    ) -> Option<Vec<String>> {
+        let o = scene.find(object)?;
+        let (id, shape, pose) = (o.id(), o.shape().clone(), *o.pose());
+        let base = *self.reach.base();
+        let grasps = self.reachable(object, &shape, &pose).to_vec();
+        let model = self.reach.model();
+        let checker = RobotCollisionChecker::new(model, world, base).ignoring_objects([id]);
+        let hand = Shape::Box {
+            half_extents: nalgebra::Vector3::from(HAND_HALF_EXTENTS),
+        };
+        let mut best: Option<Vec<ObjectId>> = None;
+        for grasp in &grasps {
+            let mut hit: Vec<ObjectId> = Vec::new();
+            if let Ok(report) = checker.report(&grasp.configuration) {
+                hit.extend(report.scene.iter().map(|c| c.object));
+            }
+            for back in APPROACH_OFFSETS {
+                let palm =
+                    grasp.tcp_pose * nalgebra::Translation3::new(0.0, 0.0, HAND_CENTRE_Z - back);
+                hit.extend(world.shape_contacts(&hand, &palm, &[id]));
+            }
+            hit.sort();
+            hit.dedup();
+            hit.retain(|b| scene.object(*b).is_some_and(|o| o.is_movable()));
+            if best.as_ref().is_none_or(|b| hit.len() < b.len()) {
+                let done = hit.is_empty();
+                best = Some(hit);
+                if done {
+                    break;
+                }
+            }
+        }
+        let best = best?;
+        let centre = |b: &ObjectId| scene.object(*b).map(|o| o.pose().translation.vector);
+        let robot = base.translation.vector;
+        let mut named: Vec<(f64, String)> = best
+            .iter()
+            .filter_map(|b| {
+                let c = centre(b)?;
+                let name = scene.object(*b)?.name().to_string();
+                Some(((c - robot).xy().norm(), name))
+            })
+            .collect();
+        // Nearest the robot first: those come off the shelf first.
+        named.sort_by(|a, b| a.0.total_cmp(&b.0).then_with(|| a.1.cmp(&b.1)));
+        Some(named.into_iter().map(|(_, n)| n).collect())
+    }
+
+    /// The objects to offer the search as movable: `occluders` (most occluding first) and,
+    /// before each of them and before `target`, what blocks its grasp, blockers of blockers
+    /// up to a small depth; at most `max`, prerequisites before what they clear.
+    pub fn obstructions(
+        &mut self,
+        scene: &Scene,
+        target: &str,
+        occluders: &[String],
+        max: usize,
+    ) -> Vec<String> {
+        let world = CollisionWorld::new(scene);
+        let mut offered: Vec<String> = Vec::new();
+        let mut visiting: Vec<String> = Vec::new();
+        let mut roots: Vec<&str> = vec![target];
+        roots.extend(occluders.iter().map(String::as_str));
+        for root in roots {
+            self.visit(scene, &world, root, target, 0, &mut visiting, &mut offered);
+        }
+        offered.truncate(max);
+        offered
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn visit(
+        &mut self,
+        scene: &Scene,
+        world: &CollisionWorld,
+        object: &str,
+        target: &str,
+        depth: usize,
+        visiting: &mut Vec<String>,
+        offered: &mut Vec<String>,
+    ) {
+        if offered.iter().any(|o| o == object) || visiting.iter().any(|o| o == object) {
+            return;
+        }
+        visiting.push(object.to_string());
+        if depth < MAX_DEPTH
+            && let Some(blockers) = self.blockers_of(scene, world, object)
+        {
+            for b in blockers {
+                self.visit(scene, world, &b, target, depth + 1, visiting, offered);
+            }
+        }
+        visiting.pop();
+        if object != target && !offered.iter().any(|o| o == object) {
+            offered.push(object.to_string());
+        }
+    }
+}
