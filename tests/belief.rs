@@ -817,3 +817,51 @@ fn the_openai_scorer_reads_cluster_answers() {
         "{request}"
     );
 }
+
+#[test]
+fn a_capture_with_two_camera_poses_downweights_by_the_mean_visibility() {
+    let scene = shelf_scene();
+    let config = BeliefConfig {
+        resample_threshold: 0.0,
+        ..tier_config(200)
+    };
+    let prior = ParticleBelief::for_scene_target(&scene, config, 5).unwrap();
+    let (captured, commanded) = (
+        front_view(&scene),
+        view(&scene, [0.25, 0.25, 0.68], [0.7, 0.1, 0.55]),
+    );
+    let (a, b) = (
+        prior.visibilities(&captured).unwrap(),
+        prior.visibilities(&commanded).unwrap(),
+    );
+    assert!(
+        a.iter().zip(&b).any(|(x, y)| x != y),
+        "the views must differ"
+    );
+    // The same camera twice is the single-view update.
+    let mut once = prior.clone();
+    once.update(&captured, 0.9, None).unwrap();
+    let mut twice = prior.clone();
+    twice
+        .update_from_views(&captured, std::slice::from_ref(&captured), 0.9, None)
+        .unwrap();
+    assert_eq!(once.weights(), twice.weights());
+    // Two poses: w̃ = w [1 − p_det (ν_a + ν_b) / 2], normalised.
+    let mut both = prior.clone();
+    both.update_from_views(&captured, std::slice::from_ref(&commanded), 0.9, None)
+        .unwrap();
+    let unnormalised: Vec<f64> = prior
+        .weights()
+        .iter()
+        .zip(a.iter().zip(&b))
+        .map(|(w, (x, y))| w * (1.0 - 0.9 * (x + y) / 2.0))
+        .collect();
+    let total: f64 = unnormalised.iter().sum();
+    for (got, want) in both.weights().iter().zip(&unnormalised) {
+        assert!(
+            (got - want / total).abs() < 1e-12,
+            "{got} vs {}",
+            want / total
+        );
+    }
+}

@@ -407,3 +407,49 @@ fn convex_mesh_distance_is_exact_inside_and_outside() {
         "above the top"
     );
 }
+
+/// Regression: a held object was allowed to touch its support anywhere along a carry, so
+/// plans dragged it 3 mm through the shelf board and the simulator refused them.
+#[test]
+fn a_held_object_may_rest_on_its_support_but_not_sink_into_it() {
+    let mut scene = Scene::new("board");
+    let board = scene
+        .insert(
+            SceneObject::new(
+                "board",
+                Shape::cuboid(0.4, 0.4, 0.02),
+                pose_from_translation(0.0, 0.0, -0.01),
+            )
+            .with_movable(false),
+        )
+        .unwrap();
+    let world = CollisionWorld::new(&scene);
+    // A 10 cm cube held with its centre 5 cm below the link: resting on the board when the
+    // link is at z = 0.1.
+    let held = AttachedObject::new(
+        Shape::cuboid(0.1, 0.1, 0.1),
+        LinkId(7),
+        pose_from_translation(0.0, 0.0, -0.05),
+    )
+    .touching([board], 1.5e-3);
+    let link_at = |z: f64| pose_from_translation(0.0, 0.0, z);
+    assert!(
+        !held.collides_with_scene(&world, &link_at(0.1005)),
+        "just above"
+    );
+    assert!(
+        !held.collides_with_scene(&world, &link_at(0.0995)),
+        "0.5 mm in"
+    );
+    assert!(held.collides_with_scene(&world, &link_at(0.097)), "3 mm in");
+    assert_eq!(held.scene_contacts(&world, &link_at(0.097)), [board]);
+    assert!(held.scene_contacts(&world, &link_at(0.0995)).is_empty());
+    // Ignoring the board entirely is what let the carry through.
+    let ignoring = AttachedObject::new(
+        Shape::cuboid(0.1, 0.1, 0.1),
+        LinkId(7),
+        pose_from_translation(0.0, 0.0, -0.05),
+    )
+    .ignoring_objects([board]);
+    assert!(!ignoring.collides_with_scene(&world, &link_at(0.097)));
+}
