@@ -1,7 +1,8 @@
 //! Plugin streams end to end: the example plugin and deliberately broken ones are built with
 //! cargo, loaded from their shared libraries, bound from a stream file and called through a
-//! `StreamSet`; a C plugin is built from the header; and the README's tutorial is followed
-//! literally in a fresh folder.
+//! `StreamSet`; an object search is solved with the example plugin's grasps; each binding
+//! keeps its own time limit; a C plugin is built from the header; and the README's tutorial
+//! is followed literally in a fresh folder.
 
 // The helpers below are only called from tests; clippy's in-test allowance does not reach them.
 #![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
@@ -11,12 +12,16 @@ use std::process::Command;
 use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
+use imagine_tamp::config::{ConfigOverride, RunConfig};
 use imagine_tamp::geometry::collision::CollisionWorld;
 use imagine_tamp::geometry::pose::pose_from_translation;
 use imagine_tamp::geometry::{Scene, SceneObject, Shape};
 use imagine_tamp::pddl::ast::StreamFile;
 use imagine_tamp::pddl::{SourceFile, lower_stream};
-use imagine_tamp::streams::plugin::{PluginOptions, PluginResolver};
+use imagine_tamp::record::NullRecorder;
+use imagine_tamp::runner::{Silent, TrialSetup, run_trial};
+use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
+use imagine_tamp::streams::plugin::{DEFAULT_TIMEOUT, PluginOptions, PluginResolver};
 use imagine_tamp::streams::{
     BindError, Binding, BindingTable, GraspKind, StreamContext, StreamError, StreamOutput,
     StreamParams, StreamSet, Value, declarations,
@@ -471,7 +476,7 @@ fn misbehaving_streams_are_errors_naming_the_plugin_and_the_caller_goes_on() {
     let impatient = PluginResolver::new(PluginOptions {
         timeout: Some(Duration::from_millis(300)),
         max_hung_calls: 1,
-        base_dir: None,
+        ..PluginOptions::default()
     });
     let impatient_set = misbehaving_set(&impatient);
     let call_impatient =
@@ -514,6 +519,69 @@ fn misbehaving_streams_are_errors_naming_the_plugin_and_the_caller_goes_on() {
     let stats: std::collections::HashMap<String, _> = impatient_set.stats().into_iter().collect();
     assert_eq!(stats["hangs"].errors, 2);
     assert_eq!(stats["fails"].failures, 1);
+}
+
+#[test]
+fn each_plugin_binding_of_a_run_config_keeps_its_own_time_limit() {
+    let broken = library("misbehaving");
+    let text = format!(
+        r#"[task]
+domain = "domain.pddl"
+
+[streams]
+impatient = {{ plugin = "{broken}", stream = "sleeps", timeout_s = 0.05 }}
+patient = {{ plugin = "{broken}", stream = "sleeps", timeout_s = 30.0 }}
+echo = {{ plugin = "{trivial}", stream = "echo" }}
+"#,
+        broken = broken.display(),
+        trivial = library("trivial").display(),
+    );
+    let config = RunConfig::from_toml_str(&text, "timeouts.toml", built(), &[]).unwrap();
+    let options = PluginOptions::for_config(&config);
+    assert_eq!(
+        options.timeout_for("impatient"),
+        Some(Duration::from_millis(50))
+    );
+    assert_eq!(
+        options.timeout_for("patient"),
+        Some(Duration::from_secs(30))
+    );
+    // A binding without `timeout_s` gets the default.
+    assert_eq!(options.timeout_for("echo"), Some(DEFAULT_TIMEOUT));
+
+    let resolver = PluginResolver::new(options);
+    let declarations = ["impatient", "patient", "echo"].map(function_decl).concat();
+    let file = stream_file(
+        "timeouts.pddl",
+        &format!("(define (stream plugin-tests)\n{declarations})"),
+    );
+    let set = StreamSet::bind(&file, &config.bindings, &resolver).unwrap();
+    let params = StreamParams::default();
+    let ctx = StreamContext::symbolic(&params, 1);
+    // The same half-second call of the same plugin stream, under each binding's own limit:
+    // far past the impatient one's, far within the patient one's.
+    let nap = [Value::Number(0.5)];
+    assert_eq!(
+        set.call(set.id("impatient").unwrap(), &nap, &ctx, 1),
+        Err(StreamError::TimedOut {
+            stream: format!("impatient` of plugin `{}", broken.display()),
+            seconds: 0.05,
+        })
+    );
+    assert_eq!(
+        set.call(set.id("patient").unwrap(), &nap, &ctx, 1),
+        Ok(vec![StreamOutput::one(Value::Number(0.5))])
+    );
+    assert_eq!(
+        set.call(set.id("echo").unwrap(), &nap, &ctx, 1),
+        Ok(vec![StreamOutput::one(Value::Number(0.5))])
+    );
+    let stats: std::collections::HashMap<String, _> = set.stats().into_iter().collect();
+    assert_eq!(
+        (stats["impatient"].calls, stats["impatient"].errors),
+        (1, 1)
+    );
+    assert_eq!((stats["patient"].calls, stats["patient"].successes), (1, 1));
 }
 
 #[test]
@@ -818,4 +886,99 @@ fn the_tutorial_works_as_written_in_a_fresh_folder() {
         "{short}"
     );
     let _ = std::fs::remove_dir_all(&home);
+}
+
+/// A generated shelf scene (6 occluders, seed 2: the soup can is found, an occluder moved and
+/// the can picked within a few iterations) and its run config, with `sample-grasp` bound to
+/// the example plugin's antipodal sampler.
+fn plugin_scenario(dir: &Path, library: &Path) -> RunConfig {
+    let _ = std::fs::remove_dir_all(dir);
+    let spec = ScenarioSpec::new(ScenarioKind::Shelf, 6, 2).unwrap();
+    generate(&spec).unwrap().write_to(dir, true).unwrap();
+    let mut text = std::fs::read_to_string(dir.join("config.toml")).unwrap();
+    assert!(
+        !text.contains("[streams]"),
+        "the generated config binds its own streams:\n{text}"
+    );
+    text.push_str(&format!(
+        "\n[streams]\nsample-grasp = {{ plugin = \"{}\", stream = \"sample-grasp-antipodal\" }}\n",
+        library.display()
+    ));
+    let path = dir.join("config.toml");
+    std::fs::write(&path, text).unwrap();
+    let budget = ConfigOverride {
+        key: "planner.replan_budget".into(),
+        value: "4".into(),
+    };
+    RunConfig::load(&path, &[budget]).unwrap()
+}
+
+#[test]
+fn the_example_plugin_samples_the_grasps_of_a_solved_object_search() {
+    let path = library("antipodal-grasp");
+    let dir = scratch("plugin-tests").join("object-search");
+    let config = plugin_scenario(&dir, &path);
+    let resolver = PluginResolver::new(PluginOptions::for_config(&config));
+    let setup = TrialSetup::from_config(&config, &resolver).unwrap();
+    let grasps = setup.streams.id("sample-grasp").unwrap();
+    let bound = setup.streams.get(grasps).unwrap();
+    assert_eq!(bound.implementation.name(), "sample-grasp-antipodal");
+    assert_eq!(bound.binding, plugin(&path, "sample-grasp-antipodal"));
+    assert_eq!(
+        resolver
+            .loaded()
+            .iter()
+            .map(|l| l.name().to_string())
+            .collect::<Vec<_>>(),
+        ["antipodal-grasp"]
+    );
+
+    let mut exec = setup.simulator(&config.executor).unwrap();
+    let record = run_trial(&setup, &mut exec, &mut Silent, &mut NullRecorder).unwrap();
+    let story: Vec<String> = record
+        .iterations
+        .iter()
+        .map(|i| format!("{:?}: {}", i.chosen, i.outcome))
+        .collect();
+    assert!(
+        record.success && record.detected && record.grasped,
+        "{}: {story:#?}",
+        record.ended
+    );
+
+    // Every grasp the plan executed came from the plugin, the target's among them.
+    let target = setup.scene.target().unwrap().name().to_string();
+    let picks: Vec<&str> = record
+        .iterations
+        .iter()
+        .flat_map(|i| &i.executed)
+        .filter(|a| a.primitive == "grasp")
+        .map(|a| a.action.as_str())
+        .collect();
+    assert!(
+        picks
+            .iter()
+            .any(|a| a.starts_with(&format!("(pick {target} "))),
+        "{picks:?}"
+    );
+    let last = record.iterations.last().unwrap();
+    assert!(
+        last.outcome.starts_with(&format!("(pick {target} "))
+            && last.outcome.ends_with("target grasped"),
+        "{story:#?}"
+    );
+    let stats = &record
+        .streams
+        .iter()
+        .find(|s| s.name == "sample-grasp")
+        .unwrap()
+        .stats;
+    assert!(stats.calls > 0 && stats.successes > 0, "{stats:?}");
+    assert_eq!(stats.errors, 0, "{stats:?}");
+    assert!(
+        !record
+            .streams_never_succeeded
+            .contains(&"sample-grasp".to_string())
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

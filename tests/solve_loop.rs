@@ -245,9 +245,9 @@ fn solve_refuses_bad_input_with_exit_code_2() {
             vec![
                 "solve".into(),
                 "--set".into(),
-                "imagination.kind=primitive-completion".into(),
+                "imagination.kind=dreaming".into(),
             ],
-            "primitive-completion\" is not supported by solve yet",
+            "imagination.kind",
         ),
         (
             vec![
@@ -331,4 +331,35 @@ fn default_solve_moves_an_occluder_before_the_detect_that_finds_the_soup_can() {
     let seen = text.find("target seen").unwrap_or_else(|| panic!("{text}"));
     assert!(moved < seen, "{text}");
     assert!(text.contains("target grasped"), "{text}");
+}
+
+#[test]
+fn primitive_completion_plans_over_boxes_and_cylinders_fitted_to_the_depth_image() {
+    let out = Command::new(BIN)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args([
+            "solve",
+            "--json",
+            "--set",
+            "imagination.kind=primitive-completion",
+        ])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let record: serde_json::Value =
+        serde_json::from_str(&text).unwrap_or_else(|e| panic!("{e}: {text}"));
+    let executed: Vec<String> = record["iterations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|i| i["executed"].as_array().unwrap().clone())
+        .map(|a| a["action"].as_str().unwrap().to_string())
+        .collect();
+    // Fitted primitives know no catalogue names: the occluder moved is named by its label.
+    let moved = executed
+        .iter()
+        .find(|a| a.starts_with("(place "))
+        .unwrap_or_else(|| panic!("{executed:?}"));
+    assert!(moved.starts_with("(place object_"), "{moved}");
+    assert_eq!(record["success"], true, "{text}");
 }

@@ -84,25 +84,6 @@ pub(crate) fn stream_resolver(
     config: &imagine_tamp::config::RunConfig,
 ) -> Box<dyn imagine_tamp::streams::StreamResolver> {
     use imagine_tamp::streams::plugin::{PluginOptions, PluginResolver};
-    // One limit for every plugin call: the longest any binding asks for (10 s by default).
-    let timeout = config
-        .stream_timeouts
-        .values()
-        .copied()
-        .fold(None, |acc: Option<f64>, t| {
-            Some(acc.map_or(t, |a| a.max(t)))
-        })
-        .map_or(
-            std::time::Duration::from_secs(10),
-            std::time::Duration::from_secs_f64,
-        );
-    Box::new(PluginResolver::new(PluginOptions {
-        timeout: Some(timeout),
-        base_dir: config
-            .source
-            .as_ref()
-            .and_then(|p| p.parent())
-            .map(std::path::Path::to_path_buf),
-        ..PluginOptions::default()
-    }))
+    // Each plugin binding under its own `timeout_s` (10 s when it sets none).
+    Box::new(PluginResolver::new(PluginOptions::for_config(config)))
 }

@@ -1,39 +1,73 @@
-//! The planner's scene hypothesis across a trial: what it knows of the world, built only from
-//! what the camera has shown and what the robot itself did.
+//! The planner's scene hypothesis across a trial (the paper's Sec. IV-C): what the configured
+//! [`Imagination`] makes of each capture, on top of what the robot itself did.
 
 use crate::config::ImaginationKind;
 use crate::exec::{Executor, Observation};
-use crate::geometry::Scene;
+use crate::geometry::{ObjectId, Scene};
+use crate::imagine::{
+    Imagination, ImaginationInput, PrimitiveCompletionConfig, TargetIdentity, UnknownSpace,
+    imagination_from_config,
+};
 
 use super::error::RunError;
 
 /// The scene the planner believes in.
 pub struct SceneMemory {
     scene: Scene,
-    target: Option<String>,
+    unknown: Option<UnknownSpace>,
+    target: TargetIdentity,
+    /// `None` for `known-geometry`: every object a capture shows enters with its simulator
+    /// model at its simulator pose (perfect recognition and pose estimation). The library's
+    /// [`crate::imagine::KnownGeometry`] registers those models to the depth image instead;
+    /// its millimetre errors made the arm graze neighbours the plan thought clear, so the
+    /// loop keeps the exact poses until motion planning keeps a clearance.
+    imagination: Option<Box<dyn Imagination>>,
+    /// The simulator's models and poses, for `known-geometry`.
+    catalogue: Scene,
     kind: ImaginationKind,
 }
 
 impl SceneMemory {
     /// Starts from the fixed world of `truth` (fixtures, regions, robot, camera): movable
-    /// objects enter once they are seen, and the target never does.
-    pub fn new(truth: &Scene, kind: ImaginationKind) -> Self {
+    /// objects enter once the imagination makes them out in a capture, and the target does
+    /// not until it is detected. `truth` is also the model catalogue of `known-geometry`
+    /// (the simulator's object models); `primitive-completion` does not read it.
+    pub fn new(truth: &Scene, kind: ImaginationKind) -> Result<Self, RunError> {
         let mut scene = truth.clone();
-        let target = truth.target().map(|t| t.name().to_string());
+        let target = truth
+            .target()
+            .map(|t| TargetIdentity::with_id(t.name(), t.id()))
+            .ok_or_else(|| RunError::Setup("the scene names no target".into()))?;
         let movable: Vec<_> = scene.movable_objects().map(|o| o.id()).collect();
         for id in movable {
             scene.remove(id);
         }
-        SceneMemory {
+        let _ = scene.set_target(None);
+        let imagination = match kind {
+            ImaginationKind::KnownGeometry => None,
+            ImaginationKind::PrimitiveCompletion => Some(
+                imagination_from_config(kind, truth, PrimitiveCompletionConfig::default())
+                    .map_err(|e| RunError::Imagine(e.to_string()))?,
+            ),
+        };
+        Ok(SceneMemory {
             scene,
+            unknown: None,
             target,
+            imagination,
+            catalogue: truth.clone(),
             kind,
-        }
+        })
     }
 
-    /// The current hypothesis (without the target).
+    /// The current hypothesis (the target only once detected).
     pub fn scene(&self) -> &Scene {
         &self.scene
+    }
+
+    /// The space no camera has seen yet (after the first capture).
+    pub fn unknown_space(&self) -> Option<&UnknownSpace> {
+        self.unknown.as_ref()
     }
 
     /// Which imagination this memory uses.
@@ -41,34 +75,49 @@ impl SceneMemory {
         self.kind
     }
 
-    /// Adds or moves every object the observation shows.
+    /// The executor's id of the object the hypothesis calls `name` (ids are the executor's
+    /// segmentation labels, whatever the imagination named the object).
+    pub fn id_of(&self, name: &str) -> Option<ObjectId> {
+        match self.imagination {
+            // Copied models were given fresh ids here; the executor's are the catalogue's.
+            None => self.catalogue.find(name).map(|o| o.id()),
+            Some(_) => self.scene.find(name).map(|o| o.id()),
+        }
+    }
+
+    /// Imagines the scene after `observation`; `exec` reports the models and poses of what
+    /// it shows, for `known-geometry`.
     pub fn observe(
         &mut self,
         observation: &Observation,
         exec: &dyn Executor,
     ) -> Result<(), RunError> {
-        let Some(segmentation) = &observation.segmentation else {
+        let Some(imagination) = self.imagination.as_mut() else {
+            let Some(segmentation) = &observation.segmentation else {
+                return Ok(());
+            };
+            self.catalogue = exec.scene_snapshot()?;
+            for id in segmentation.visible_objects() {
+                let Some(object) = self.catalogue.object(id) else {
+                    continue;
+                };
+                if object.is_movable() && object.name() != self.target.name {
+                    let object = object.clone();
+                    self.upsert(&object);
+                }
+            }
             return Ok(());
         };
-        let truth = exec.scene_snapshot()?;
-        for id in segmentation.visible_objects() {
-            let Some(object) = truth.object(id) else {
-                continue;
-            };
-            if !object.is_movable() || Some(object.name()) == self.target.as_deref() {
-                continue;
-            }
-            self.upsert(object);
-        }
-        Ok(())
-    }
-
-    /// The robot moved `name`: it knows where it put it.
-    pub fn moved(&mut self, name: &str, exec: &dyn Executor) -> Result<(), RunError> {
-        let truth = exec.scene_snapshot()?;
-        if let Some(object) = truth.find(name) {
-            self.upsert(object);
-        }
+        let imagined = imagination
+            .imagine(&ImaginationInput {
+                observation,
+                prior: &self.scene,
+                target: &self.target,
+            })
+            .map_err(|e| RunError::Imagine(e.to_string()))?;
+        let (scene, unknown, _) = imagined.into_parts();
+        self.scene = scene;
+        self.unknown = Some(unknown);
         Ok(())
     }
 
@@ -81,5 +130,25 @@ impl SceneMemory {
                 let _ = self.scene.insert(object.clone());
             }
         }
+    }
+
+    /// The robot put `name` down: it knows where (the executor reports the settled pose).
+    pub fn moved(&mut self, name: &str, exec: &dyn Executor) -> Result<(), RunError> {
+        let Some(id) = self.id_of(name) else {
+            return Ok(());
+        };
+        let truth = exec.scene_snapshot()?;
+        if let Some(object) = truth.object(id) {
+            match self.imagination {
+                None => {
+                    let object = object.clone();
+                    self.upsert(&object);
+                }
+                Some(_) => {
+                    let _ = self.scene.set_pose(id, *object.pose());
+                }
+            }
+        }
+        Ok(())
     }
 }

@@ -25,13 +25,6 @@ impl TrialSetup {
         config: &RunConfig,
         resolver: &dyn StreamResolver,
     ) -> Result<TrialSetup, RunError> {
-        if config.imagination == crate::config::ImaginationKind::PrimitiveCompletion {
-            // The loop's scene memory takes observed objects' models from the simulator; the
-            // depth-and-mask completion in `crate::imagine` is not wired into it yet.
-            return Err(RunError::Setup(
-                "imagination.kind = \"primitive-completion\" is not supported by solve yet; use \"known-geometry\"".into(),
-            ));
-        }
         let files = TaskFiles::load(&config.domain, &config.streams)
             .map_err(|e| RunError::Setup(e.to_string()))?;
         let streams = StreamSet::bind_files(&files.streams, &config.bindings, resolver)

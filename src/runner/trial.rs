@@ -208,7 +208,7 @@ pub fn run_trial(
 ) -> Result<TrialRecord, RunError> {
     let params = &setup.params;
     let target = TargetModel::from_scene(&setup.scene)?;
-    let memory = SceneMemory::new(&setup.scene, setup.imagination);
+    let memory = SceneMemory::new(&setup.scene, setup.imagination)?;
     let belief_config = BeliefConfig {
         num_particles: params.particles,
         supports: if params.search_supports.is_empty() {
@@ -583,6 +583,10 @@ impl Trial<'_> {
                 .ok_or_else(|| RunError::NoGhost(self.target.name().into()))?,
         };
         let mut scene = self.memory.scene().clone();
+        if let Some(seen) = scene.find(self.target.name()).map(|o| o.id()) {
+            // Detected: the imagination placed it; the ghost at the detection stands for it.
+            scene.remove(seen);
+        }
         if let Some(held) = &self.held
             && let Some(id) = scene.find(held).map(|o| o.id())
         {
@@ -651,15 +655,13 @@ impl Trial<'_> {
         record: &mut IterationRecord,
     ) -> Result<String, RunError> {
         for action in &plan.actions {
-            let snapshot = self.exec.scene_snapshot().ok();
-            let id_of = |name: &str| -> Option<ObjectId> {
-                snapshot.as_ref().and_then(|s| s.find(name)).map(|o| o.id())
-            };
-            let contacts: Vec<ObjectId> = match &action.primitive {
+            // Plans name the hypothesis' objects, whose ids are the executor's.
+            let acted_on: Option<ObjectId> = match &action.primitive {
                 ExecutionPrimitive::Grasp { object, .. }
-                | ExecutionPrimitive::Release { object } => id_of(object).into_iter().collect(),
-                _ => Vec::new(),
+                | ExecutionPrimitive::Release { object } => self.memory.id_of(object),
+                _ => None,
             };
+            let contacts: Vec<ObjectId> = acted_on.into_iter().collect();
             if let Some(motion) = &action.motion {
                 let state = self.exec.robot_state()?;
                 self.recorder
@@ -686,10 +688,10 @@ impl Trial<'_> {
                     return Ok(format!("{}: {said}", action.pddl));
                 }
                 ExecutionPrimitive::Grasp { object, grasp } => {
-                    if let Some(o) = snapshot.as_ref().and_then(|s| s.find(object)) {
-                        self.travel_to(o.aabb().center());
+                    if let Some(c) = self.memory.scene().find(object).map(|o| o.aabb().center()) {
+                        self.travel_to(c);
                     }
-                    let Some(id) = id_of(object) else {
+                    let Some(id) = acted_on else {
                         return Ok(format!("{}: no object {object} to grasp", action.pddl));
                     };
                     if let Err(e) = self.exec.grasp(id) {

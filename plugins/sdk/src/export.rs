@@ -255,9 +255,14 @@ unsafe fn values<'a>(ptr: *const ImtValue, len: usize) -> &'a [ImtValue] {
     }
 }
 
+/// Most decoded-tuple buffers kept per thread between batches.
+const SPARE_TUPLES: usize = 4096;
+
 thread_local! {
     // Decoded inputs of `instantiate`, reused so a call allocates only what its values need.
     static INPUTS: Cell<Vec<Value>> = const { Cell::new(Vec::new()) };
+    // Decoded tuples of `evaluate_batch`, reused likewise.
+    static BATCH_INPUTS: Cell<Vec<Vec<Value>>> = const { Cell::new(Vec::new()) };
 }
 
 /// Runs `f` with this thread's (empty) input buffer.
@@ -282,21 +287,6 @@ fn decode_into(raw: &[ImtValue], expected: usize, out: &mut Vec<Value>) -> Resul
         out.push(unsafe { Value::decode(v) }.map_err(|e| StreamError::bad_input(i, e.0))?);
     }
     Ok(())
-}
-
-fn decode_tuple(raw: &[ImtValue], expected: usize) -> Result<Vec<Value>, StreamError> {
-    if raw.len() != expected {
-        // The host checks arity before calling, so this is the host's mistake.
-        return Err(StreamError::Internal(format!(
-            "given {} inputs, the stream takes {expected}",
-            raw.len()
-        )));
-    }
-    raw.iter()
-        .enumerate()
-        // SAFETY: the host keeps the inputs alive for the call.
-        .map(|(i, v)| unsafe { Value::decode(v) }.map_err(|e| StreamError::bad_input(i, e.0)))
-        .collect()
 }
 
 fn write_output(sink: &ImtOutputSink, output: &StreamOutput) -> Result<(), StreamError> {
@@ -413,33 +403,46 @@ unsafe extern "C" fn evaluate_batch(
         })?;
         // SAFETY: the host's inputs are valid for the call.
         let raw = unsafe { values(inputs, total) };
-        // Tuples that do not decode are answered alone; the rest go to the stream together.
-        let mut valid: Vec<Vec<Value>> = Vec::with_capacity(tuples);
-        let decoded: Vec<Result<(), StreamError>> = (0..tuples)
-            .map(|t| {
-                let tuple = decode_tuple(&raw[t * width..(t + 1) * width], width)?;
-                valid.push(tuple);
-                Ok(())
-            })
-            .collect();
+        // Tuples that do not decode are answered alone; the rest go to the stream together,
+        // decoded into this thread's reused tuple buffers.
+        let mut valid = BATCH_INPUTS.try_with(Cell::take).unwrap_or_default();
+        valid.truncate(tuples);
+        let mut used = 0;
+        let mut refused: Vec<(usize, StreamError)> = Vec::new();
+        for t in 0..tuples {
+            if used == valid.len() {
+                valid.push(Vec::with_capacity(width));
+            }
+            let tuple = &mut valid[used];
+            tuple.clear();
+            match decode_into(&raw[t * width..(t + 1) * width], width, tuple) {
+                Ok(()) => used += 1,
+                Err(e) => refused.push((t, e)),
+            }
+        }
         // SAFETY: the host's context is valid for the call.
-        let mut results = unsafe {
+        let results = unsafe {
             with_context(ctx, |ctx| {
-                Ok(stream.evaluate_batch(&valid, ctx, max_outputs))
+                Ok(stream.evaluate_batch(&valid[..used], ctx, max_outputs))
             })
-        }?
-        .into_iter();
-        if results.len() != valid.len() {
+        };
+        valid.truncate(SPARE_TUPLES);
+        for tuple in &mut valid {
+            tuple.clear();
+        }
+        let _ = BATCH_INPUTS.try_with(|cell| cell.set(valid));
+        let mut results = results?.into_iter();
+        if results.len() != used {
             return Err(StreamError::Internal(format!(
-                "evaluate_batch returned {} results for {} input tuples",
+                "evaluate_batch returned {} results for {used} input tuples",
                 results.len(),
-                valid.len()
             )));
         }
-        for d in decoded {
-            let result = match d {
-                Ok(_) => results.next().unwrap_or_else(|| Ok(Vec::new())),
-                Err(e) => Err(e),
+        let mut refused = refused.into_iter().peekable();
+        for t in 0..tuples {
+            let result = match refused.next_if(|(r, _)| *r == t) {
+                Some((_, e)) => Err(e),
+                None => results.next().unwrap_or_else(|| Ok(Vec::new())),
             };
             let (status, message) = match result {
                 Ok(outputs) => {

@@ -16,7 +16,7 @@ use super::codec::WireValues;
 use super::context_view::WireContext;
 use super::error::PluginLoadError;
 use super::library::{PluginLibrary, PluginStreamInfo};
-use super::sink::TupleOutcome;
+use super::sink::{OutputCollector, TupleOutcome};
 use super::timeout::CallLimiter;
 
 /// One stream of a loaded plugin, bound to a declared name.
@@ -180,6 +180,64 @@ impl PluginStream {
             .collect()
     }
 
+    /// One crossing of the plugin's batch entry for `tuples` valid tuples: their inputs
+    /// encoded into one buffer, the outputs copied into one collector and decoded here.
+    fn batch_outcomes(
+        &self,
+        valid: Vec<&Vec<Value>>,
+        tuples: usize,
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Result<Vec<TupleOutcome>, CallFailure> {
+        let wire = WireValues::encode(valid.into_iter().flatten());
+        let wire_ctx = WireContext::new(ctx);
+        let collector = OutputCollector::for_batch(max_outputs);
+        let index = self.info.index;
+        let (result, mut collector, wire, wire_ctx) = if self.limiter.limit().is_none() {
+            let mut collector = collector;
+            let result = calls::evaluate_batch(
+                &self.library,
+                index,
+                &wire,
+                tuples,
+                &wire_ctx,
+                max_outputs,
+                &mut collector,
+            );
+            (result, collector, wire, wire_ctx)
+        } else {
+            let library = Arc::clone(&self.library);
+            self.limiter.run(
+                move || {
+                    let mut collector = collector;
+                    let result = calls::evaluate_batch(
+                        &library,
+                        index,
+                        &wire,
+                        tuples,
+                        &wire_ctx,
+                        max_outputs,
+                        &mut collector,
+                    );
+                    (result, collector, wire, wire_ctx)
+                },
+                |_| {},
+            )?
+        };
+        // The buffers go back to this thread's spares.
+        drop((wire, wire_ctx));
+        let outcomes = result.map(|()| collector.take_tuples());
+        collector.recycle();
+        let outcomes = outcomes?;
+        if outcomes.len() != tuples {
+            return Err(CallFailure::Malformed(format!(
+                "evaluate_batch ended {} tuples of {tuples}",
+                outcomes.len()
+            )));
+        }
+        Ok(outcomes)
+    }
+
     fn tuple_result(&self, outcome: TupleOutcome) -> Result<Vec<StreamOutput>, StreamError> {
         let outputs = match outcome {
             TupleOutcome::Outputs(outputs) => outputs,
@@ -217,33 +275,61 @@ struct PluginInstance<'s> {
     state: InstanceState,
 }
 
+/// What one step of an instance leaves: the handle if the instance lives on, whether an
+/// output was written, and the buffers, handed back to be decoded and recycled on the
+/// caller's thread.
+struct Step {
+    handle: Option<InstanceHandle>,
+    result: Result<bool, CallFailure>,
+    collector: OutputCollector,
+    inputs: Option<(WireValues, WireContext)>,
+}
+
 /// One `next` of an instance, instantiating it first if need be and destroying it once it
-/// can give nothing more. Returns the handle if the instance lives on.
+/// can give nothing more.
 fn step(
     library: &PluginLibrary,
     info: (u32, usize),
     state: InstanceState,
     single_output: bool,
-) -> (
-    Option<InstanceHandle>,
-    Result<Option<StreamOutput>, CallFailure>,
-) {
-    let handle = match state {
-        InstanceState::Done => return (None, Ok(None)),
-        InstanceState::Live(handle) => handle,
+    mut collector: OutputCollector,
+) -> Step {
+    let (handle, inputs) = match state {
+        InstanceState::Done => {
+            return Step {
+                handle: None,
+                result: Ok(false),
+                collector,
+                inputs: None,
+            };
+        }
+        InstanceState::Live(handle) => (handle, None),
         InstanceState::Pending(inputs, ctx) => {
             match calls::instantiate(library, info.0, &inputs, &ctx) {
-                Ok(handle) => handle,
-                Err(e) => return (None, Err(e)),
+                Ok(handle) => (handle, Some((inputs, ctx))),
+                Err(e) => {
+                    return Step {
+                        handle: None,
+                        result: Err(e),
+                        collector,
+                        inputs: Some((inputs, ctx)),
+                    };
+                }
             }
         }
     };
-    let result = calls::next(library, &handle, info.1);
-    if matches!(result, Ok(Some(_))) && !single_output {
-        (Some(handle), result)
+    let result = calls::next(library, &handle, &mut collector);
+    let handle = if matches!(result, Ok(true)) && !single_output {
+        Some(handle)
     } else {
         calls::destroy(library, handle);
-        (None, result)
+        None
+    };
+    Step {
+        handle,
+        result,
+        collector,
+        inputs,
     }
 }
 
@@ -256,36 +342,48 @@ impl StreamInstance for PluginInstance<'_> {
         let stream = self.stream;
         let index = (stream.info.index, stream.info.arity.outputs);
         let single = stream.single_output();
-        let (handle, result) = if stream.limiter.limit().is_none() {
+        let collector = OutputCollector::for_next();
+        let Step {
+            handle,
+            result,
+            mut collector,
+            inputs,
+        } = if stream.limiter.limit().is_none() {
             // On the caller's thread: no need to share the library with a worker.
-            step(&stream.library, index, state, single)
+            step(&stream.library, index, state, single, collector)
         } else {
             let library = Arc::clone(&stream.library);
             let late = Arc::clone(&stream.library);
             stream
                 .limiter
                 .run(
-                    move || step(&library, index, state, single),
+                    move || step(&library, index, state, single, collector),
                     // An abandoned call that returns after all still owns its instance.
-                    move |(handle, _)| {
-                        if let Some(handle) = handle {
+                    move |done| {
+                        if let Some(handle) = done.handle {
                             calls::destroy(&late, handle);
                         }
                     },
                 )
                 .map_err(|f| stream.error(f))?
         };
+        // The inputs' buffers go back to this thread's spares.
+        drop(inputs);
         if let Some(handle) = handle {
             self.state = InstanceState::Live(handle);
         }
-        match result {
-            Ok(Some(output)) => stream
-                .checked(output)
+        let output = match result {
+            Ok(true) => collector
+                .take_output()
+                .map_err(CallFailure::Malformed)
+                .and_then(|o| stream.checked(o))
                 .map(Some)
                 .map_err(|f| stream.error(f)),
-            Ok(None) => Ok(None),
+            Ok(false) => Ok(None),
             Err(f) => Err(stream.error(f)),
-        }
+        };
+        collector.recycle();
+        output
     }
 }
 
@@ -354,17 +452,7 @@ impl Stream for PluginStream {
         let mut outcomes = if tuples == 0 {
             Vec::new().into_iter()
         } else {
-            let wire = WireValues::encode(valid.into_iter().flatten());
-            let wire_ctx = WireContext::new(ctx);
-            let library = Arc::clone(&self.library);
-            let index = self.info.index;
-            let outcome = self.limiter.run(
-                move || {
-                    calls::evaluate_batch(&library, index, &wire, tuples, &wire_ctx, max_outputs)
-                },
-                |_| {},
-            );
-            match outcome.and_then(|r| r) {
+            match self.batch_outcomes(valid, tuples, ctx, max_outputs) {
                 Ok(outcomes) => outcomes
                     .into_iter()
                     .map(|o| self.tuple_result(o))

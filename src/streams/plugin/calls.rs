@@ -6,11 +6,10 @@ use std::time::Duration;
 
 use imagine_tamp_plugin_sdk::abi::{self, Status};
 
-use super::super::output::StreamOutput;
 use super::codec::WireValues;
 use super::context_view::WireContext;
 use super::library::PluginLibrary;
-use super::sink::{OutputCollector, TupleOutcome};
+use super::sink::OutputCollector;
 
 /// Why a plugin call gave no output, before it is worded as a
 /// [`crate::streams::StreamError`].
@@ -92,32 +91,29 @@ pub fn instantiate(
     }
 }
 
-/// `next` on `handle` (a stream of `outputs` output values): `Ok(None)` when exhausted.
+/// `next` on `handle`, writing into `collector` (fresh from [`OutputCollector::for_next`]):
+/// `Ok(true)` when the plugin wrote an output (decode it with
+/// [`OutputCollector::take_output`]), `Ok(false)` when exhausted.
 pub fn next(
     library: &PluginLibrary,
     handle: &InstanceHandle,
-    outputs: usize,
-) -> Result<Option<StreamOutput>, CallFailure> {
+    collector: &mut OutputCollector,
+) -> Result<bool, CallFailure> {
     let fns = library.fns();
-    let mut collector = OutputCollector::for_next(outputs);
     let sink = collector.sink();
     // SAFETY: `handle` is live and used by this call only; `sink` points at `collector`,
     // which stays put until the call returns.
     let status = unsafe { (fns.next)(fns.plugin, handle.0, &sink) };
-    match status {
-        abi::STATUS_OK => collector
-            .into_output()
-            .map(Some)
-            .map_err(CallFailure::Malformed),
-        abi::STATUS_EXHAUSTED if collector.wrote_something() => Err(CallFailure::Malformed(
-            "next wrote an output but returned EXHAUSTED".into(),
-        )),
-        abi::STATUS_EXHAUSTED => Ok(None),
-        // A refused value stopped the plugin: the refusal is the real story.
-        s => Err(match collector.into_output() {
-            Err(reason) => CallFailure::Malformed(reason),
-            Ok(_) => failure(library, s),
-        }),
+    match (status, collector.refusal()) {
+        // A refused value stopped the plugin (or it went on regardless): the refusal is the
+        // real story.
+        (_, Some(reason)) => Err(CallFailure::Malformed(reason.to_string())),
+        (abi::STATUS_OK, None) => Ok(true),
+        (abi::STATUS_EXHAUSTED, None) if collector.wrote_something() => Err(
+            CallFailure::Malformed("next wrote an output but returned EXHAUSTED".into()),
+        ),
+        (abi::STATUS_EXHAUSTED, None) => Ok(false),
+        (s, None) => Err(failure(library, s)),
     }
 }
 
@@ -128,7 +124,9 @@ pub fn destroy(library: &PluginLibrary, handle: InstanceHandle) {
     unsafe { (fns.destroy_instance)(fns.plugin, handle.0) };
 }
 
-/// `evaluate_batch` of stream `stream` over `tuples` tuples laid out in `inputs`.
+/// `evaluate_batch` of stream `stream` over `tuples` tuples laid out in `inputs`, writing
+/// into `collector` (fresh from [`OutputCollector::for_batch`]); decode the tuples with
+/// [`OutputCollector::take_tuples`].
 pub fn evaluate_batch(
     library: &PluginLibrary,
     stream: u32,
@@ -136,14 +134,14 @@ pub fn evaluate_batch(
     tuples: usize,
     ctx: &WireContext,
     max_outputs: usize,
-) -> Result<Vec<TupleOutcome>, CallFailure> {
+    collector: &mut OutputCollector,
+) -> Result<(), CallFailure> {
     let fns = library.fns();
     let Some(batch) = fns.evaluate_batch else {
         return Err(CallFailure::Internal(
             "the plugin has no evaluate_batch".into(),
         ));
     };
-    let mut collector = OutputCollector::for_batch(tuples, max_outputs);
     let sink = collector.sink();
     let raw = inputs.as_slice();
     let ctx = ctx.raw();
@@ -162,12 +160,5 @@ pub fn evaluate_batch(
     if status != abi::STATUS_OK {
         return Err(failure(library, status));
     }
-    let outcomes = collector.into_tuples();
-    if outcomes.len() != tuples {
-        return Err(CallFailure::Malformed(format!(
-            "evaluate_batch ended {} tuples of {tuples}",
-            outcomes.len()
-        )));
-    }
-    Ok(outcomes)
+    Ok(())
 }

@@ -34,7 +34,7 @@ struct BufferPool(Vec<(Vec<f64>, String, Vec<ImtValue>)>);
 /// At most this many spare buffer sets per thread.
 const POOL_SIZE: usize = 8;
 /// Buffers grown past this many bytes are freed rather than kept.
-const POOL_MAX_BYTES: usize = 64 << 10;
+const POOL_MAX_BYTES: usize = 256 << 10;
 
 thread_local! {
     static POOL: std::cell::RefCell<BufferPool> = const {
@@ -193,16 +193,22 @@ pub unsafe fn decode(raw: &ImtValue) -> Result<Value, String> {
         // SAFETY: per the contract.
         unsafe { std::slice::from_raw_parts(raw.data, raw.len) }
     };
-    if let Some(i) = data.iter().position(|x| !x.is_finite()) {
-        return Err(format!(
-            "entry {i} of a {} value is {}, not a finite number",
-            kind_name(raw.kind),
-            data[i]
-        ));
-    }
+    check_finite(raw.kind, data)?;
     // SAFETY: per the contract.
     let name = unsafe { raw.name.as_bytes() };
     decode_parts(raw.kind, data, name)
+}
+
+/// Refuses a value of `kind` whose numbers `data` are not all finite.
+pub fn check_finite(kind: u32, data: &[f64]) -> Result<(), String> {
+    match data.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(format!(
+            "entry {i} of a {} value is {}, not a finite number",
+            kind_name(kind),
+            data[i]
+        )),
+    }
 }
 
 /// The name of a wire kind, for messages.
@@ -236,7 +242,8 @@ fn pose_from(data: &[f64]) -> Result<Pose, String> {
     ))
 }
 
-fn decode_parts(kind: u32, data: &[f64], name: &[u8]) -> Result<Value, String> {
+/// A value from its wire parts (numbers already checked finite), or why it is malformed.
+pub fn decode_parts(kind: u32, data: &[f64], name: &[u8]) -> Result<Value, String> {
     let exact = |n: usize, what: &str| {
         if data.len() == n {
             Ok(())

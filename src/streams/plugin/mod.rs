@@ -8,9 +8,10 @@
 //! - [`PluginStream`]: one of its streams as a host [`crate::streams::Stream`], converting
 //!   values both ways ([`codec`], [`context_view`]) and copying outputs out of the plugin
 //!   through host-owned sinks ([`sink`]).
-//! - [`CallLimiter`] / [`WorkerPool`]: an optional time limit per call. A call past it is
-//!   abandoned on its worker thread (threads cannot be killed safely) and reported as
-//!   [`crate::streams::StreamError::TimedOut`].
+//! - [`CallLimiter`] / [`WorkerPool`]: an optional time limit per call, set per binding
+//!   ([`PluginOptions::timeout_for`]: a run config binding's `timeout_s`, 10 s by default).
+//!   A call past it is abandoned on its worker thread (threads cannot be killed safely) and
+//!   reported as [`crate::streams::StreamError::TimedOut`].
 //! - [`PluginResolver`]: a [`crate::streams::StreamResolver`] for built-ins and plugins that
 //!   loads each library once.
 //!
@@ -32,5 +33,5 @@ pub mod timeout;
 pub use adapter::PluginStream;
 pub use error::PluginLoadError;
 pub use library::{PluginLibrary, PluginStreamInfo};
-pub use resolver::{PluginOptions, PluginResolver};
+pub use resolver::{DEFAULT_TIMEOUT, PluginOptions, PluginResolver};
 pub use timeout::{CallLimiter, WorkerPool};

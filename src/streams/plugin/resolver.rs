@@ -1,9 +1,11 @@
 //! Resolving bindings to built-ins and plugin streams, loading each library once.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
+
+use crate::config::RunConfig;
 
 use super::super::binding::{BindError, Binding, BuiltinResolver, StreamResolver};
 use super::super::stream::Stream;
@@ -12,13 +14,20 @@ use super::error::PluginLoadError;
 use super::library::PluginLibrary;
 use super::timeout::{CallLimiter, WorkerPool};
 
+/// The time limit of a plugin binding that does not set its own `timeout_s`.
+pub const DEFAULT_TIMEOUT: Duration = Duration::from_secs(10);
+
 /// How plugin streams are called.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PluginOptions {
     /// Longest a single plugin call (instantiate + next, a batch, a destroy) may run before
-    /// it is abandoned with [`crate::streams::StreamError::TimedOut`]. `None` runs calls
-    /// directly on the caller's thread: cheapest, but a hung plugin then hangs the planner.
+    /// it is abandoned with [`crate::streams::StreamError::TimedOut`], for streams without an
+    /// entry in [`PluginOptions::timeouts`]. `None` runs calls directly on the caller's
+    /// thread: cheapest, but a hung plugin then hangs the planner.
     pub timeout: Option<Duration>,
+    /// Time limits of single bindings, keyed by the declared stream name (a binding's
+    /// `timeout_s` in the run config); they take the place of [`PluginOptions::timeout`].
+    pub timeouts: BTreeMap<String, Duration>,
     /// How many abandoned calls of one stream may still be running before the stream refuses
     /// further calls until one of them returns (each holds a thread).
     pub max_hung_calls: usize,
@@ -30,10 +39,43 @@ pub struct PluginOptions {
 impl Default for PluginOptions {
     fn default() -> Self {
         PluginOptions {
-            timeout: Some(Duration::from_secs(10)),
+            timeout: Some(DEFAULT_TIMEOUT),
+            timeouts: BTreeMap::new(),
             max_hung_calls: 2,
             base_dir: None,
         }
+    }
+}
+
+impl PluginOptions {
+    /// The options a run config asks for: each plugin binding limited to its own
+    /// `timeout_s` ([`DEFAULT_TIMEOUT`] when it sets none), relative library paths taken
+    /// from the config's folder.
+    pub fn for_config(config: &RunConfig) -> PluginOptions {
+        PluginOptions {
+            timeouts: config
+                .stream_timeouts
+                .iter()
+                .filter_map(|(name, &seconds)| {
+                    // The config checked it is positive and finite; refuse anything else
+                    // quietly rather than panic on a hand-built config.
+                    Duration::try_from_secs_f64(seconds)
+                        .ok()
+                        .map(|limit| (name.clone(), limit))
+                })
+                .collect(),
+            base_dir: config
+                .source
+                .as_ref()
+                .and_then(|p| p.parent())
+                .map(Path::to_path_buf),
+            ..PluginOptions::default()
+        }
+    }
+
+    /// The time limit of calls to the stream declared as `declared`.
+    pub fn timeout_for(&self, declared: &str) -> Option<Duration> {
+        self.timeouts.get(declared).copied().or(self.timeout)
     }
 }
 
@@ -100,7 +142,8 @@ impl PluginResolver {
         all
     }
 
-    /// The stream `stream` of the library at `path`, bound as `declared`.
+    /// The stream `stream` of the library at `path`, bound as `declared`, its calls limited
+    /// to [`PluginOptions::timeout_for`] `declared`.
     pub fn plugin_stream(
         &self,
         declared: &str,
@@ -108,7 +151,7 @@ impl PluginResolver {
         stream: &str,
     ) -> Result<PluginStream, PluginLoadError> {
         let library = self.library(path)?;
-        let limiter = match self.options.timeout {
+        let limiter = match self.options.timeout_for(declared) {
             Some(limit) => {
                 CallLimiter::limited(limit, Arc::clone(&self.pool), self.options.max_hung_calls)
             }

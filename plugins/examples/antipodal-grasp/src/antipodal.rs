@@ -420,6 +420,28 @@ pub fn sample(
     })
 }
 
+/// Score of a top grasp in [`reach_score`]: better than a side grasp more than 60° off the
+/// direction from the robot to the object (as the built-in `sample-grasp` ranks them).
+pub const TOP_GRASP_SCORE: f64 = 0.5;
+
+/// How well `grasp` of an object at world pose `pose` suits an arm whose base stands at
+/// `base` (world frame), higher first: a top grasp scores [`TOP_GRASP_SCORE`], a side grasp
+/// the cosine between its horizontal approach and the horizontal direction from the base to
+/// the object (1 straight from the robot, −1 from behind the object).
+pub fn reach_score(grasp: &Grasp, pose: &Pose, base: [f64; 3]) -> f64 {
+    if grasp.kind == GraspKind::Top {
+        return TOP_GRASP_SCORE;
+    }
+    let approach = pose.rotate(grasp.object_from_tcp.rotate([0.0, 0.0, 1.0]));
+    let facing = [pose.position[0] - base[0], pose.position[1] - base[1], 0.0];
+    let horizontal = [approach[0], approach[1], 0.0];
+    let norms = (dot(facing, facing) * dot(horizontal, horizontal)).sqrt();
+    if norms < 1e-18 {
+        return 0.0;
+    }
+    dot(facing, horizontal) / norms
+}
+
 /// A sampled grasp and where its contacts are centred.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Candidate {

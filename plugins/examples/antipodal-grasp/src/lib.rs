@@ -10,6 +10,11 @@
 //! fan misses, at the price of less predictable grasps. It does not check the hand against
 //! other bodies: the IK and collision streams downstream do.
 //!
+//! Draws come in rounds of [`ROUND`], each yielded best first by [`reach_score`]: most
+//! uniformly drawn approaches come from beside or behind the object, where an arm standing
+//! in front of it cannot reach, and a planner tries only the first few grasps of an object
+//! (`planner.samples_per_action`, 8 by default), so those should be the ones it can reach.
+//!
 //! Bind it in a run config:
 //!
 //! ```toml
@@ -21,11 +26,11 @@ pub mod antipodal;
 pub mod rng;
 
 use imagine_tamp_plugin_sdk::{
-    Context, Inputs, Pose, Shape, Stream, StreamArity, StreamError, StreamInstance, StreamKind,
-    StreamOutput, Value, export_plugin,
+    Context, Grasp, Inputs, Pose, Shape, Stream, StreamArity, StreamError, StreamInstance,
+    StreamKind, StreamOutput, Value, export_plugin,
 };
 
-use antipodal::{Gripper, sample, ungraspable_reason};
+use antipodal::{Gripper, reach_score, sample, ungraspable_reason};
 use rng::SplitMix64;
 
 /// The stream: `(?o) → (?g)`, grasps of the scene object named `?o`.
@@ -54,30 +59,61 @@ impl AntipodalGraspSampler {
     }
 }
 
-/// The grasps of one object, drawn lazily.
+/// Grasps drawn per round, before they are ranked.
+pub const ROUND: usize = 16;
+
+/// The grasps of one object, drawn lazily, a round at a time.
 struct Grasps {
     shape: Shape,
     pose: Pose,
+    /// Where the robot's base stands, world frame.
+    base: [f64; 3],
     gripper: Gripper,
     rng: SplitMix64,
+    /// Grasps still to be drawn.
     remaining: usize,
     attempts: usize,
+    /// The current round, worst first (yielded from the back).
+    round: Vec<Grasp>,
+}
+
+impl Grasps {
+    /// Draws the next round: up to [`ROUND`] grasps (fewer when `remaining` or the attempts
+    /// run out), ranked.
+    fn refill(&mut self) {
+        let wanted = ROUND.min(self.remaining);
+        let mut drawn: Vec<(f64, Grasp)> = Vec::with_capacity(wanted);
+        let mut exhausted = false;
+        while drawn.len() < wanted {
+            let found = (0..self.attempts)
+                .find_map(|_| sample(&self.shape, &self.pose, &self.gripper, &mut self.rng));
+            match found {
+                Some(c) => drawn.push((reach_score(&c.grasp, &self.pose, self.base), c.grasp)),
+                // Nothing in a long run of draws: the feasible set is tiny, stop rather than
+                // spin.
+                None => {
+                    exhausted = true;
+                    break;
+                }
+            }
+        }
+        self.remaining = if exhausted {
+            0
+        } else {
+            self.remaining - drawn.len()
+        };
+        // Best first, ties in draw order; stored reversed so `pop` yields the best.
+        drawn.sort_by(|a, b| b.0.total_cmp(&a.0));
+        self.round = drawn.into_iter().rev().map(|(_, g)| g).collect();
+    }
 }
 
 impl StreamInstance for Grasps {
     fn next(&mut self) -> Result<Option<StreamOutput>, StreamError> {
-        if self.remaining == 0 {
-            return Ok(None);
+        if self.round.is_empty() && self.remaining > 0 {
+            self.refill();
         }
-        for _ in 0..self.attempts {
-            if let Some(c) = sample(&self.shape, &self.pose, &self.gripper, &mut self.rng) {
-                self.remaining -= 1;
-                return Ok(Some(StreamOutput::one(Value::Grasp(c.grasp))));
-            }
-        }
-        // Nothing in a long run of draws: the feasible set is tiny, stop rather than spin.
-        self.remaining = 0;
-        Ok(None)
+        Ok(self.round.pop().map(|g| StreamOutput::one(Value::Grasp(g))))
     }
 }
 
@@ -130,10 +166,12 @@ impl Stream for AntipodalGraspSampler {
         Ok(Box::new(Grasps {
             shape,
             pose: object.pose,
+            base: ctx.robot_base().position,
             gripper: self.gripper.clone(),
             rng: SplitMix64::for_input(ctx.seed(), name),
             remaining: self.max_grasps,
             attempts: self.attempts_per_grasp,
+            round: Vec::new(),
         }))
     }
 }
@@ -187,6 +225,30 @@ mod tests {
             .filter_map(|o| o.values[0].as_grasp().map(|g| g.kind))
             .collect();
         assert!(kinds.contains(&GraspKind::Top) && kinds.contains(&GraspKind::Side));
+    }
+
+    #[test]
+    fn each_round_comes_best_first_for_an_arm_behind_the_object() {
+        // The arm stands 0.6 m behind the can along -x: the best side grasps come along +x.
+        let can = Pose::from_translation([0.6, 0.1, 0.55]);
+        let base = Pose::from_translation([0.0, 0.1, 0.0]);
+        let ctx = scene().with_robot(vec![0.0; 7], base);
+        let all = grasps(&ctx, "soup-can").unwrap();
+        assert_eq!(all.len(), 64);
+        let scores: Vec<f64> = all
+            .iter()
+            .map(|o| reach_score(o.values[0].as_grasp().unwrap(), &can, base.position))
+            .collect();
+        for round in scores.chunks(ROUND) {
+            assert!(round.windows(2).all(|w| w[0] >= w[1]), "{round:?}");
+        }
+        // Uniform draws would put half the side grasps behind the can; the planner's first
+        // picks come from the arm's side.
+        assert!(
+            scores[..8].iter().all(|&s| s >= antipodal::TOP_GRASP_SCORE),
+            "{scores:?}"
+        );
+        assert!(scores.iter().any(|&s| s < 0.0), "{scores:?}");
     }
 
     #[test]

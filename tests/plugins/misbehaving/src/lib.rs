@@ -14,6 +14,7 @@ enum Fault {
     Fails,
     RejectsInput,
     Hangs,
+    Sleeps,
     WrongOutputCount,
     Internal,
     NegativeCost,
@@ -64,6 +65,12 @@ impl Stream for Broken {
                 // A deadlock: blocks forever without burning a core.
                 std::thread::park();
             },
+            Fault::Sleeps => {
+                // A slow but well-behaved call: sleeps its input in seconds, then echoes it.
+                let seconds = inputs.number(0)?;
+                std::thread::sleep(std::time::Duration::from_secs_f64(seconds.clamp(0.0, 60.0)));
+                StreamOutput::one(Value::Number(seconds))
+            }
             Fault::WrongOutputCount => {
                 StreamOutput::values(vec![Value::Number(1.0), Value::Number(2.0)])
             }
@@ -90,6 +97,7 @@ export_plugin!(
         broken("fails", StreamKind::Function, Fault::Fails),
         broken("rejects-input", StreamKind::Function, Fault::RejectsInput),
         broken("hangs", StreamKind::Function, Fault::Hangs),
+        broken("sleeps", StreamKind::Function, Fault::Sleeps),
         broken(
             "wrong-output-count",
             StreamKind::Function,
