@@ -766,3 +766,31 @@ fn the_object_search_stream_file_binds_to_the_builtins() {
             .any(|(name, s)| name == "sample-grasp" && s.successes == 1)
     );
 }
+
+/// Regression: with nothing moved, the planner re-captured from the camera pose of its last
+/// failed look forever, since that view cost no reach; such views are now skipped.
+#[test]
+fn viewpoints_the_scene_was_already_captured_from_are_skipped() {
+    let mut f = Fixture::new();
+    let all = viewpoints(&f, 2, 4);
+    assert!(all.len() >= 3, "{}", all.len());
+    let seen = all[0].viewpoint.pose;
+    f.params.exhausted_views = vec![seen];
+    assert!(f.params.is_exhausted(&seen));
+    let rest = viewpoints(&f, 2, 3);
+    assert!(
+        rest.iter()
+            .all(|v| !f.params.is_exhausted(&v.viewpoint.pose))
+    );
+    assert_eq!(
+        rest.iter().map(|v| v.viewpoint.pose).collect::<Vec<_>>(),
+        all[1..]
+            .iter()
+            .map(|v| v.viewpoint.pose)
+            .collect::<Vec<_>>(),
+        "the others keep their order"
+    );
+    // A camera a few centimetres away is a different view.
+    let moved = seen * nalgebra::Translation3::new(0.03, 0.0, 0.0);
+    assert!(!f.params.is_exhausted(&moved));
+}

@@ -73,13 +73,15 @@ impl Narrator for Silent {
 }
 
 /// The stream parameters of `params`; the `effort` method prices viewpoints with λ_vis = 0
-/// (the paper's effort-only baseline), in evaluation and refinement alike.
+/// (the paper's effort-only baseline), and so does `uc`, in evaluation and refinement alike.
 pub fn stream_params(params: &PlannerParams) -> StreamParams {
     StreamParams {
-        lambda_vis: if params.method == crate::config::Method::Effort {
-            0.0
-        } else {
+        // Only `mc` has the visibility evaluator: the unit-cost baseline does not reason about
+        // imagined geometry (the paper's Fig. 1), so neither ranks viewpoints by it.
+        lambda_vis: if params.method == crate::config::Method::Mc {
             params.lambda_vis
+        } else {
+            0.0
         },
         lambda_effort: params.lambda_effort,
         sigma_pix: params.sigma_pix,
@@ -358,6 +360,8 @@ impl Trial<'_> {
     ) -> Result<String, RunError> {
         self.detections += 1;
         self.last_camera = Some(observation.camera.clone());
+        let pose = *commanded.unwrap_or(&observation.camera).pose();
+        self.stream_params.exhausted_views.push(pose);
         self.memory.observe(observation, self.exec)?;
         if let Some(pose) = observation.detected {
             self.belief.observe_detection(pose);
@@ -718,6 +722,8 @@ impl Trial<'_> {
                         self.travel_to(Point3::from(p.translation.vector));
                     }
                     self.memory.moved(object, self.exec)?;
+                    // The scene changed: every view shows something new again.
+                    self.stream_params.exhausted_views.clear();
                     // The scene changed: replan with the occluder out of the way.
                     return Ok(format!("{}: {object} moved out of the way", action.pddl));
                 }

@@ -79,6 +79,26 @@ pub struct StreamParams {
     pub infeasible_penalty: f64,
     /// Joint-space resolution of dense collision checks, radians.
     pub collision_resolution: f64,
+    /// Camera poses the current scene has already been captured from, nothing having moved
+    /// since: a capture there would repeat an image already had, so `sample-viewpoint` skips
+    /// viewpoints within [`SAME_VIEW_DISTANCE`] and [`SAME_VIEW_ANGLE`] of them.
+    pub exhausted_views: Vec<crate::geometry::Pose>,
+}
+
+/// Viewpoints closer than this to an exhausted camera pose count as the same view, metres.
+pub const SAME_VIEW_DISTANCE: f64 = 0.01;
+/// Viewpoints turned less than this from an exhausted camera pose count as the same view,
+/// radians (about 2°).
+pub const SAME_VIEW_ANGLE: f64 = 0.035;
+
+impl StreamParams {
+    /// Whether a camera at `pose` would repeat an exhausted view.
+    pub fn is_exhausted(&self, pose: &crate::geometry::Pose) -> bool {
+        self.exhausted_views.iter().any(|seen| {
+            (seen.translation.vector - pose.translation.vector).norm() < SAME_VIEW_DISTANCE
+                && seen.rotation.angle_to(&pose.rotation) < SAME_VIEW_ANGLE
+        })
+    }
 }
 
 impl Default for StreamParams {
@@ -93,6 +113,7 @@ impl Default for StreamParams {
             samples_per_call: 16,
             infeasible_penalty: 10.0,
             collision_resolution: 0.005,
+            exhausted_views: Vec::new(),
         }
     }
 }

@@ -75,6 +75,11 @@ impl SampleViewpoint {
                 format!("no viewpoints around `{}`: {e}", object.name()),
             )
         })?;
+        // A capture from where the camera already looked at this scene repeats that image.
+        let viewpoints: Vec<Viewpoint> = viewpoints
+            .into_iter()
+            .filter(|v| !ctx.params.is_exhausted(&v.pose))
+            .collect();
         let p_current = camera_position(NAME, robot, &robot.conf)?;
         let terms = score_viewpoints(
             NAME,
