@@ -259,16 +259,7 @@ impl ParticleBelief {
         p_det: f64,
         semantic: Option<&SemanticShaping>,
     ) -> Result<UpdateReport, BeliefError> {
-        check_probability("p_det", p_det)?;
-        let nu = self.visibilities(view)?;
-        let mut weights = self.weights.clone();
-        let detection_probability = apply_failed_detection(&mut weights, &nu, p_det)?;
-        let semantic_applied = self.shape_into(&mut weights, view, semantic);
-        let report =
-            self.finish_update(weights, view, semantic_applied, detection_probability, &nu)?;
-        // A detection that fails no longer vouches for an earlier observed pose.
-        self.detected = None;
-        Ok(report)
+        self.update_from_views(view, &[], p_det, semantic)
     }
 
     /// [`Self::update`] for a capture whose camera pose is known only up to the difference
@@ -298,6 +289,7 @@ impl ParticleBelief {
         let semantic_applied = self.shape_into(&mut weights, view, semantic);
         let report =
             self.finish_update(weights, view, semantic_applied, detection_probability, &nu)?;
+        // A detection that fails no longer vouches for an earlier observed pose.
         self.detected = None;
         Ok(report)
     }

@@ -163,24 +163,9 @@ impl ReachChecker {
 
     /// The first reachable grasp of `shape` standing upright at `pose`.
     pub fn grasp_shape(&self, shape: &Shape, pose: &Pose, seed: u64) -> Option<GraspReach> {
-        let checker = RobotCollisionChecker::new(&self.model, &self.fixtures, self.base);
-        let free = |q: &[f64]| checker.is_free(q);
-        let world_to_base = self.base.inverse();
-        candidate_grasps(shape, pose, &self.base)
+        self.reachable_grasps(shape, pose, seed, 1)
             .into_iter()
-            .enumerate()
-            .find_map(|(k, (kind, tcp_pose))| {
-                let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, k as u64));
-                let target = world_to_base * tcp_pose;
-                self.solver
-                    .solve_with(&target, Some(&self.ready), &free, &mut rng)
-                    .ok()
-                    .map(|solution| GraspReach {
-                        kind,
-                        tcp_pose,
-                        configuration: solution.q,
-                    })
-            })
+            .next()
     }
 }
 
