@@ -793,4 +793,18 @@ fn viewpoints_the_scene_was_already_captured_from_are_skipped() {
     // A camera a few centimetres away is a different view.
     let moved = seen * nalgebra::Translation3::new(0.03, 0.0, 0.0);
     assert!(!f.params.is_exhausted(&moved));
+    // With every view of the layout had, the stream says so.
+    let inputs = [sym("soup_can"), Value::Pose(f.pose_of("soup_can"))];
+    let (_, layout) = imagine_tamp::render::viewpoints::scene_viewpoints(
+        &f.scene,
+        &f.scene.find("soup_can").unwrap().aabb().center(),
+        &f.params.viewpoints,
+    )
+    .unwrap();
+    f.params.exhausted_views = layout.iter().map(|v| v.pose).collect();
+    let err = draw(&SampleViewpoint, &inputs, &f.ctx(2), 1).unwrap_err();
+    assert!(
+        err.to_string().contains("repeat views already captured"),
+        "{err}"
+    );
 }

@@ -76,10 +76,20 @@ impl SampleViewpoint {
             )
         })?;
         // A capture from where the camera already looked at this scene repeats that image.
+        let laid_out = viewpoints.len();
         let viewpoints: Vec<Viewpoint> = viewpoints
             .into_iter()
             .filter(|v| !ctx.params.is_exhausted(&v.pose))
             .collect();
+        if viewpoints.is_empty() && laid_out > 0 {
+            return Err(StreamError::failed(
+                NAME,
+                format!(
+                    "all {laid_out} viewpoints around `{}` repeat views already captured of this scene",
+                    object.name()
+                ),
+            ));
+        }
         let p_current = camera_position(NAME, robot, &robot.conf)?;
         let terms = score_viewpoints(
             NAME,
