@@ -45,11 +45,6 @@ impl HeldObject {
         self
     }
 
-    /// Bodies it may rest against, and how deep.
-    pub fn touched_objects(&self) -> (&[ObjectId], f64) {
-        (&self.touching, self.touch_depth)
-    }
-
     /// Scene bodies it may touch (itself while still in the scene, its support surface).
     pub fn ignoring_objects(mut self, objects: impl IntoIterator<Item = ObjectId>) -> Self {
         self.ignore_objects.extend(objects);

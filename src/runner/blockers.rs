@@ -12,6 +12,8 @@ use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
 use crate::geometry::{ObjectId, Pose, Scene, Shape};
 use crate::scenario::reach::{GraspReach, ReachChecker, object_seed};
 
+use super::error::RunError;
+
 /// Reachable grasps kept per object and pose.
 const GRASPS_PER_OBJECT: usize = 6;
 /// How deep blockers of blockers are followed.
@@ -32,9 +34,9 @@ pub struct GraspBlockers {
 
 impl GraspBlockers {
     /// Blockers for the robot and fixtures of `scene` (fixtures never move in a trial).
-    pub fn new(scene: &Scene) -> Result<Self, String> {
+    pub fn new(scene: &Scene) -> Result<Self, RunError> {
         Ok(GraspBlockers {
-            reach: ReachChecker::panda(scene).map_err(|e| e.to_string())?,
+            reach: ReachChecker::panda(scene).map_err(|e| RunError::Setup(e.to_string()))?,
             grasps: HashMap::new(),
         })
     }
@@ -53,7 +55,7 @@ impl GraspBlockers {
     }
 
     /// The movable objects of `scene` that the arm or hand hits at the least obstructed
-    /// reachable grasp of `object` (ties: the earlier grasp), most of the way first; `None`
+    /// reachable grasp of `object` (ties: the earlier grasp), nearest the robot first; `None`
     /// when no grasp is reachable even with every movable object gone (or no such object).
     pub fn blockers_of(
         &mut self,
@@ -92,15 +94,13 @@ impl GraspBlockers {
                 }
             }
         }
-        let best = best?;
-        let centre = |b: &ObjectId| scene.object(*b).map(|o| o.pose().translation.vector);
         let robot = base.translation.vector;
-        let mut named: Vec<(f64, String)> = best
+        let mut named: Vec<(f64, String)> = best?
             .iter()
-            .filter_map(|b| {
-                let c = centre(b)?;
-                let name = scene.object(*b)?.name().to_string();
-                Some(((c - robot).xy().norm(), name))
+            .filter_map(|b| scene.object(*b))
+            .map(|o| {
+                let distance = (o.pose().translation.vector - robot).xy().norm();
+                (distance, o.name().to_string())
             })
             .collect();
         // Nearest the robot first: those come off the shelf first.

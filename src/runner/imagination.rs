@@ -5,7 +5,7 @@ use crate::config::ImaginationKind;
 use crate::exec::{Executor, Observation};
 use crate::geometry::{ObjectId, Scene};
 use crate::imagine::{
-    Imagination, ImaginationInput, PrimitiveCompletionConfig, TargetIdentity, UnknownSpace,
+    Imagination, ImaginationInput, PrimitiveCompletionConfig, TargetIdentity,
     imagination_from_config,
 };
 
@@ -14,7 +14,6 @@ use super::error::RunError;
 /// The scene the planner believes in.
 pub struct SceneMemory {
     scene: Scene,
-    unknown: Option<UnknownSpace>,
     target: TargetIdentity,
     /// `None` for `known-geometry`: every object a capture shows enters with its simulator
     /// model at its simulator pose (perfect recognition and pose estimation). The library's
@@ -52,7 +51,6 @@ impl SceneMemory {
         };
         Ok(SceneMemory {
             scene,
-            unknown: None,
             target,
             imagination,
             catalogue: truth.clone(),
@@ -63,11 +61,6 @@ impl SceneMemory {
     /// The current hypothesis (the target only once detected).
     pub fn scene(&self) -> &Scene {
         &self.scene
-    }
-
-    /// The space no camera has seen yet (after the first capture).
-    pub fn unknown_space(&self) -> Option<&UnknownSpace> {
-        self.unknown.as_ref()
     }
 
     /// Which imagination this memory uses.
@@ -115,9 +108,8 @@ impl SceneMemory {
                 target: &self.target,
             })
             .map_err(|e| RunError::Imagine(e.to_string()))?;
-        let (scene, unknown, _) = imagined.into_parts();
-        self.scene = scene;
-        self.unknown = Some(unknown);
+        // Its unknown space is not used yet: motion planning does not avoid unseen space.
+        self.scene = imagined.into_parts().0;
         Ok(())
     }
 

@@ -235,7 +235,7 @@ pub fn run_trial(
         clock: 0.0,
         model: RobotModel::panda(),
         target,
-        blockers: GraspBlockers::new(&setup.scene).map_err(RunError::Setup)?,
+        blockers: GraspBlockers::new(&setup.scene)?,
         memory,
         belief,
         stream_params: stream_params(params),
@@ -722,9 +722,9 @@ impl Trial<'_> {
                         self.travel_to(Point3::from(p.translation.vector));
                     }
                     self.memory.moved(object, self.exec)?;
-                    // The scene changed: every view shows something new again.
+                    // The scene changed: every view shows something new again, and the plan
+                    // is made again with the occluder out of the way.
                     self.stream_params.exhausted_views.clear();
-                    // The scene changed: replan with the occluder out of the way.
                     return Ok(format!("{}: {object} moved out of the way", action.pddl));
                 }
                 ExecutionPrimitive::Move => {}

@@ -12,8 +12,9 @@
 //! touch at `q1` or `q2` (the object about to be grasped or just released), and
 //! bodies the held object touches at either end (its support when it is picked up or put
 //! down), which it may rest against along the way but not sink into by more than
-//! [`HELD_TOUCH_DEPTH`] (so a carry cannot drag it through a shelf board). Only the arm's joints are planned; when `q2`'s other values (the fingers) differ
-//! from `q1`'s, the trajectory ends with a final segment moving only them, checked too.
+//! [`HELD_TOUCH_DEPTH`] (so a carry cannot drag it through a shelf board). Only the arm's
+//! joints are planned; when `q2`'s other values (the fingers) differ from `q1`'s, the
+//! trajectory ends with a final segment moving only them, checked too.
 //!
 //! [`StreamParams::collision_resolution`]: crate::streams::StreamParams::collision_resolution
 

@@ -193,37 +193,24 @@ impl PluginStream {
         let wire_ctx = WireContext::new(ctx);
         let collector = OutputCollector::for_batch(max_outputs);
         let index = self.info.index;
-        let (result, mut collector, wire, wire_ctx) = if self.limiter.limit().is_none() {
-            let mut collector = collector;
-            let result = calls::evaluate_batch(
-                &self.library,
-                index,
-                &wire,
-                tuples,
-                &wire_ctx,
-                max_outputs,
-                &mut collector,
-            );
-            (result, collector, wire, wire_ctx)
-        } else {
-            let library = Arc::clone(&self.library);
-            self.limiter.run(
-                move || {
-                    let mut collector = collector;
-                    let result = calls::evaluate_batch(
-                        &library,
-                        index,
-                        &wire,
-                        tuples,
-                        &wire_ctx,
-                        max_outputs,
-                        &mut collector,
-                    );
-                    (result, collector, wire, wire_ctx)
-                },
-                |_| {},
-            )?
-        };
+        let library = Arc::clone(&self.library);
+        // Without a time limit the limiter runs this on the caller's thread.
+        let (result, mut collector, wire, wire_ctx) = self.limiter.run(
+            move || {
+                let mut collector = collector;
+                let result = calls::evaluate_batch(
+                    &library,
+                    index,
+                    &wire,
+                    tuples,
+                    &wire_ctx,
+                    max_outputs,
+                    &mut collector,
+                );
+                (result, collector, wire, wire_ctx)
+            },
+            |_| {},
+        )?;
         // The buffers go back to this thread's spares.
         drop((wire, wire_ctx));
         let outcomes = result.map(|()| collector.take_tuples());
