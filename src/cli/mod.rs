@@ -12,6 +12,7 @@ mod generate;
 mod plan;
 mod render;
 mod robot;
+mod serve_sim;
 mod solve;
 mod streams;
 mod validate;
@@ -43,14 +44,17 @@ enum Command {
     Validate(validate::ValidateArgs),
     /// Inspect a robot (URDF or `panda`): summary, forward kinematics (--fk) or IK (--ik).
     Robot(robot::RobotArgs),
-    /// Benchmark studies (`bench motion`: motion planning on seeded reach problems).
+    /// Benchmark studies: the paper's tables (`bench shelf|tabletop|occluder-sweep|
+    /// vis-weight-sweep|semantic`, `bench merge`) and motion planning (`bench motion`).
     Bench(bench::BenchArgs),
     /// List every declared stream and what it is bound to.
     Streams(streams::StreamsArgs),
     /// Write a seeded shelf, tabletop or cluster scene with a hidden target to a folder.
     Generate(generate::GenerateArgs),
-    /// Find and fetch the hidden target: one object-search trial on the simulator.
+    /// Find and fetch the hidden target: one object-search trial on the simulator or a robot.
     Solve(solve::SolveArgs),
+    /// Serve the simulator behind the robot protocol (for `solve --executor hardware`).
+    ServeSim(serve_sim::ServeSimArgs),
 }
 
 /// Runs the parsed command line.
@@ -65,6 +69,7 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Streams(args) => streams::run(args),
         Command::Generate(args) => generate::run(args),
         Command::Solve(args) => solve::run(args),
+        Command::ServeSim(args) => serve_sim::run(args),
     }
 }
 

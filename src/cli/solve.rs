@@ -1,10 +1,11 @@
 //! `imagine-tamp solve [CONFIG | DIR] [--method uc|effort|mc] [--semantic none|simulated:ACC|openai]
-//! [--seed S] [--record run.mcap] [--json]`: one object-search trial on the simulator.
+//! [--seed S] [--record run.mcap] [--json] [--executor sim|hardware] [--connect HOST:PORT]`:
+//! one object-search trial on the simulator or on a robot behind the protocol.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use imagine_tamp::config::{ConfigOverride, RunConfig};
+use imagine_tamp::config::{ConfigOverride, ExecutorConfig, RunConfig};
 use imagine_tamp::record::{McapRecorder, NullRecorder, Recorder};
 use imagine_tamp::runner::{Narrator, Silent, TrialRecord, TrialSetup, run_trial};
 
@@ -35,7 +36,21 @@ pub struct SolveArgs {
     /// Override a config value, e.g. `--set planner.k=20`.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Where plans run: sim (the built-in simulator) or hardware (a robot-side server,
+    /// `docs/protocol.md`); overrides `executor.kind`.
+    #[arg(long, value_name = "KIND")]
+    executor: Option<String>,
+    /// The robot-side server's `HOST:PORT` (implies `--executor hardware`); overrides
+    /// `executor.hardware.address`.
+    #[arg(long, value_name = "HOST:PORT")]
+    connect: Option<String>,
+    /// Shared token the robot-side server requires (else `IMAGINE_TAMP_ROBOT_TOKEN`).
+    #[arg(long, value_name = "TOKEN")]
+    token: Option<String>,
 }
+
+/// The environment variable `solve` reads the robot's token from when `--token` is absent.
+const TOKEN_ENV: &str = "IMAGINE_TAMP_ROBOT_TOKEN";
 
 struct Stdout;
 
@@ -90,6 +105,22 @@ fn flag_overrides(args: &SolveArgs) -> Result<Vec<ConfigOverride>, String> {
     if let Some(s) = args.seed {
         push("planner.seed", s.to_string());
     }
+    match (args.executor.as_deref(), &args.connect) {
+        (Some("sim"), Some(_)) => {
+            return Err("--connect names a robot; it does not go with --executor sim".into());
+        }
+        (Some(kind @ ("sim" | "hardware")), None) => push("executor.kind", kind.into()),
+        (None | Some("hardware"), Some(address)) => {
+            push("executor.kind", "hardware".into());
+            push("executor.hardware.address", address.clone());
+        }
+        (None, None) => {}
+        (Some(other), _) => {
+            return Err(format!(
+                "--executor: unknown executor `{other}` (expected sim or hardware)"
+            ));
+        }
+    }
     if let Some(s) = &args.semantic {
         match s.split_once(':') {
             Some(("simulated", acc)) => {
@@ -121,18 +152,27 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
         Ok(p) => p,
         Err(e) => return bad(e),
     };
-    let config = match RunConfig::load(&path, &overrides) {
+    let mut config = match RunConfig::load(&path, &overrides) {
         Ok(c) => c,
         Err(e) => return bad(e.to_string()),
     };
+    if let ExecutorConfig::Hardware(hw) = &mut config.executor {
+        hw.token = args
+            .token
+            .clone()
+            .or_else(|| std::env::var(TOKEN_ENV).ok().filter(|t| !t.is_empty()));
+    }
     let resolver = stream_resolver(&config);
     let setup = match TrialSetup::from_config(&config, resolver.as_ref()) {
         Ok(s) => s,
         Err(e) => return bad(e.to_string()),
     };
-    let mut exec = match setup.simulator(&config.executor) {
+    let mut exec = match setup.executor(&config.executor) {
         Ok(e) => e,
-        Err(e) => return bad(e.to_string()),
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(EXIT_FAILED));
+        }
     };
     let mut recorder: Box<dyn Recorder> = match &args.record {
         Some(path) => match McapRecorder::create(path) {
@@ -143,16 +183,17 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     };
     if !args.json {
         println!(
-            "solving {} with {} (seed {})",
+            "solving {} with {} (seed {}) on the {}",
             display(&path),
             config.planner.method.name(),
-            config.planner.seed
+            config.planner.seed,
+            exec.name()
         );
     }
     let mut stdout = Stdout;
     let mut silent = Silent;
     let narrator: &mut dyn Narrator = if args.json { &mut silent } else { &mut stdout };
-    let outcome = run_trial(&setup, &mut exec, narrator, recorder.as_mut());
+    let outcome = run_trial(&setup, exec.as_mut(), narrator, recorder.as_mut());
     // The log is closed whatever happened, so a failed run can be looked at too.
     let log = recorder.finish();
     let record = match outcome {

@@ -34,8 +34,12 @@ pub struct HardwareConfig {
     pub address: String,
     /// Seconds to wait for the connection.
     pub connect_timeout_s: f64,
-    /// Seconds to wait for one command's reply.
+    /// Seconds to wait for one command's reply (a trajectory's duration is added).
     pub command_timeout_s: f64,
+    /// The shared token the robot-side server requires, if any. Never read from a config
+    /// file (so it is not committed with one): `solve --token` or the
+    /// `IMAGINE_TAMP_ROBOT_TOKEN` environment variable set it.
+    pub token: Option<String>,
 }
 
 impl HardwareConfig {
@@ -45,6 +49,7 @@ impl HardwareConfig {
             address,
             connect_timeout_s: 5.0,
             command_timeout_s: 60.0,
+            token: None,
         }
     }
 }

@@ -67,6 +67,32 @@ pub enum ExecError {
         /// The joint's limit.
         limit: f64,
     },
+    /// A waypoint needs a joint to accelerate harder than its limit.
+    #[error(
+        "waypoint {waypoint}: joint `{joint}` needs {acceleration:.3}/s², its limit is {limit:.3}/s²"
+    )]
+    AccelerationLimit {
+        /// Index of the waypoint.
+        waypoint: usize,
+        /// The joint.
+        joint: String,
+        /// Required acceleration (rad/s² or m/s², central difference).
+        acceleration: f64,
+        /// The joint's limit.
+        limit: f64,
+    },
+    /// The robot side checked the command and refused it; nothing moved.
+    #[error("the robot refused `{command}`: {message}")]
+    RobotRefused {
+        /// The command.
+        command: &'static str,
+        /// The robot side's explanation.
+        message: String,
+    },
+    /// The link to the robot failed (lost, timed out, malformed, or the robot side
+    /// aborted); execution has stopped and no further command is sent.
+    #[error(transparent)]
+    Link(#[from] crate::exec::hardware::ClientError),
     /// Following the trajectory would collide; nothing was moved.
     ///
     /// The first colliding configuration lies on the segment that ends at `waypoint`,

@@ -53,4 +53,13 @@ pub trait Executor {
     /// executor that knows the ground truth (a simulator) has it; the planner must not use
     /// it to decide anything.
     fn scene_snapshot(&self) -> Result<Scene, ExecError>;
+
+    /// The scene as the executor's own perception knows it: the models and poses of what its
+    /// captures have shown and where released objects came to rest. `known-geometry`
+    /// imagination reads it. A simulator perceives perfectly, so by default this is
+    /// [`Executor::scene_snapshot`]; a hardware executor reports the fixtures of its world
+    /// file and the objects its robot side recognised, at the reported poses.
+    fn perceived_scene(&self) -> Result<Scene, ExecError> {
+        self.scene_snapshot()
+    }
 }

@@ -33,6 +33,26 @@ impl Segmentation {
         }
     }
 
+    /// Wraps per-pixel labels and z-depths (`f32::INFINITY` where nothing was seen), e.g. a
+    /// robot's segmentation; `None` unless both have `width × height` entries.
+    pub fn from_parts(
+        width: u32,
+        height: u32,
+        labels: &[Option<ObjectId>],
+        depth: Vec<f32>,
+    ) -> Option<Self> {
+        let n = width as usize * height as usize;
+        (labels.len() == n && depth.len() == n).then(|| Self {
+            width,
+            height,
+            labels: labels
+                .iter()
+                .map(|l| l.map_or(BACKGROUND, encode))
+                .collect(),
+            depth,
+        })
+    }
+
     /// Image width in pixels.
     pub fn width(&self) -> u32 {
         self.width

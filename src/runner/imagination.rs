@@ -16,7 +16,9 @@ pub struct SceneMemory {
     scene: Scene,
     target: TargetIdentity,
     /// `None` for `known-geometry`: every object a capture shows enters with its simulator
-    /// model at its simulator pose (perfect recognition and pose estimation). The library's
+    /// model at its simulator pose (perfect recognition and pose estimation; on hardware, the
+    /// world file's model at the pose the robot side's perception reported, see
+    /// [`Executor::perceived_scene`]). The library's
     /// [`crate::imagine::KnownGeometry`] registers those models to the depth image instead;
     /// its millimetre errors made the arm graze neighbours the plan thought clear, so the
     /// loop keeps the exact poses until motion planning keeps a clearance.
@@ -89,7 +91,7 @@ impl SceneMemory {
             let Some(segmentation) = &observation.segmentation else {
                 return Ok(());
             };
-            self.catalogue = exec.scene_snapshot()?;
+            self.catalogue = exec.perceived_scene()?;
             for id in segmentation.visible_objects() {
                 let Some(object) = self.catalogue.object(id) else {
                     continue;
@@ -129,7 +131,7 @@ impl SceneMemory {
         let Some(id) = self.id_of(name) else {
             return Ok(());
         };
-        let truth = exec.scene_snapshot()?;
+        let truth = exec.perceived_scene()?;
         if let Some(object) = truth.object(id) {
             match self.imagination {
                 None => {

@@ -2,14 +2,17 @@
 //! and the simulator starting where the scenario says the first look is taken from.
 
 use std::path::Path;
+use std::time::Duration;
 
 use crate::config::{ExecutorConfig, RunConfig, TaskFiles};
-use crate::exec::{SimConfig, SimExecutor};
+use crate::exec::hardware::ClientOptions;
+use crate::exec::{Executor, HardwareExecutor, SimConfig, SimExecutor};
 use crate::geometry::{Pose, Scene};
 use crate::pddl::ast::StreamFile;
 use crate::refine::RefinerConfig;
 use crate::render::Viewpoint;
 use crate::render::viewpoints::IkReach;
+use crate::robot::RobotModel;
 use crate::scenario::{InitialView, ScenarioTruth};
 use crate::streams::{StreamResolver, StreamSet};
 
@@ -30,22 +33,8 @@ impl TrialSetup {
         let streams = StreamSet::bind_files(&files.streams, &config.bindings, resolver)
             .map_err(|e| RunError::Setup(e.to_string()))?;
         let stream_file = merge_stream_files(&files.streams)?;
-        let scene_path = config.scene.as_ref().ok_or_else(|| {
-            RunError::Setup(format!(
-                "{}: task.scene is required to solve (the executor needs a world)",
-                config
-                    .source
-                    .as_ref()
-                    .map_or("<config>".into(), |p| p.display().to_string())
-            ))
-        })?;
-        let scene = Scene::load(scene_path).map_err(|e| RunError::Setup(e.to_string()))?;
-        if scene.target().is_none() {
-            return Err(RunError::Setup(format!(
-                "{}: the scene names no target to search for (set `target = \"NAME\"`)",
-                scene_path.display()
-            )));
-        }
+        let (scene, truth) = load_world(config)?;
+        let scene_path = config.scene.as_deref().unwrap_or(Path::new("<scene>"));
         for name in &config.planner.search_supports {
             let known =
                 scene.surfaces().iter().any(|s| &s.name == name) || scene.region(name).is_some();
@@ -58,15 +47,6 @@ impl TrialSetup {
                 )));
             }
         }
-        let truth_path = scene_path
-            .parent()
-            .unwrap_or(Path::new("."))
-            .join(TRUTH_FILE);
-        let truth = if truth_path.exists() {
-            Some(ScenarioTruth::load(&truth_path).map_err(|e| RunError::Setup(e.to_string()))?)
-        } else {
-            None
-        };
         Ok(TrialSetup {
             domain: files.domain,
             stream_file,
@@ -82,32 +62,106 @@ impl TrialSetup {
 
     /// The simulator for this trial, per the config's executor section: the arm starts with
     /// its camera at the scenario's initial view when it can reach it, else at its ready pose.
+    /// A hardware section is refused here (see [`TrialSetup::executor`]).
     pub fn simulator(&self, executor: &ExecutorConfig) -> Result<SimExecutor, RunError> {
-        let settings = match executor {
-            ExecutorConfig::Sim(s) => s.clone(),
-            ExecutorConfig::Hardware(_) => {
-                return Err(RunError::Setup(
-                    "executor.kind = \"hardware\" is not available in this build; use \"sim\""
-                        .into(),
-                ));
+        match executor {
+            ExecutorConfig::Sim(settings) => {
+                build_simulator(&self.scene, self.truth.as_ref(), &self.params, settings)
             }
-        };
-        let mut config = SimConfig {
-            seed: self.params.seed,
-            ..SimConfig::default()
-        };
-        let mut intrinsics = *self.scene.camera();
-        intrinsics.width = settings.image_size;
-        intrinsics.height = settings.image_size;
-        config.camera.intrinsics = Some(intrinsics);
-        config.physics.max_steps = settings.settle_steps.max(1);
-        config.detection.min_target_pixels = self.params.min_target_pixels;
-        if let Some(view) = self.truth.as_ref().map(|t| t.initial_view) {
-            config.initial_configuration =
-                initial_configuration(&view, self.scene.robot_base(), &config);
+            ExecutorConfig::Hardware(_) => Err(RunError::Setup(
+                "executor.kind = \"hardware\" has no simulator; use TrialSetup::executor".into(),
+            )),
         }
-        SimExecutor::panda(self.scene.clone(), config).map_err(RunError::Exec)
     }
+
+    /// The executor the config's executor section names: the simulator, or the robot behind
+    /// the protocol at `executor.hardware.address` (connected and handshaken; its world
+    /// model is this trial's scene file, whose movable objects count as unseen).
+    pub fn executor(&self, executor: &ExecutorConfig) -> Result<Box<dyn Executor>, RunError> {
+        match executor {
+            ExecutorConfig::Sim(_) => Ok(Box::new(self.simulator(executor)?)),
+            ExecutorConfig::Hardware(hw) => {
+                let seconds = |key: &str, s: f64| {
+                    Duration::try_from_secs_f64(s)
+                        .map_err(|e| RunError::Setup(format!("executor.hardware.{key}: {e}")))
+                };
+                let options = ClientOptions {
+                    connect_timeout: seconds("connect_timeout_s", hw.connect_timeout_s)?,
+                    command_timeout: seconds("command_timeout_s", hw.command_timeout_s)?,
+                    token: hw.token.clone(),
+                    ..ClientOptions::default()
+                };
+                let model = RobotModel::try_panda().map_err(|e| RunError::Setup(e.to_string()))?;
+                let exec =
+                    HardwareExecutor::connect(&hw.address, options, self.scene.clone(), model)?;
+                Ok(Box::new(exec))
+            }
+        }
+    }
+}
+
+/// The simulator a run config describes — its scene, the scenario's initial view, the
+/// planner's seed and detection threshold, the `[executor.sim]` settings (defaults when the
+/// config names hardware) — without loading the task files: what `serve-sim` serves.
+pub fn simulator_for_config(config: &RunConfig) -> Result<SimExecutor, RunError> {
+    let (scene, truth) = load_world(config)?;
+    let settings = match &config.executor {
+        ExecutorConfig::Sim(s) => s.clone(),
+        ExecutorConfig::Hardware(_) => crate::config::SimConfig::default(),
+    };
+    build_simulator(&scene, truth.as_ref(), &config.planner, &settings)
+}
+
+/// The config's scene (which must name a target) and the truth file beside it, if any.
+fn load_world(config: &RunConfig) -> Result<(Scene, Option<ScenarioTruth>), RunError> {
+    let scene_path = config.scene.as_ref().ok_or_else(|| {
+        RunError::Setup(format!(
+            "{}: task.scene is required to solve (the executor needs a world)",
+            config
+                .source
+                .as_ref()
+                .map_or("<config>".into(), |p| p.display().to_string())
+        ))
+    })?;
+    let scene = Scene::load(scene_path).map_err(|e| RunError::Setup(e.to_string()))?;
+    if scene.target().is_none() {
+        return Err(RunError::Setup(format!(
+            "{}: the scene names no target to search for (set `target = \"NAME\"`)",
+            scene_path.display()
+        )));
+    }
+    let truth_path = scene_path
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(TRUTH_FILE);
+    let truth = if truth_path.exists() {
+        Some(ScenarioTruth::load(&truth_path).map_err(|e| RunError::Setup(e.to_string()))?)
+    } else {
+        None
+    };
+    Ok((scene, truth))
+}
+
+fn build_simulator(
+    scene: &Scene,
+    truth: Option<&ScenarioTruth>,
+    params: &crate::config::PlannerParams,
+    settings: &crate::config::SimConfig,
+) -> Result<SimExecutor, RunError> {
+    let mut config = SimConfig {
+        seed: params.seed,
+        ..SimConfig::default()
+    };
+    let mut intrinsics = *scene.camera();
+    intrinsics.width = settings.image_size;
+    intrinsics.height = settings.image_size;
+    config.camera.intrinsics = Some(intrinsics);
+    config.physics.max_steps = settings.settle_steps.max(1);
+    config.detection.min_target_pixels = params.min_target_pixels;
+    if let Some(view) = truth.map(|t| t.initial_view) {
+        config.initial_configuration = initial_configuration(&view, scene.robot_base(), &config);
+    }
+    SimExecutor::panda(scene.clone(), config).map_err(RunError::Exec)
 }
 
 /// The arm configuration that puts the mounted camera at `view`, if the arm reaches it.

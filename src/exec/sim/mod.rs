@@ -2,9 +2,9 @@
 
 mod camera;
 pub mod config;
-mod gripper;
-mod motion;
-mod primitives;
+pub(crate) mod gripper;
+pub(crate) mod motion;
+pub(crate) mod primitives;
 mod settle;
 mod simulator;
 
