@@ -20,5 +20,6 @@ pub mod runner;
 pub mod scenario;
 pub mod search;
 pub mod streams;
+pub mod study;
 pub mod task;
 pub(crate) mod toml_source;

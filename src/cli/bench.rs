@@ -3,14 +3,26 @@
 //! 95th-percentile planning time, path length, dense-check violations, and what a
 //! long-budget RRT-Connect solves).
 //!
-//! Exit codes: 0 when the study ran, 2 bad input (unreadable scene, bad numbers).
+//! `imagine-tamp bench shelf|tabletop|occluder-sweep|vis-weight-sweep|semantic [--trials N]
+//! [--seed S] [--methods uc,effort,mc] [--jobs J] [--shard I/N] [--out DIR]`: the paper's
+//! Tables I–IV (see `imagine_tamp::study`); `imagine-tamp bench merge DIR...` combines shard
+//! outputs.
+//!
+//! Exit codes: 0 when the study ran (whatever its trials' outcomes), 2 bad input
+//! (unreadable scene, bad numbers, bad options, unreadable results).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
 
 use imagine_tamp::geometry::Scene;
 use imagine_tamp::motion::bench::{MotionBenchConfig, MotionBenchReport, run_motion_bench};
+use imagine_tamp::study::output::RESULTS_JSON;
+use imagine_tamp::study::plan::{parse_list, parse_methods, parse_scorers};
+use imagine_tamp::study::{
+    RunOptions, Shard, StderrBar, StudyError, StudyKind, StudyPlan, StudyResults, StudySpec, merge,
+    read_results, render, run_study, write_outputs,
+};
 use serde_json::json;
 
 use super::{EXIT_BAD_INPUT, EXIT_OK};
@@ -35,6 +47,87 @@ pub struct BenchArgs {
 pub enum Bench {
     /// Motion planning on seeded reach problems in the shelf and tabletop scenes.
     Motion(MotionArgs),
+    /// Table I, shelf: UC, Effort-Only and MC on paired shelves with 9–15 occluders.
+    Shelf(StudyArgs),
+    /// Table I, tabletop: the same on paired tabletops (hemisphere viewpoints).
+    Tabletop(StudyArgs),
+    /// Table II: shelves with 5, 8, 12 and 15 occluders, UC vs MC, McNemar p per level.
+    OccluderSweep(SweepArgs),
+    /// Table III: MC with λ_vis ∈ {0, 0.5, 1, 2.5, 5} and λ_effort = 1 on the Table I shelves.
+    VisWeightSweep(WeightArgs),
+    /// Table IV: cluster scenes, UC and MC each without and with semantic shaping.
+    Semantic(SemanticArgs),
+    /// Combine the outputs of `--shard I/N` runs (folders holding results.json).
+    Merge(MergeArgs),
+}
+
+/// Options every study takes.
+#[derive(Debug, clap::Args)]
+pub struct StudyArgs {
+    /// Scenes (paired trials per method; per level for the occluder sweep). Default: the
+    /// paper's (50 for Tables I and III, 20 per level for II, 30 for IV).
+    #[arg(long, value_name = "N")]
+    trials: Option<usize>,
+    /// Study seed: scene i uses a seed derived from it and i.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
+    /// Methods to compare, comma-separated (uc, effort, mc).
+    #[arg(long, value_name = "LIST")]
+    methods: Option<String>,
+    /// Parallel trials (default: one per core); results do not depend on it.
+    #[arg(long, value_name = "J")]
+    jobs: Option<usize>,
+    /// Run only the I-th of N disjoint slices of the scenes (1 ≤ I ≤ N), for job arrays.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+    /// Write results.csv, results.json, table.md, plots and the scene folders here.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Override a config value for every trial of every method, e.g. `--set planner.k=20`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+/// Arguments of `bench occluder-sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    study: StudyArgs,
+    /// Occluder counts, comma-separated.
+    #[arg(long, value_name = "LIST", default_value = "5,8,12,15")]
+    levels: String,
+}
+
+/// Arguments of `bench vis-weight-sweep`.
+#[derive(Debug, clap::Args)]
+pub struct WeightArgs {
+    #[command(flatten)]
+    study: StudyArgs,
+    /// λ_vis values, comma-separated.
+    #[arg(long, value_name = "LIST", default_value = "0,0.5,1,2.5,5")]
+    weights: String,
+}
+
+/// Arguments of `bench semantic`.
+#[derive(Debug, clap::Args)]
+pub struct SemanticArgs {
+    #[command(flatten)]
+    study: StudyArgs,
+    /// Semantic scorers, comma-separated: simulated:ACCURACY or openai (configure the
+    /// endpoint with `--set semantic.endpoint=… --set semantic.model=…`).
+    #[arg(long, value_name = "LIST", default_value = "simulated:0.9")]
+    semantic: String,
+}
+
+/// Arguments of `bench merge`.
+#[derive(Debug, clap::Args)]
+pub struct MergeArgs {
+    /// Output folders of the shards (each holding results.json), or results.json files.
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Write the merged results.csv, results.json, table.md and plots here.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 /// Arguments of `bench motion`.
@@ -77,9 +170,105 @@ pub struct MotionArgs {
 
 /// Runs `bench`.
 pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
-    match args.command {
-        Bench::Motion(args) => motion(&args),
+    let outcome = match args.command {
+        Bench::Motion(args) => return motion(&args),
+        Bench::Shelf(a) => spec(StudyKind::Shelf, &a).and_then(|s| study(s, &a)),
+        Bench::Tabletop(a) => spec(StudyKind::Tabletop, &a).and_then(|s| study(s, &a)),
+        Bench::OccluderSweep(a) => spec(StudyKind::OccluderSweep, &a.study).and_then(|mut s| {
+            s.occluder_levels = parse_list("--levels", &a.levels)?;
+            study(s, &a.study)
+        }),
+        Bench::VisWeightSweep(a) => spec(StudyKind::VisWeightSweep, &a.study).and_then(|mut s| {
+            s.weights = parse_list("--weights", &a.weights)?;
+            study(s, &a.study)
+        }),
+        Bench::Semantic(a) => spec(StudyKind::Semantic, &a.study).and_then(|mut s| {
+            s.scorers = parse_scorers(&a.semantic)?;
+            study(s, &a.study)
+        }),
+        Bench::Merge(a) => merge_shards(&a),
+    };
+    match outcome {
+        Ok(()) => Ok(ExitCode::from(EXIT_OK)),
+        Err(e) => {
+            eprintln!("error: {e}");
+            Ok(ExitCode::from(EXIT_BAD_INPUT))
+        }
     }
+}
+
+/// The study `kind` with the options of `args`.
+fn spec(kind: StudyKind, args: &StudyArgs) -> Result<StudySpec, StudyError> {
+    let mut spec = StudySpec::paper(kind, args.seed);
+    if let Some(n) = args.trials {
+        spec.trials = n;
+    }
+    if let Some(m) = &args.methods {
+        spec.methods = parse_methods(m)?;
+    }
+    spec.overrides = args.set.clone();
+    Ok(spec)
+}
+
+fn study(spec: StudySpec, args: &StudyArgs) -> Result<(), StudyError> {
+    let plan = StudyPlan::new(spec)?;
+    let shard = match &args.shard {
+        Some(s) => s.parse::<Shard>()?,
+        None => Shard::ALL,
+    };
+    if args.jobs == Some(0) {
+        return Err(StudyError::Jobs("must be at least 1".into()));
+    }
+    let options = RunOptions {
+        jobs: args.jobs,
+        shard,
+        scene_root: args.out.as_ref().map(|d| d.join("scenes")),
+    };
+    let bar = StderrBar::new();
+    let results = run_study(&plan, &options, &bar)?;
+    finish(&results, args.out.as_deref())
+}
+
+fn merge_shards(args: &MergeArgs) -> Result<(), StudyError> {
+    let parts = args
+        .dirs
+        .iter()
+        .map(|d| {
+            let path = if d.extension().is_some_and(|e| e == "json") {
+                d.clone()
+            } else {
+                d.join(RESULTS_JSON)
+            };
+            read_results(&path)
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let merged = merge(parts)?;
+    finish(&merged, args.out.as_deref())
+}
+
+/// Prints the table and the run times; writes the outputs to `out`.
+fn finish(results: &StudyResults, out: Option<&Path>) -> Result<(), StudyError> {
+    say!("{}", render(results));
+    for r in &results.runs {
+        eprintln!(
+            "shard {}: {} trials in {:.1} s wall ({} jobs; scene generation {:.1} s){}",
+            r.shard,
+            r.trials,
+            r.wall_s,
+            r.jobs,
+            r.generation_s,
+            r.cpu_s
+                .map(|c| format!(", {c:.1} s processor time"))
+                .unwrap_or_default()
+        );
+    }
+    if let Some(dir) = out {
+        let written = write_outputs(results, dir)?;
+        for path in written {
+            eprintln!("wrote {}", path.display());
+        }
+    }
+    Ok(())
 }
 
 fn motion(args: &MotionArgs) -> anyhow::Result<ExitCode> {
