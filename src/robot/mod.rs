@@ -32,6 +32,6 @@ pub use error::{KinematicsError, RobotError};
 pub use ik::{AcceptAll, IkConfig, IkError, IkFilter, IkMode, IkSolution, IkSolver};
 pub use ik_batch::{IkBatchStats, derive_seed};
 pub use link_geometry::{GeometrySource, LinkGeometry, Shape};
-pub use model::{Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
+pub use model::{Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, sphere_pairs};
 pub use trajectory::{JointTrajectory, joint_distance};
 pub use urdf::{LoadedRobot, MeshPolicy, UrdfLoader};

@@ -166,6 +166,9 @@ pub struct RobotModel {
     link_index: HashMap<String, LinkId>,
     joint_index: HashMap<String, JointId>,
     pub(crate) fk: FkPlan,
+    /// [`RobotModel::self_collision_sphere_pairs`], computed on first use (every collision
+    /// checker asks for it) and forgotten when the ignore list changes.
+    sphere_pairs: std::sync::OnceLock<std::sync::Arc<[(u32, u32)]>>,
 }
 
 impl RobotModel {
@@ -393,6 +396,7 @@ impl RobotModel {
             link_index,
             joint_index,
             fk,
+            sphere_pairs: std::sync::OnceLock::new(),
         })
     }
 
@@ -485,6 +489,17 @@ impl RobotModel {
         self.ignore.binary_search(&ordered_pair(a, b)).is_ok()
     }
 
+    /// The collision-sphere pairs worth testing for self-collision, as indices into
+    /// [`RobotModel::collision_spheres`] (`i < j`): spheres on different links whose link pair
+    /// is not ignored (adjacent links touch by design).
+    pub fn self_collision_sphere_pairs(&self) -> std::sync::Arc<[(u32, u32)]> {
+        self.sphere_pairs
+            .get_or_init(|| {
+                sphere_pairs(&self.spheres, |a, b| self.is_self_collision_ignored(a, b)).into()
+            })
+            .clone()
+    }
+
     /// Adds link pairs to the self-collision ignore list (pairs naming unknown links are skipped
     /// and returned).
     pub fn add_self_collision_ignore<'a>(
@@ -501,6 +516,7 @@ impl RobotModel {
         }
         self.ignore.sort_unstable();
         self.ignore.dedup();
+        self.sphere_pairs = std::sync::OnceLock::new();
         unknown
     }
 
@@ -723,6 +739,23 @@ fn adjacent_link_pairs(links: &[Link], joints: &[Joint]) -> Vec<(LinkId, LinkId)
             let (ba, bb) = (body[a], body[b]);
             if ba == bb || body_pairs.contains(&(ba, bb)) || body_pairs.contains(&(bb, ba)) {
                 pairs.push((LinkId(a), LinkId(b)));
+            }
+        }
+    }
+    pairs
+}
+
+/// Index pairs `(i, j)`, `i < j`, of `spheres` on different links, skipping link pairs for
+/// which `ignored(a, b)` holds: the pairs a self-collision check tests.
+pub fn sphere_pairs(
+    spheres: &[LinkSphere],
+    ignored: impl Fn(LinkId, LinkId) -> bool,
+) -> Vec<(u32, u32)> {
+    let mut pairs = Vec::new();
+    for (i, a) in spheres.iter().enumerate() {
+        for (j, b) in spheres.iter().enumerate().skip(i + 1) {
+            if a.link != b.link && !ignored(a.link, b.link) {
+                pairs.push((i as u32, j as u32));
             }
         }
     }

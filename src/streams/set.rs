@@ -172,15 +172,17 @@ impl StreamSet {
         let start = Instant::now();
         let result = bound.checked_inputs(inputs).and_then(|()| {
             contain(&bound.declaration.name, || {
-                let mut instance = bound.implementation.instantiate(inputs, ctx)?;
-                let mut outputs = Vec::new();
-                while outputs.len() < max_outputs {
-                    match instance.next(ctx)? {
-                        Some(output) => outputs.push(bound.checked_output(output)?),
-                        None => break,
-                    }
+                let outputs = bound.implementation.call(inputs, ctx, max_outputs)?;
+                if outputs.len() > max_outputs {
+                    return Err(bound.bad_output(format!(
+                        "{} outputs where at most {max_outputs} were asked for",
+                        outputs.len()
+                    )));
                 }
-                Ok(outputs)
+                outputs
+                    .into_iter()
+                    .map(|o| bound.checked_output(o))
+                    .collect()
             })
         });
         bound.record(start, &result);

@@ -40,6 +40,20 @@ pub trait Stream: Send + Sync {
         ctx: &StreamContext<'_>,
     ) -> Result<Box<dyn StreamInstance + 's>, StreamError>;
 
+    /// Up to `max_outputs` outputs for one input tuple, drawn in order.
+    ///
+    /// The default draws from one instance; an implementation that can answer in one go
+    /// overrides it (a plugin crosses the ABI once instead of instantiating, drawing and
+    /// destroying).
+    fn call(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Result<Vec<StreamOutput>, StreamError> {
+        draw(self.instantiate(inputs, ctx)?, ctx, max_outputs)
+    }
+
     /// Evaluates many input tuples at once, at most `max_outputs` outputs each.
     ///
     /// The default draws from one instance per tuple in order; batched implementations (IK,
@@ -52,19 +66,25 @@ pub trait Stream: Send + Sync {
     ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
         inputs
             .iter()
-            .map(|tuple| {
-                let mut instance = self.instantiate(tuple, ctx)?;
-                let mut outputs = Vec::new();
-                while outputs.len() < max_outputs {
-                    match instance.next(ctx)? {
-                        Some(output) => outputs.push(output),
-                        None => break,
-                    }
-                }
-                Ok(outputs)
-            })
+            .map(|tuple| draw(self.instantiate(tuple, ctx)?, ctx, max_outputs))
             .collect()
     }
+}
+
+/// Up to `max_outputs` outputs of `instance`, in order.
+pub(crate) fn draw(
+    mut instance: Box<dyn StreamInstance + '_>,
+    ctx: &StreamContext<'_>,
+    max_outputs: usize,
+) -> Result<Vec<StreamOutput>, StreamError> {
+    let mut outputs = Vec::new();
+    while outputs.len() < max_outputs {
+        match instance.next(ctx)? {
+            Some(output) => outputs.push(output),
+            None => break,
+        }
+    }
+    Ok(outputs)
 }
 
 /// The signature of a one-shot evaluation: inputs and context to at most one output.

@@ -12,6 +12,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use crate::abi::{
     self, ImtContext, ImtOutputSink, ImtPluginDescriptor, ImtStr, ImtStreamInfo, ImtValue, Status,
 };
+use crate::batch::BatchOutputs;
 use crate::context::{Context, empty_context};
 use crate::stream::{Stream, StreamError, StreamInstance, StreamOutput};
 use crate::value::Value;
@@ -289,7 +290,7 @@ fn decode_into(raw: &[ImtValue], expected: usize, out: &mut Vec<Value>) -> Resul
     Ok(())
 }
 
-fn write_output(sink: &ImtOutputSink, output: &StreamOutput) -> Result<(), StreamError> {
+pub(crate) fn write_output(sink: &ImtOutputSink, output: &StreamOutput) -> Result<(), StreamError> {
     for (i, value) in output.values.iter().enumerate() {
         // SAFETY: the sink's callbacks are the host's, valid for this call; the encoded view
         // lives for the duration of the callback.
@@ -403,6 +404,10 @@ unsafe extern "C" fn evaluate_batch(
         })?;
         // SAFETY: the host's inputs are valid for the call.
         let raw = unsafe { values(inputs, total) };
+        if tuples == 1 {
+            // SAFETY: the host's context is valid for the call.
+            return unsafe { answer_one(stream, raw, ctx, max_outputs, sink) };
+        }
         // Tuples that do not decode are answered alone; the rest go to the stream together,
         // decoded into this thread's reused tuple buffers.
         let mut valid = BATCH_INPUTS.try_with(Cell::take).unwrap_or_default();
@@ -420,10 +425,11 @@ unsafe extern "C" fn evaluate_batch(
                 Err(e) => refused.push((t, e)),
             }
         }
+        let mut out = BatchOutputs::to_sink(sink, refused);
         // SAFETY: the host's context is valid for the call.
-        let results = unsafe {
+        let result = unsafe {
             with_context(ctx, |ctx| {
-                Ok(stream.evaluate_batch(&valid[..used], ctx, max_outputs))
+                stream.evaluate_batch(&valid[..used], ctx, max_outputs, &mut out)
             })
         };
         valid.truncate(SPARE_TUPLES);
@@ -431,45 +437,34 @@ unsafe extern "C" fn evaluate_batch(
             tuple.clear();
         }
         let _ = BATCH_INPUTS.try_with(|cell| cell.set(valid));
-        let mut results = results?.into_iter();
-        if results.len() != used {
-            return Err(StreamError::Internal(format!(
-                "evaluate_batch returned {} results for {used} input tuples",
-                results.len(),
-            )));
-        }
-        let mut refused = refused.into_iter().peekable();
-        for t in 0..tuples {
-            let result = match refused.next_if(|(r, _)| *r == t) {
-                Some((_, e)) => Err(e),
-                None => results.next().unwrap_or_else(|| Ok(Vec::new())),
-            };
-            let (status, message) = match result {
-                Ok(outputs) => {
-                    for output in &outputs {
-                        write_output(sink, output)?;
-                        // SAFETY: the host's callback, valid for the call.
-                        let s = unsafe { (sink.end_output)(sink.host) };
-                        if s != abi::STATUS_OK {
-                            return Err(StreamError::Internal(format!(
-                                "the host refused an output (status {s})"
-                            )));
-                        }
-                    }
-                    (abi::STATUS_OK, String::new())
-                }
-                Err(e) => (e.status(), e.to_string()),
-            };
-            // SAFETY: the host's callback, valid for the call; `message` outlives it.
-            let s = unsafe { (sink.end_tuple)(sink.host, status, ImtStr::new(&message)) };
-            if s != abi::STATUS_OK {
-                return Err(StreamError::Internal(format!(
-                    "the host refused a tuple's end (status {s})"
-                )));
-            }
-        }
+        result?;
+        out.finish(used)?;
         Ok(abi::STATUS_OK)
     })
+}
+
+/// One input tuple, answered through [`Stream::call`] with each output written to the sink
+/// as it is drawn: no batch of results is built around it.
+///
+/// # Safety
+/// `raw` and `ctx` must be valid for the call.
+unsafe fn answer_one(
+    stream: &dyn Stream,
+    raw: &[ImtValue],
+    ctx: *const ImtContext,
+    max_outputs: usize,
+    sink: &ImtOutputSink,
+) -> Result<Status, StreamError> {
+    let mut out = BatchOutputs::to_sink(sink, Vec::new());
+    let result = with_input_buffer(|buffer| {
+        decode_into(raw, stream.arity().inputs, buffer)?;
+        let mut emit = |output| out.output(output);
+        // SAFETY: the host's context is valid for the call.
+        unsafe { with_context(ctx, |ctx| stream.call(buffer, ctx, max_outputs, &mut emit)) }
+    });
+    out.end_tuple(result)?;
+    out.finish(1)?;
+    Ok(abi::STATUS_OK)
 }
 
 unsafe extern "C" fn last_error(_plugin: *mut c_void, buffer: *mut u8, capacity: usize) -> usize {
@@ -637,6 +632,96 @@ mod tests {
         assert_eq!(collected.ends[0], (abi::STATUS_OK, String::new()));
         assert_eq!(collected.ends[1].0, abi::STATUS_BAD_INPUT);
         assert_eq!(collected.ends[2], (abi::STATUS_OK, String::new()));
+
+        // A one-tuple batch (the host's single call) answers through `Stream::call`.
+        collected.values.clear();
+        collected.ends.clear();
+        let status = Value::Number(2.5).with_encoded(|raw| unsafe {
+            d.evaluate_batch.unwrap()(d.plugin, 0, raw, 1, std::ptr::null(), 1, &sink)
+        });
+        assert_eq!(status, abi::STATUS_OK);
+        assert_eq!(collected.values, vec![Value::Number(5.0)]);
+        assert_eq!(collected.ends, vec![(abi::STATUS_OK, String::new())]);
+        let status = symbol.with_encoded(|raw| unsafe {
+            d.evaluate_batch.unwrap()(d.plugin, 0, raw, 1, std::ptr::null(), 1, &sink)
+        });
+        assert_eq!(status, abi::STATUS_OK);
+        assert_eq!(collected.ends[1].0, abi::STATUS_BAD_INPUT);
+        let status = Value::Number(-2.0).with_encoded(|raw| unsafe {
+            d.evaluate_batch.unwrap()(d.plugin, 0, raw, 1, std::ptr::null(), 1, &sink)
+        });
+        // A panic fails the whole call, as in a longer batch.
+        assert_eq!(status, abi::STATUS_INTERNAL);
+        assert!(
+            error_text(d).ends_with("negative input -2"),
+            "{}",
+            error_text(d)
+        );
+        unsafe { d.destroy_plugin.unwrap()(d.plugin) };
+    }
+
+    /// A stream whose batch closes fewer tuples than it was given.
+    struct ShortBatch;
+
+    impl Stream for ShortBatch {
+        fn name(&self) -> &str {
+            "short"
+        }
+        fn kind(&self) -> StreamKind {
+            StreamKind::Function
+        }
+        fn arity(&self) -> StreamArity {
+            StreamArity::new(1, 1)
+        }
+        fn instantiate<'s>(
+            &'s self,
+            inputs: &[Value],
+            _ctx: &Context<'_>,
+        ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
+            Ok(Once::boxed(Some(StreamOutput::one(inputs[0].clone()))))
+        }
+        fn evaluate_batch(
+            &self,
+            _inputs: &[Vec<Value>],
+            _ctx: &Context<'_>,
+            _max_outputs: usize,
+            out: &mut crate::BatchOutputs<'_>,
+        ) -> Result<(), StreamError> {
+            out.output(StreamOutput::one(Value::Number(0.0)))?;
+            out.end_tuple(Ok(()))
+        }
+    }
+
+    #[test]
+    fn a_batch_that_closes_too_few_tuples_is_an_internal_error() {
+        let d = unsafe { &*entry("test", "0.1.0", || vec![Box::new(ShortBatch)]) };
+        let mut collected = Collected::default();
+        let sink = ImtOutputSink {
+            host: (&mut collected as *mut Collected).cast(),
+            push_value: push,
+            set_cost: cost,
+            end_output,
+            end_tuple,
+        };
+        let numbers = [1.0, 2.0];
+        let raw: Vec<ImtValue> = numbers
+            .iter()
+            .map(|x| ImtValue {
+                kind: abi::VALUE_NUMBER,
+                reserved: 0,
+                data: x,
+                len: 1,
+                name: ImtStr::EMPTY,
+            })
+            .collect();
+        let status = unsafe {
+            d.evaluate_batch.unwrap()(d.plugin, 0, raw.as_ptr(), 2, std::ptr::null(), 1, &sink)
+        };
+        assert_eq!(status, abi::STATUS_INTERNAL);
+        assert_eq!(
+            error_text(d),
+            "evaluate_batch ended 1 of its 2 input tuples"
+        );
         unsafe { d.destroy_plugin.unwrap()(d.plugin) };
     }
 }

@@ -46,11 +46,13 @@
 //! plugin builds in seconds and is not tied to the host's geometry crates.
 
 pub mod abi;
+pub mod batch;
 pub mod context;
 pub mod export;
 pub mod stream;
 pub mod value;
 
+pub use batch::BatchOutputs;
 pub use context::{Context, Fluent, OwnedContext, Region, SceneObject, Shape};
 pub use stream::{
     Inputs, Once, Stream, StreamArity, StreamError, StreamInstance, StreamKind, StreamOutput,

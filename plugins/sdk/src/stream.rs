@@ -1,5 +1,6 @@
 //! The `Stream` trait a plugin author implements, mirroring the host's.
 
+use crate::batch::BatchOutputs;
 use crate::context::Context;
 use crate::value::{Grasp, Pose, Value};
 
@@ -187,31 +188,48 @@ pub trait Stream: Send + Sync {
         ctx: &Context<'_>,
     ) -> Result<Box<dyn StreamInstance + 's>, StreamError>;
 
-    /// Evaluates many input tuples at once, at most `max_outputs` outputs each, returning one
-    /// result per tuple in order.
+    /// Up to `max_outputs` outputs for one input tuple, each handed to `emit` as it is drawn:
+    /// what the host's one-tuple calls (a function, test or cost priced one at a time) cross
+    /// the ABI for. An error `emit` returns (the host refused an output) ends the call.
     ///
-    /// The default draws from one instance per tuple; the host crosses the ABI once for the
-    /// whole batch either way. Override it to share work between tuples.
+    /// The default draws from one instance. Override it when the answer is one computation
+    /// (no instance to allocate); it must give what [`Stream::evaluate_batch`] gives for a
+    /// batch of this one tuple.
+    fn call(
+        &self,
+        inputs: &[Value],
+        ctx: &Context<'_>,
+        max_outputs: usize,
+        emit: &mut dyn FnMut(StreamOutput) -> Result<(), StreamError>,
+    ) -> Result<(), StreamError> {
+        let mut instance = self.instantiate(inputs, ctx)?;
+        for _ in 0..max_outputs {
+            match instance.next()? {
+                Some(output) => emit(output)?,
+                None => break,
+            }
+        }
+        Ok(())
+    }
+
+    /// Evaluates many input tuples at once, at most `max_outputs` outputs each, writing each
+    /// tuple's outputs to `out` and closing it ([`BatchOutputs::end_tuple`]), in order; an
+    /// error returned here fails the whole batch.
+    ///
+    /// The default answers each tuple with [`Stream::call`]; the host crosses the ABI once
+    /// for the whole batch either way. Override it to share work between tuples.
     fn evaluate_batch(
         &self,
         inputs: &[Vec<Value>],
         ctx: &Context<'_>,
         max_outputs: usize,
-    ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
-        inputs
-            .iter()
-            .map(|tuple| {
-                let mut instance = self.instantiate(tuple, ctx)?;
-                let mut outputs = Vec::new();
-                while outputs.len() < max_outputs {
-                    match instance.next()? {
-                        Some(output) => outputs.push(output),
-                        None => break,
-                    }
-                }
-                Ok(outputs)
-            })
-            .collect()
+        out: &mut BatchOutputs<'_>,
+    ) -> Result<(), StreamError> {
+        for tuple in inputs {
+            let result = self.call(tuple, ctx, max_outputs, &mut |output| out.output(output));
+            out.end_tuple(result)?;
+        }
+        Ok(())
     }
 }
 

@@ -1,13 +1,23 @@
 //! Robot self-collision between spheres on different links, with an ignore list of link pairs.
 
+use std::sync::Arc;
+
 use super::sphere::WorldSphere;
 use crate::robot::{LinkId, LinkSphere, RobotModel};
 
 /// The sphere pairs worth testing: spheres on different links whose link pair is not ignored
-/// (adjacent links touch by design). Built once per robot model.
-#[derive(Clone, Debug, Default)]
+/// (adjacent links touch by design). Shared: a model computes its pairs once.
+#[derive(Clone, Debug)]
 pub struct SelfCollisionPairs {
-    pairs: Vec<(u32, u32)>,
+    pairs: Arc<[(u32, u32)]>,
+}
+
+impl Default for SelfCollisionPairs {
+    fn default() -> Self {
+        Self {
+            pairs: Arc::from(Vec::new()),
+        }
+    }
 }
 
 /// Two robot spheres closer than the margin.
@@ -25,22 +35,17 @@ impl SelfCollisionPairs {
     /// Pairs of `spheres` (in the order the world spheres will come in) on different links,
     /// skipping link pairs for which `ignored(a, b)` holds.
     pub fn new(spheres: &[LinkSphere], ignored: impl Fn(LinkId, LinkId) -> bool) -> Self {
-        let mut pairs = Vec::new();
-        for (i, a) in spheres.iter().enumerate() {
-            for (j, b) in spheres.iter().enumerate().skip(i + 1) {
-                if a.link != b.link && !ignored(a.link, b.link) {
-                    pairs.push((i as u32, j as u32));
-                }
-            }
+        Self {
+            pairs: crate::robot::sphere_pairs(spheres, ignored).into(),
         }
-        Self { pairs }
     }
 
-    /// The pairs for a robot model's spheres and its ignore list.
+    /// The pairs for a robot model's spheres and its ignore list (the model's own, computed
+    /// once per model).
     pub fn for_model(model: &RobotModel) -> Self {
-        Self::new(model.collision_spheres(), |a, b| {
-            model.is_self_collision_ignored(a, b)
-        })
+        Self {
+            pairs: model.self_collision_sphere_pairs(),
+        }
     }
 
     /// Number of sphere pairs tested.
@@ -69,7 +74,7 @@ impl SelfCollisionPairs {
     /// Every tested pair closer than `margin`, appended to `out` (cleared first).
     pub fn contacts(&self, spheres: &[WorldSphere], margin: f64, out: &mut Vec<SelfContact>) {
         out.clear();
-        for &(i, j) in &self.pairs {
+        for &(i, j) in self.pairs.iter() {
             if let (Some(a), Some(b)) = (spheres.get(i as usize), spheres.get(j as usize)) {
                 let distance = (a.center - b.center).norm() - a.radius - b.radius;
                 if distance < margin {

@@ -31,7 +31,7 @@ use super::seeding::call_seed;
 #[cfg(test)]
 use super::test_cfree::shapes_intersect;
 use crate::geometry::collision::{CollisionWorld, signed_distance_local};
-use crate::geometry::convert::shape_to_parry;
+use crate::geometry::convert::{shape_to_parry, vector_to_parry};
 use crate::geometry::{ObjectId, Pose, Shape};
 use crate::streams::context::StreamContext;
 use crate::streams::error::StreamError;
@@ -55,6 +55,9 @@ const PLACEMENT_STEPS: usize = 30;
 /// Bisection stops once the bracket is this narrow, metres (parry tests in `f32`, whose
 /// resolution at these distances is about 0.1 µm).
 const PLACEMENT_BRACKET: f64 = 1e-6;
+/// Half-width of the bracket around the swept palm's first contact that the bisection
+/// refines, metres (the `f32` cast is off by up to about 30 µm at these distances).
+const CAST_BRACKET: f64 = 5e-5;
 /// Penalty of a grasp whose palm collides at the object's current pose.
 const PALM_COLLISION_PENALTY: f64 = 3.0;
 /// Side grasps taken high only when that is at least this far above the centre, metres.
@@ -227,19 +230,50 @@ impl SampleGrasp {
             .is_ok_and(|i| !i.intersecting)
         };
         // The palm overlaps the object over one interval of back-off distances (both are
-        // convex), so the smallest clear distance is found by bisection, down to a bracket
-        // below a micrometre.
+        // convex), so the smallest clear distance is where the palm, swept from a clear
+        // back-off towards the object, first touches it. parry's cast finds it roughly; a
+        // bisection with the exact test then brackets it below a micrometre, as one over the
+        // whole range would, in a third of the steps.
         let back = if clear(0.0) {
             0.0
         } else {
-            let mut hi = shape.bounding_radius()
+            let far = shape.bounding_radius()
                 + self.gripper.palm_center.norm()
                 + self.gripper.palm_half_extents.norm()
                 + self.gripper.palm_clearance;
-            if !clear(hi) {
+            if !clear(far) {
                 return None;
             }
-            let mut lo = 0.0;
+            let (_, far_palm) = self
+                .gripper
+                .palm_grown_at(&tcp_at(far), self.gripper.palm_clearance);
+            let swept = parry3d::query::cast_shapes(
+                &palm_parry.world_pose(&far_palm),
+                vector_to_parry(&approach),
+                &*palm_parry.shape,
+                &shape_pose,
+                vector_to_parry(&Vector3::zeros()),
+                &*shape_parry.shape,
+                parry3d::query::ShapeCastOptions::with_max_time_of_impact(far as f32),
+            );
+            // Clear distances form one interval ending at `far`, so the exact test at either
+            // side of the cast's contact says which part of the range holds the boundary:
+            // usually the tenth of a millimetre around it.
+            let (mut lo, mut hi) = match swept {
+                Ok(Some(hit)) => {
+                    let touch = far - f64::from(hit.time_of_impact);
+                    let lo = (touch - CAST_BRACKET).max(0.0);
+                    let hi = (touch + CAST_BRACKET).min(far);
+                    if clear(lo) {
+                        (0.0, lo)
+                    } else if clear(hi) {
+                        (lo, hi)
+                    } else {
+                        (hi, far)
+                    }
+                }
+                _ => (0.0, far),
+            };
             for _ in 0..PLACEMENT_STEPS {
                 if hi - lo <= PLACEMENT_BRACKET {
                     break;

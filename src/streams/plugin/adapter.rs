@@ -9,7 +9,7 @@ use super::super::context::StreamContext;
 use super::super::error::StreamError;
 use super::super::kind::{StreamArity, StreamKind};
 use super::super::output::StreamOutput;
-use super::super::stream::{Stream, StreamInstance};
+use super::super::stream::{Stream, StreamInstance, draw};
 use super::super::value::Value;
 use super::calls::{self, CallFailure, InstanceHandle};
 use super::codec::WireValues;
@@ -166,35 +166,69 @@ impl PluginStream {
     ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
         inputs
             .iter()
-            .map(|tuple| {
-                let mut instance = self.instantiate(tuple, ctx)?;
-                let mut outputs = Vec::new();
-                while outputs.len() < max_outputs {
-                    match instance.next(ctx)? {
-                        Some(output) => outputs.push(output),
-                        None => break,
-                    }
-                }
-                Ok(outputs)
-            })
+            .map(|tuple| self.call_through_instance(tuple, ctx, max_outputs))
             .collect()
     }
 
-    /// One crossing of the plugin's batch entry for `tuples` valid tuples: their inputs
-    /// encoded into one buffer, the outputs copied into one collector and decoded here.
-    fn batch_outcomes(
+    fn call_through_instance(
         &self,
-        valid: Vec<&Vec<Value>>,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Result<Vec<StreamOutput>, StreamError> {
+        draw(self.instantiate(inputs, ctx)?, ctx, max_outputs)
+    }
+
+    /// One crossing of the plugin's batch entry for `tuples` valid tuples whose inputs
+    /// `values` lists one after another: encoded into one buffer, the outputs copied into one
+    /// collector and handed to `decode` on the caller's thread once the plugin closed every
+    /// tuple.
+    ///
+    /// Without a time limit the call runs here on this thread's in-place collector; under
+    /// one, the buffers travel to a worker and back.
+    fn cross<'v, R>(
+        &self,
+        values: impl IntoIterator<Item = &'v Value>,
         tuples: usize,
         ctx: &StreamContext<'_>,
         max_outputs: usize,
-    ) -> Result<Vec<TupleOutcome>, CallFailure> {
-        let wire = WireValues::encode(valid.into_iter().flatten());
+        decode: impl FnOnce(&mut OutputCollector) -> R,
+    ) -> Result<R, CallFailure> {
+        let wire = WireValues::encode(values);
         let wire_ctx = WireContext::new(ctx);
-        let collector = OutputCollector::for_batch(max_outputs);
         let index = self.info.index;
+        let ended = |collector: &OutputCollector| {
+            let ended = collector.tuples_ended();
+            if ended == tuples {
+                Ok(())
+            } else {
+                Err(CallFailure::Malformed(format!(
+                    "evaluate_batch ended {ended} tuples of {tuples}"
+                )))
+            }
+        };
+        if self.limiter.limit().is_none() {
+            return OutputCollector::with_batch(max_outputs, |collector| {
+                calls::evaluate_batch(
+                    &self.library,
+                    index,
+                    &wire,
+                    tuples,
+                    &wire_ctx,
+                    max_outputs,
+                    collector,
+                )?;
+                ended(collector)?;
+                Ok(decode(collector))
+            })
+            .unwrap_or_else(|| {
+                Err(CallFailure::Internal(
+                    "the calling thread is shutting down".into(),
+                ))
+            });
+        }
+        let collector = OutputCollector::for_batch(max_outputs);
         let library = Arc::clone(&self.library);
-        // Without a time limit the limiter runs this on the caller's thread.
         let (result, mut collector, wire, wire_ctx) = self.limiter.run(
             move || {
                 let mut collector = collector;
@@ -213,16 +247,11 @@ impl PluginStream {
         )?;
         // The buffers go back to this thread's spares.
         drop((wire, wire_ctx));
-        let outcomes = result.map(|()| collector.take_tuples());
+        let decoded = result
+            .and_then(|()| ended(&collector))
+            .map(|()| decode(&mut collector));
         collector.recycle();
-        let outcomes = outcomes?;
-        if outcomes.len() != tuples {
-            return Err(CallFailure::Malformed(format!(
-                "evaluate_batch ended {} tuples of {tuples}",
-                outcomes.len()
-            )));
-        }
-        Ok(outcomes)
+        decoded
     }
 
     fn tuple_result(&self, outcome: TupleOutcome) -> Result<Vec<StreamOutput>, StreamError> {
@@ -418,6 +447,25 @@ impl Stream for PluginStream {
         }))
     }
 
+    /// One crossing of the ABI (`evaluate_batch` with one tuple) when the plugin has a batch
+    /// entry, instead of `instantiate`, `next` and `destroy_instance`.
+    fn call(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Result<Vec<StreamOutput>, StreamError> {
+        if !self.info.has_batch {
+            return self.call_through_instance(inputs, ctx, max_outputs);
+        }
+        self.check_width(inputs)?;
+        match self.cross(inputs, 1, ctx, max_outputs, OutputCollector::take_first) {
+            Ok(Some(outcome)) => self.tuple_result(outcome),
+            Ok(None) => Ok(Vec::new()),
+            Err(failure) => Err(self.error(failure)),
+        }
+    }
+
     fn evaluate_batch(
         &self,
         inputs: &[Vec<Value>],
@@ -439,7 +487,14 @@ impl Stream for PluginStream {
         let mut outcomes = if tuples == 0 {
             Vec::new().into_iter()
         } else {
-            match self.batch_outcomes(valid, tuples, ctx, max_outputs) {
+            let decoded = self.cross(
+                valid.into_iter().flatten(),
+                tuples,
+                ctx,
+                max_outputs,
+                OutputCollector::take_tuples,
+            );
+            match decoded {
                 Ok(outcomes) => outcomes
                     .into_iter()
                     .map(|o| self.tuple_result(o))

@@ -83,6 +83,9 @@ const POOL_MAX_BYTES: usize = 1 << 20;
 
 thread_local! {
     static POOL: RefCell<Vec<OutputCollector>> = const { RefCell::new(Vec::new()) };
+    /// The collector of calls made on this thread without a time limit, lent in place so a
+    /// call moves no collector around.
+    static IN_PLACE: RefCell<OutputCollector> = RefCell::new(OutputCollector::default());
 }
 
 impl OutputCollector {
@@ -107,14 +110,69 @@ impl OutputCollector {
         }
     }
 
-    /// Empties the buffers (keeping their capacity) and keeps them as this thread's spare.
-    pub fn recycle(mut self) {
-        let bytes = self.numbers.capacity() * std::mem::size_of::<f64>()
+    /// Runs `f` with this thread's in-place collector, set up for a batch of at most
+    /// `max_outputs` outputs per tuple and emptied afterwards (with a fresh one when that one
+    /// is already lent, as in a plugin call made from inside another); `None` when the thread
+    /// is being torn down and has no collector left to lend.
+    pub fn with_batch<R>(
+        max_outputs: usize,
+        f: impl FnOnce(&mut OutputCollector) -> R,
+    ) -> Option<R> {
+        IN_PLACE
+            .try_with(|cell| match cell.try_borrow_mut() {
+                Ok(mut collector) => {
+                    collector.max_outputs = max_outputs;
+                    collector.batch = true;
+                    let result = f(&mut collector);
+                    collector.clear();
+                    result
+                }
+                Err(_) => {
+                    let mut collector = OutputCollector::for_batch(max_outputs);
+                    let result = f(&mut collector);
+                    collector.recycle();
+                    result
+                }
+            })
+            .ok()
+    }
+
+    /// Bytes the buffers hold on to.
+    fn capacity_bytes(&self) -> usize {
+        self.numbers.capacity() * std::mem::size_of::<f64>()
             + self.text.capacity()
             + self.values.capacity() * std::mem::size_of::<RawValue>()
             + self.outputs.capacity() * std::mem::size_of::<RawOutput>()
-            + self.tuples.capacity() * std::mem::size_of::<RawEnd>();
-        if bytes > POOL_MAX_BYTES {
+            + self.tuples.capacity() * std::mem::size_of::<RawEnd>()
+    }
+
+    /// Empties every buffer and resets the state, keeping the capacity unless it grew past
+    /// what a spare may hold.
+    fn clear(&mut self) {
+        if self.capacity_bytes() > POOL_MAX_BYTES {
+            *self = OutputCollector::default();
+            return;
+        }
+        self.numbers.clear();
+        self.text.clear();
+        self.values.clear();
+        self.outputs.clear();
+        self.tuples.clear();
+        self.open_values = 0;
+        self.open_outputs = 0;
+        self.cost = None;
+        self.wrote_something = false;
+        self.error = None;
+    }
+
+    /// How many input tuples the plugin has closed.
+    pub fn tuples_ended(&self) -> usize {
+        self.tuples.len()
+    }
+
+    /// Empties the buffers (keeping their capacity) and keeps them as this thread's spare.
+    pub fn recycle(mut self) {
+        if self.capacity_bytes() > POOL_MAX_BYTES {
             return;
         }
         self.numbers.clear();
@@ -178,38 +236,55 @@ impl OutputCollector {
         let mut values_start = 0;
         let mut outcomes = Vec::with_capacity(self.tuples.len());
         for end in &self.tuples {
-            let outcome = match end {
-                RawEnd::Outputs(outputs_end) => {
-                    let mut decoded = Vec::with_capacity(outputs_end - outputs_start);
-                    let mut failure = None;
-                    for output in &self.outputs[outputs_start..*outputs_end] {
-                        let range = values_start..output.values_end;
-                        values_start = output.values_end;
-                        match self.decode_values(range) {
-                            Ok(values) => decoded.push(StreamOutput {
-                                values,
-                                cost: output.cost,
-                            }),
-                            Err(e) => {
-                                failure.get_or_insert(e);
-                            }
-                        }
-                    }
-                    outputs_start = *outputs_end;
-                    match failure {
-                        Some(e) => TupleOutcome::Malformed(e),
-                        None => TupleOutcome::Outputs(decoded),
-                    }
-                }
-                RawEnd::Status(status, message) => TupleOutcome::Status(
-                    *status,
-                    String::from_utf8_lossy(&self.text[message.clone()]).into_owned(),
-                ),
-                RawEnd::Malformed(reason) => TupleOutcome::Malformed(reason.clone()),
-            };
-            outcomes.push(outcome);
+            outcomes.push(self.outcome(end, &mut outputs_start, &mut values_start));
         }
         outcomes
+    }
+
+    /// After `evaluate_batch` of one tuple returned OK: its outcome (none if the plugin
+    /// closed no tuple; the caller checks [`OutputCollector::tuples_ended`]).
+    pub fn take_first(&mut self) -> Option<TupleOutcome> {
+        let end = self.tuples.first()?;
+        Some(self.outcome(end, &mut 0, &mut 0))
+    }
+
+    /// The outcome of the tuple that ended with `end`, its outputs starting at
+    /// `outputs_start` and their values at `values_start` (both moved past it).
+    fn outcome(
+        &self,
+        end: &RawEnd,
+        outputs_start: &mut usize,
+        values_start: &mut usize,
+    ) -> TupleOutcome {
+        match end {
+            RawEnd::Outputs(outputs_end) => {
+                let mut decoded = Vec::with_capacity(outputs_end - *outputs_start);
+                let mut failure = None;
+                for output in &self.outputs[*outputs_start..*outputs_end] {
+                    let range = *values_start..output.values_end;
+                    *values_start = output.values_end;
+                    match self.decode_values(range) {
+                        Ok(values) => decoded.push(StreamOutput {
+                            values,
+                            cost: output.cost,
+                        }),
+                        Err(e) => {
+                            failure.get_or_insert(e);
+                        }
+                    }
+                }
+                *outputs_start = *outputs_end;
+                match failure {
+                    Some(e) => TupleOutcome::Malformed(e),
+                    None => TupleOutcome::Outputs(decoded),
+                }
+            }
+            RawEnd::Status(status, message) => TupleOutcome::Status(
+                *status,
+                String::from_utf8_lossy(&self.text[message.clone()]).into_owned(),
+            ),
+            RawEnd::Malformed(reason) => TupleOutcome::Malformed(reason.clone()),
+        }
     }
 
     /// The values at `range`, decoded; a refusal names the value's place in its output.
