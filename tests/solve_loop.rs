@@ -363,3 +363,20 @@ fn primitive_completion_plans_over_boxes_and_cylinders_fitted_to_the_depth_image
     assert!(moved.starts_with("(place object_"), "{moved}");
     assert_eq!(record["success"], true, "{text}");
 }
+
+/// Regression: on some tabletops the first IK solution for the scenario's initial view
+/// folded the wrist into the forearm, and the simulator refused to start ("the robot starts
+/// in collision: `panda_link5` hits `panda_hand`"), failing whole trials before they began.
+#[test]
+fn a_tabletop_whose_first_view_ik_self_collides_still_starts_collision_free() {
+    let dir = TempDir::new("tabletop-start");
+    for seed in [4, 9, 11] {
+        let folder = dir.0.join(seed.to_string());
+        let spec = ScenarioSpec::new(ScenarioKind::Tabletop, 12, seed).unwrap();
+        generate(&spec).unwrap().write_to(&folder, true).unwrap();
+        let config = RunConfig::load(&folder.join("config.toml"), &[]).unwrap();
+        let setup = TrialSetup::from_config(&config, &BuiltinResolver).unwrap();
+        let exec = setup.simulator(&config.executor);
+        assert!(exec.is_ok(), "seed {seed}: {:?}", exec.err());
+    }
+}

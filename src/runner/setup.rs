@@ -6,8 +6,9 @@ use std::time::Duration;
 
 use crate::config::{ExecutorConfig, RunConfig, TaskFiles};
 use crate::exec::hardware::ClientOptions;
-use crate::exec::{Executor, HardwareExecutor, SimConfig, SimExecutor};
-use crate::geometry::{Pose, Scene};
+use crate::exec::{ExecError, Executor, HardwareExecutor, SimConfig, SimExecutor};
+use crate::geometry::Scene;
+use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
 use crate::pddl::ast::StreamFile;
 use crate::refine::RefinerConfig;
 use crate::render::Viewpoint;
@@ -159,13 +160,27 @@ fn build_simulator(
     config.physics.max_steps = settings.settle_steps.max(1);
     config.detection.min_target_pixels = params.min_target_pixels;
     if let Some(view) = truth.map(|t| t.initial_view) {
-        config.initial_configuration = initial_configuration(&view, scene.robot_base(), &config);
+        config.initial_configuration = initial_configuration(&view, scene, &config);
     }
-    SimExecutor::panda(scene.clone(), config).map_err(RunError::Exec)
+    match SimExecutor::panda(scene.clone(), config.clone()) {
+        // The first look's arm pose is checked with the planner's collision model; should the
+        // simulator's still refuse it, the arm starts at its ready pose as when the view is
+        // out of reach.
+        Err(ExecError::StartsInCollision { .. }) if config.initial_configuration.is_some() => {
+            config.initial_configuration = None;
+            SimExecutor::panda(scene.clone(), config).map_err(RunError::Exec)
+        }
+        built => built.map_err(RunError::Exec),
+    }
 }
 
-/// The arm configuration that puts the mounted camera at `view`, if the arm reaches it.
-fn initial_configuration(view: &InitialView, base: &Pose, config: &SimConfig) -> Option<Vec<f64>> {
+/// The arm configuration that puts the mounted camera at `view` free of collisions with
+/// itself and `scene`, if the arm reaches it so.
+fn initial_configuration(
+    view: &InitialView,
+    scene: &Scene,
+    config: &SimConfig,
+) -> Option<Vec<f64>> {
     if config.camera.placement == crate::exec::sim::config::CameraPlacement::Free {
         return None;
     }
@@ -179,8 +194,15 @@ fn initial_configuration(view: &InitialView, base: &Pose, config: &SimConfig) ->
         &nalgebra::Vector3::x(),
     )
     .ok()?;
-    let reach = IkReach::panda(mount, *base, config.seed).ok()?;
-    reach.solve(&viewpoint).map(|s| s.q)
+    let base = *scene.robot_base();
+    let reach = IkReach::panda(mount, base, config.seed).ok()?;
+    let model = RobotModel::try_panda().ok()?;
+    let world = CollisionWorld::new(scene);
+    let checker = RobotCollisionChecker::new(&model, &world, base);
+    let collision_free = |q: &[f64]| checker.is_free(q);
+    reach
+        .solve_filtered(&viewpoint, &collision_free)
+        .map(|s| s.q)
 }
 
 /// One stream file holding every declaration of `files` (names are unique across files:

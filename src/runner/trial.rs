@@ -671,9 +671,14 @@ impl Trial<'_> {
                 self.recorder
                     .trajectory(self.clock, &self.model, &state.base, motion)
                     .map_err(|e| RunError::Record(e.to_string()))?;
-                if let Err(e) = self.exec.execute_trajectory(motion, &contacts) {
-                    record.executed.push(RefinedActionRecord::from(action));
-                    return Ok(format!("motion of {} refused: {e}", action.pddl));
+                match self.exec.execute_trajectory(motion, &contacts) {
+                    Ok(_) => {}
+                    // A lost robot link ends the trial: nothing more can be commanded.
+                    Err(e @ crate::exec::ExecError::Link(_)) => return Err(e.into()),
+                    Err(e) => {
+                        record.executed.push(RefinedActionRecord::from(action));
+                        return Ok(format!("motion of {} refused: {e}", action.pddl));
+                    }
                 }
                 self.clock += motion.duration();
             }

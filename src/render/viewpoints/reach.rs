@@ -9,7 +9,10 @@ use rayon::prelude::*;
 use super::viewpoint::Viewpoint;
 use crate::geometry::Pose;
 use crate::render::RenderError;
-use crate::robot::{IkSolution, IkSolver, RobotModel, derive_seed};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::robot::{IkFilter, IkSolution, IkSolver, RobotModel, derive_seed};
 
 /// Decides whether the robot can realise a viewpoint.
 pub trait ReachFilter: Sync {
@@ -113,10 +116,21 @@ impl IkReach {
 
     /// The IK solution placing the camera at `viewpoint`, if one exists.
     pub fn solve(&self, viewpoint: &Viewpoint) -> Option<IkSolution> {
+        self.solve_filtered(viewpoint, &crate::robot::AcceptAll)
+    }
+
+    /// The IK solution placing the camera at `viewpoint` that `filter` accepts (e.g. one
+    /// free of collisions), if the solver's restarts find one.
+    pub fn solve_filtered(
+        &self,
+        viewpoint: &Viewpoint,
+        filter: &dyn IkFilter,
+    ) -> Option<IkSolution> {
         let link_in_world = self.mount.link_pose(&viewpoint.pose);
         let link_in_base = self.world_from_base.inverse() * link_in_world;
+        let mut rng = ChaCha8Rng::seed_from_u64(viewpoint_seed(self.seed, viewpoint));
         self.solver
-            .solve(&link_in_base, viewpoint_seed(self.seed, viewpoint))
+            .solve_with(&link_in_base, None, filter, &mut rng)
             .ok()
     }
 }
