@@ -173,16 +173,7 @@ impl StreamSet {
         let result = bound.checked_inputs(inputs).and_then(|()| {
             contain(&bound.declaration.name, || {
                 let outputs = bound.implementation.call(inputs, ctx, max_outputs)?;
-                if outputs.len() > max_outputs {
-                    return Err(bound.bad_output(format!(
-                        "{} outputs where at most {max_outputs} were asked for",
-                        outputs.len()
-                    )));
-                }
-                outputs
-                    .into_iter()
-                    .map(|o| bound.checked_output(o))
-                    .collect()
+                bound.checked_outputs(outputs, max_outputs)
             })
         });
         bound.record(start, &result);
@@ -218,17 +209,7 @@ impl StreamSet {
                 .zip(valid)
                 .map(|(r, v)| {
                     v?;
-                    let outputs = r?;
-                    if outputs.len() > max_outputs {
-                        return Err(bound.bad_output(format!(
-                            "{} outputs where at most {max_outputs} were asked for",
-                            outputs.len()
-                        )));
-                    }
-                    outputs
-                        .into_iter()
-                        .map(|o| bound.checked_output(o))
-                        .collect()
+                    bound.checked_outputs(r?, max_outputs)
                 })
                 .collect(),
             Ok(r) => {
@@ -315,6 +296,24 @@ impl BoundStream {
             }
         }
         Ok(())
+    }
+
+    /// At most `max_outputs` outputs, each checked.
+    fn checked_outputs(
+        &self,
+        outputs: Vec<StreamOutput>,
+        max_outputs: usize,
+    ) -> Result<Vec<StreamOutput>, StreamError> {
+        if outputs.len() > max_outputs {
+            return Err(self.bad_output(format!(
+                "{} outputs where at most {max_outputs} were asked for",
+                outputs.len()
+            )));
+        }
+        outputs
+            .into_iter()
+            .map(|o| self.checked_output(o))
+            .collect()
     }
 
     fn checked_output(&self, output: StreamOutput) -> Result<StreamOutput, StreamError> {

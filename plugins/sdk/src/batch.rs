@@ -28,17 +28,31 @@ pub struct BatchOutputs<'a> {
 }
 
 enum Target<'a> {
-    Sink {
-        sink: &'a ImtOutputSink,
-        /// Tuples the SDK could not decode, answered at their place in the host's order.
-        refused: Peekable<std::vec::IntoIter<(usize, StreamError)>>,
-        /// The host's index of the current tuple.
-        position: usize,
-    },
+    Sink(SinkTarget<'a>),
     Memory {
         results: Vec<Result<Vec<StreamOutput>, StreamError>>,
         open: Vec<StreamOutput>,
     },
+}
+
+/// The host's sink, and where in the host's order of tuples the batch is.
+struct SinkTarget<'a> {
+    sink: &'a ImtOutputSink,
+    /// Tuples the SDK could not decode, answered at their place in the host's order.
+    refused: Peekable<std::vec::IntoIter<(usize, StreamError)>>,
+    /// The host's index of the current tuple.
+    position: usize,
+}
+
+impl<'a> SinkTarget<'a> {
+    /// The sink, once the refused tuples due before the current one are closed.
+    fn due(&mut self) -> Result<&'a ImtOutputSink, StreamError> {
+        while let Some((_, error)) = self.refused.next_if(|(at, _)| *at == self.position) {
+            self.position += 1;
+            end_tuple(self.sink, Err(error))?;
+        }
+        Ok(self.sink)
+    }
 }
 
 impl BatchOutputs<'static> {
@@ -59,11 +73,11 @@ impl<'a> BatchOutputs<'a> {
     /// not decode, answered with their errors in their places.
     pub(crate) fn to_sink(sink: &'a ImtOutputSink, refused: Vec<(usize, StreamError)>) -> Self {
         BatchOutputs {
-            target: Target::Sink {
+            target: Target::Sink(SinkTarget {
                 sink,
                 refused: refused.into_iter().peekable(),
                 position: 0,
-            },
+            }),
             ended: 0,
         }
     }
@@ -75,12 +89,8 @@ impl<'a> BatchOutputs<'a> {
                 open.push(output);
                 Ok(())
             }
-            Target::Sink {
-                sink,
-                refused,
-                position,
-            } => {
-                answer_refused(sink, refused, position)?;
+            Target::Sink(target) => {
+                let sink = target.due()?;
                 write_output(sink, &output)?;
                 // SAFETY: the host's callback, valid for the call.
                 let s = unsafe { (sink.end_output)(sink.host) };
@@ -103,13 +113,9 @@ impl<'a> BatchOutputs<'a> {
                 results.push(result.map(|()| outputs));
                 Ok(())
             }
-            Target::Sink {
-                sink,
-                refused,
-                position,
-            } => {
-                answer_refused(sink, refused, position)?;
-                *position += 1;
+            Target::Sink(target) => {
+                let sink = target.due()?;
+                target.position += 1;
                 end_tuple(sink, result)
             }
         }
@@ -125,7 +131,7 @@ impl<'a> BatchOutputs<'a> {
     pub fn into_results(self) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
         match self.target {
             Target::Memory { results, .. } => results,
-            Target::Sink { .. } => Vec::new(),
+            Target::Sink(_) => Vec::new(),
         }
     }
 
@@ -138,32 +144,13 @@ impl<'a> BatchOutputs<'a> {
                 self.ended
             )));
         }
-        if let Target::Sink {
-            sink,
-            refused,
-            position,
-        } = &mut self.target
-        {
-            for (_, error) in refused {
-                *position += 1;
-                end_tuple(sink, Err(error))?;
+        if let Target::Sink(target) = &mut self.target {
+            for (_, error) in &mut target.refused {
+                end_tuple(target.sink, Err(error))?;
             }
         }
         Ok(())
     }
-}
-
-/// Closes the refused tuples due at `position` (moving it past them).
-fn answer_refused(
-    sink: &ImtOutputSink,
-    refused: &mut Peekable<std::vec::IntoIter<(usize, StreamError)>>,
-    position: &mut usize,
-) -> Result<(), StreamError> {
-    while let Some((_, error)) = refused.next_if(|(at, _)| at == position) {
-        *position += 1;
-        end_tuple(sink, Err(error))?;
-    }
-    Ok(())
 }
 
 /// Closes the current input tuple on `sink` with the status of `result` and, unless OK, its

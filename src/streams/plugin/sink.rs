@@ -175,18 +175,11 @@ impl OutputCollector {
         if self.capacity_bytes() > POOL_MAX_BYTES {
             return;
         }
-        self.numbers.clear();
-        self.text.clear();
-        self.values.clear();
-        self.outputs.clear();
-        self.tuples.clear();
+        self.clear();
         let spare = OutputCollector {
-            numbers: self.numbers,
-            text: self.text,
-            values: self.values,
-            outputs: self.outputs,
-            tuples: self.tuples,
-            ..OutputCollector::default()
+            max_outputs: 0,
+            batch: false,
+            ..self
         };
         let _ = POOL.try_with(|pool| {
             if let Ok(mut pool) = pool.try_borrow_mut()
