@@ -13,7 +13,7 @@ use super::error::MotionError;
 use super::planned_joints::PlannedJoints;
 use super::validation::lerp;
 use crate::robot::RobotModel;
-use crate::robot::panda::PANDA_ACCELERATION_LIMITS;
+use crate::robot::panda::panda_acceleration_limit;
 
 /// Speed assumed for a joint whose URDF gives no velocity limit (rad/s or m/s).
 pub const DEFAULT_VELOCITY_LIMIT: f64 = 1.0;
@@ -51,13 +51,7 @@ impl TimingLimits {
         let acceleration = planned
             .names()
             .iter()
-            .map(|name| {
-                name.strip_prefix("panda_joint")
-                    .and_then(|k| k.parse::<usize>().ok())
-                    .and_then(|k| k.checked_sub(1))
-                    .and_then(|k| PANDA_ACCELERATION_LIMITS.get(k).copied())
-                    .unwrap_or(DEFAULT_ACCELERATION_LIMIT)
-            })
+            .map(|name| panda_acceleration_limit(name).unwrap_or(DEFAULT_ACCELERATION_LIMIT))
             .collect();
         Self {
             velocity,

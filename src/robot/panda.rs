@@ -29,6 +29,15 @@ pub const PANDA_READY_ARM: [f64; 7] = [
 /// Acceleration limits of joints 1–7 in rad/s² (datasheet; URDF cannot express them).
 pub const PANDA_ACCELERATION_LIMITS: [f64; 7] = [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0];
 
+/// The datasheet acceleration limit of the joint called `name` (`panda_joint1`…`panda_joint7`),
+/// rad/s²; `None` for any other joint.
+pub fn panda_acceleration_limit(name: &str) -> Option<f64> {
+    name.strip_prefix("panda_joint")
+        .and_then(|k| k.parse::<usize>().ok())
+        .and_then(|k| k.checked_sub(1))
+        .and_then(|k| PANDA_ACCELERATION_LIMITS.get(k).copied())
+}
+
 /// Link pairs excluded from self-collision checks beyond the automatic adjacency list
 /// (links welded by fixed joints, and links joined by one movable joint).
 ///

@@ -6,11 +6,11 @@
 use crate::exec::ExecError;
 use crate::exec::sim::config::{GripperConfig, MotionCheckConfig};
 use crate::exec::sim::gripper::GripperModel;
-use crate::exec::sim::motion::{CheckedMotion, HeldObject, MotionScene};
+use crate::exec::sim::motion::{CheckedMotion, HeldObject, MotionScene, check_shape};
 use crate::exec::sim::primitives::ScenePrimitives;
 use crate::geometry::collision::CollisionWorld;
 use crate::geometry::{ObjectId, Pose, Scene};
-use crate::robot::panda::PANDA_ACCELERATION_LIMITS;
+use crate::robot::panda::panda_acceleration_limit;
 use crate::robot::{JointTrajectory, RobotModel};
 
 /// Acceleration limits per configuration value of `model` (rad/s² or m/s²): Franka's
@@ -20,12 +20,7 @@ pub fn acceleration_limits(model: &RobotModel) -> Vec<Option<f64>> {
     model
         .active_joint_names()
         .iter()
-        .map(|name| {
-            name.strip_prefix("panda_joint")
-                .and_then(|k| k.parse::<usize>().ok())
-                .and_then(|k| k.checked_sub(1))
-                .and_then(|k| PANDA_ACCELERATION_LIMITS.get(k).copied())
-        })
+        .map(|name| panda_acceleration_limit(name))
         .collect()
 }
 
@@ -98,20 +93,7 @@ impl SafetyCheck {
     /// (velocities per segment; accelerations by central differences, at rest before the
     /// first and after the last waypoint, as the motion planner times them).
     pub fn check_limits(&self, trajectory: &JointTrajectory) -> Result<(), ExecError> {
-        trajectory
-            .validate()
-            .map_err(|e| ExecError::InvalidTrajectory {
-                reason: e.to_string(),
-            })?;
-        let dof = self.model.dof();
-        if let Some(bad) = trajectory.waypoints.iter().position(|w| w.len() != dof) {
-            return Err(ExecError::InvalidTrajectory {
-                reason: format!(
-                    "waypoint {bad} has {} values; the robot has {dof}",
-                    trajectory.waypoints.get(bad).map_or(0, Vec::len)
-                ),
-            });
-        }
+        check_shape(trajectory, self.model.dof())?;
         let names = self.model.active_joint_names();
         let name = |i: usize| {
             names

@@ -65,20 +65,7 @@ impl MotionScene<'_> {
         allowed: &[ObjectId],
         released: Option<ObjectId>,
     ) -> Result<CheckedMotion, ExecError> {
-        trajectory
-            .validate()
-            .map_err(|e| ExecError::InvalidTrajectory {
-                reason: e.to_string(),
-            })?;
-        let dof = self.model.dof();
-        if let Some(bad) = trajectory.waypoints.iter().position(|w| w.len() != dof) {
-            return Err(ExecError::InvalidTrajectory {
-                reason: format!(
-                    "waypoint {bad} has {} values; the robot has {dof}",
-                    trajectory.waypoints.get(bad).map_or(0, Vec::len)
-                ),
-            });
-        }
+        check_shape(trajectory, self.model.dof())?;
         let states: Vec<Vec<f64>> = trajectory
             .waypoints
             .iter()
@@ -435,4 +422,23 @@ struct Scratch {
     ignore: Vec<ObjectId>,
     pairs: Vec<SphereContact>,
     self_contacts: Vec<SelfContact>,
+}
+
+/// Checks that `trajectory` is well formed (times and waypoints agree, see
+/// [`JointTrajectory::validate`]) and that every waypoint has `dof` values.
+pub(crate) fn check_shape(trajectory: &JointTrajectory, dof: usize) -> Result<(), ExecError> {
+    trajectory
+        .validate()
+        .map_err(|e| ExecError::InvalidTrajectory {
+            reason: e.to_string(),
+        })?;
+    if let Some(bad) = trajectory.waypoints.iter().position(|w| w.len() != dof) {
+        return Err(ExecError::InvalidTrajectory {
+            reason: format!(
+                "waypoint {bad} has {} values; the robot has {dof}",
+                trajectory.waypoints.get(bad).map_or(0, Vec::len)
+            ),
+        });
+    }
+    Ok(())
 }
