@@ -1,8 +1,12 @@
 //! Task-level decision time (issue "the loop": goal median ≤ 5 ms on the shelf with 15
-//! occluders, K = 10, 25 viewpoints): the iteration's problem, optimistic instantiation,
-//! top-K search and evaluation, as `decide` runs them in `solve`. The scene is a generated
-//! shelf (seed 0, 15 occluders) with the ghost target at the target's true pose, the robot at
-//! the configuration that takes the first look, occluders judged from the initial view.
+//! occluders, K = 10, 25 viewpoints): what the loop counts as one decision, i.e. choosing the
+//! objects to offer (occluders of the ghost and what blocks grasping it or them) and then the
+//! iteration's problem, optimistic instantiation, top-K search and evaluation, as `decide`
+//! runs them in `solve`. The scene is a generated shelf (seed 0, 15 occluders) with the ghost
+//! target at the target's true pose and the robot at the configuration that takes the first
+//! look; occluders are judged, as in the loop, from the initial view and every fourth
+//! candidate viewpoint. The grasp-blocker finder keeps its per-object cache across
+//! iterations, as it does across a trial's decisions.
 
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
@@ -12,8 +16,12 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use imagine_tamp::config::{Method, RunConfig};
 use imagine_tamp::exec::Executor;
 use imagine_tamp::render::Viewpoint;
+use imagine_tamp::render::viewpoints::scene_viewpoints;
 use imagine_tamp::robot::RobotModel;
 use imagine_tamp::robot::panda::PANDA_TCP_LINK;
+use imagine_tamp::runner::blockers::GraspBlockers;
+use imagine_tamp::runner::occluders::occluders_of_target;
+use imagine_tamp::runner::trial::{MAX_OCCLUDERS, MAX_OFFERED};
 use imagine_tamp::runner::{DecisionInput, TrialSetup, decide, stream_params};
 use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
 use imagine_tamp::streams::{BuiltinResolver, RobotContext};
@@ -44,8 +52,27 @@ fn decision(c: &mut Criterion) {
     .unwrap()
     .camera(64, 64)
     .unwrap();
-    let cameras = [camera];
     let stream_params = stream_params(&setup.params);
+    let target = setup.scene.target().unwrap();
+    let centre = target.pose().translation.vector;
+    let (_, views) = scene_viewpoints(
+        &setup.scene,
+        &Point3::from(centre),
+        &stream_params.viewpoints,
+    )
+    .unwrap();
+    let mut cameras = vec![camera];
+    cameras.extend(views.iter().step_by(4).map(|v| {
+        v.camera(stream_params.render_size, stream_params.render_size)
+            .unwrap()
+    }));
+    let target_name = target.name().to_string();
+    let mut blockers = GraspBlockers::new(&setup.scene).unwrap();
+    let offer = |blockers: &mut GraspBlockers| {
+        let occluders = occluders_of_target(&setup.scene, &cameras, MAX_OCCLUDERS);
+        blockers.obstructions(&setup.scene, &target_name, &occluders, MAX_OFFERED)
+    };
+    let offered = offer(&mut blockers);
     let mut group = c.benchmark_group("decision/shelf-15");
     group.sample_size(20);
     for method in [Method::Uc, Method::Effort, Method::Mc] {
@@ -62,17 +89,17 @@ fn decision(c: &mut Criterion) {
             target_located: false,
             held: None,
             cameras: &cameras,
-            max_occluders: imagine_tamp::runner::trial::MAX_OCCLUDERS,
-            offered: None,
+            max_occluders: MAX_OCCLUDERS,
+            offered: Some(&offered),
             seed: 1,
         };
         setup.streams.reset_stats();
         let first = decide(&input).unwrap();
         println!(
-            "{}: {} skeletons, occluders {:?}, {:.2} ms",
+            "{}: {} skeletons, offered {:?}, {:.2} ms",
             method.name(),
             first.skeletons.len(),
-            first.problem.occluders,
+            offered,
             first.time_s * 1e3
         );
         for (skeleton, estimate) in first.skeletons.iter().zip(&first.estimates) {
@@ -99,7 +126,10 @@ fn decision(c: &mut Criterion) {
             }
         }
         group.bench_function(method.name(), |b| {
-            b.iter(|| black_box(decide(black_box(&input)).unwrap().order.len()))
+            b.iter(|| {
+                black_box(offer(&mut blockers));
+                black_box(decide(black_box(&input)).unwrap().order.len())
+            })
         });
     }
     group.finish();

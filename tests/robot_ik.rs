@@ -75,6 +75,9 @@ fn unreachable_target_fails_with_best_error() {
         .expect("solver")
         .with_config(IkConfig {
             max_attempts: 5,
+            // The reach bound refuses far poses only when the orientation is fixed too:
+            // position-only, every attempt runs and reports how close it came.
+            mode: IkMode::PositionOnly,
             ..IkConfig::default()
         });
     let far = Isometry3::translation(2.0, 0.0, 0.5);
@@ -89,6 +92,21 @@ fn unreachable_target_fails_with_best_error() {
             assert!(best_position_error > 0.9, "best {best_position_error}");
         }
         other => panic!("expected failure, got {other:?}"),
+    }
+}
+
+#[test]
+fn pose_beyond_the_arms_span_fails_without_an_attempt() {
+    let model = RobotModel::panda();
+    let tcp = model.link_id("panda_hand_tcp").expect("tcp");
+    let solver = IkSolver::new(&model, tcp).expect("solver");
+    let far = Isometry3::translation(2.0, 0.0, 0.5);
+    match solver.solve(&far, 5) {
+        Err(error @ IkError::OutOfReach { wrist, span }) => {
+            assert!(wrist.0 > span.1, "{wrist:?} vs {span:?}");
+            assert!(error.to_string().contains("out of reach"), "{error}");
+        }
+        other => panic!("expected out of reach, got {other:?}"),
     }
 }
 

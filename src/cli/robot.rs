@@ -243,7 +243,11 @@ fn inverse(model: &RobotModel, text: &str, args: &RobotArgs) -> Result<ExitCode,
             }
             Ok(ExitCode::from(EXIT_OK))
         }
-        Err(error @ (IkError::NoSolution { .. } | IkError::NonFiniteTarget)) => {
+        Err(
+            error @ (IkError::NoSolution { .. }
+            | IkError::OutOfReach { .. }
+            | IkError::NonFiniteTarget),
+        ) => {
             let message = error.to_string();
             if args.json {
                 say!("{}", json!({ "error": message }));

@@ -14,9 +14,12 @@ use nalgebra::{Isometry3, Matrix6, Matrix6xX, Vector3, Vector6};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use std::sync::Arc;
+
 use super::chain::KinematicChain;
 use super::error::KinematicsError;
 use super::model::{LinkId, RobotModel, sample_in};
+use super::reach_bound::ReachBound;
 
 /// Accepts or rejects a converged IK configuration (e.g. a collision checker).
 ///
@@ -116,6 +119,18 @@ pub enum IkError {
     /// The target pose is not finite.
     #[error("the target pose is not finite")]
     NonFiniteTarget,
+    /// The pose is provably out of reach (see [`ReachBound`]): no attempt was made.
+    #[error(
+        "out of reach: the wrist would be {:.3}–{:.3} m from the shoulder, \
+         the arm holds it {:.3}–{:.3} m away",
+        wrist.0, wrist.1, span.0, span.1
+    )]
+    OutOfReach {
+        /// Nearest and farthest the wrist could be from the shoulder at this pose, metres.
+        wrist: (f64, f64),
+        /// Distances from the shoulder the arm can hold the wrist at, metres.
+        span: (f64, f64),
+    },
     /// Every attempt failed.
     #[error(
         "no IK solution within tolerance after {attempts} attempts \
@@ -139,6 +154,7 @@ pub struct IkSolver {
     chain: KinematicChain,
     rest: Vec<f64>,
     config: IkConfig,
+    reach: Option<Arc<ReachBound>>,
 }
 
 /// Scratch space of one solve (allocated once, reused across iterations and attempts).
@@ -153,8 +169,10 @@ impl IkSolver {
     /// A solver for the chain from the model's root to `tip`, with default settings and
     /// the model's neutral configuration for values outside the chain.
     pub fn new(model: &RobotModel, tip: LinkId) -> Result<IkSolver, KinematicsError> {
+        let chain = model.chain_to(tip)?;
         Ok(IkSolver {
-            chain: model.chain_to(tip)?,
+            reach: ReachBound::of_chain(&chain).map(Arc::new),
+            chain,
             rest: model.neutral_configuration(),
             config: IkConfig::default(),
         })
@@ -188,6 +206,11 @@ impl IkSolver {
         &self.chain
     }
 
+    /// The chain's shoulder-to-wrist bound, when it has one: poses outside it fail at once.
+    pub fn reach_bound(&self) -> Option<&ReachBound> {
+        self.reach.as_deref()
+    }
+
     /// Solves from random starts drawn from `seed`.
     pub fn solve(&self, target: &Isometry3<f64>, seed: u64) -> Result<IkSolution, IkError> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -207,6 +230,21 @@ impl IkSolver {
             && target.rotation.coords.iter().all(|v| v.is_finite());
         if !finite {
             return Err(IkError::NonFiniteTarget);
+        }
+        // Every attempt would fail: the tolerances are part of the bound's test.
+        if self.config.mode == IkMode::Pose
+            && let Some(bound) = &self.reach
+            && !bound.admits(
+                target,
+                self.config.position_tolerance,
+                self.config.angle_tolerance,
+            )
+        {
+            let check = bound.check(target);
+            return Err(IkError::OutOfReach {
+                wrist: check.wrist,
+                span: check.span,
+            });
         }
         let mut base = self.rest.clone();
         let mut q = match initial {

@@ -6,7 +6,8 @@
 //! - [`fk`], [`chain`], [`jacobian`]: forward kinematics of all links, serial chains and
 //!   geometric Jacobians.
 //! - [`ik`], [`ik_batch`]: damped-least-squares inverse kinematics with limits, seeded
-//!   restarts and a parallel, thread-count-independent batch API.
+//!   restarts and a parallel, thread-count-independent batch API; [`reach_bound`] refuses
+//!   poses no configuration reaches before any restart is spent.
 //! - [`collision_model`]: the sphere model and self-collision ignore list.
 //! - [`panda`]: the shipped Franka Emika Panda.
 //!
@@ -23,6 +24,7 @@ pub mod link_geometry;
 pub mod mesh;
 pub mod model;
 pub mod panda;
+pub mod reach_bound;
 pub mod trajectory;
 pub mod urdf;
 
@@ -33,5 +35,6 @@ pub use ik::{AcceptAll, IkConfig, IkError, IkFilter, IkMode, IkSolution, IkSolve
 pub use ik_batch::{IkBatchStats, derive_seed};
 pub use link_geometry::{GeometrySource, LinkGeometry, Shape};
 pub use model::{Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, sphere_pairs};
+pub use reach_bound::{ReachBound, ReachCheck};
 pub use trajectory::{JointTrajectory, joint_distance};
 pub use urdf::{LoadedRobot, MeshPolicy, UrdfLoader};

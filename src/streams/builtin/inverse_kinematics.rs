@@ -194,7 +194,7 @@ impl InverseKinematics {
                     "a valid robot model and IK chain"
                 },
             },
-            IkError::NoSolution { .. } => StreamError::failed(
+            IkError::NoSolution { .. } | IkError::OutOfReach { .. } => StreamError::failed(
                 NAME,
                 format!(
                     "no collision-free configuration of `{}` grasps `{object}` with the tool at \

@@ -19,7 +19,9 @@
 //! centre), and a grasp whose palm hits another body at the grasp or at its approach pose
 //! drops to the end. Ties keep the generation order.
 
+use std::collections::HashMap;
 use std::f64::consts::TAU;
+use std::sync::{Arc, Mutex};
 
 use nalgebra::{Matrix3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
@@ -68,6 +70,70 @@ const MIN_HEIGHT_DIFFERENCE: f64 = 0.005;
 pub struct SampleGrasp {
     gripper: ParallelGripper,
     directions: usize,
+    cache: CanonicalCache,
+}
+
+/// A shape's grasps in its canonical orientation, in generation order.
+#[derive(Debug, Clone, Default)]
+struct CanonicalGrasps {
+    top: Vec<Candidate>,
+    side: Vec<Candidate>,
+}
+
+impl CanonicalGrasps {
+    /// The box's whole list (its grasps are never turned).
+    fn all(&self) -> Vec<Candidate> {
+        self.top.iter().chain(&self.side).cloned().collect()
+    }
+}
+
+/// A shape's kind and exact dimensions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum ShapeKey {
+    Box([u64; 3]),
+    Cylinder([u64; 2]),
+    Other,
+}
+
+impl ShapeKey {
+    fn of(shape: &Shape) -> ShapeKey {
+        match shape {
+            Shape::Box { half_extents: he } => {
+                ShapeKey::Box([he.x.to_bits(), he.y.to_bits(), he.z.to_bits()])
+            }
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => ShapeKey::Cylinder([radius.to_bits(), half_height.to_bits()]),
+            _ => ShapeKey::Other,
+        }
+    }
+}
+
+/// Most shapes remembered; a scene has a few dozen, so the bound only guards a long-lived
+/// process fed ever new shapes.
+const CACHED_SHAPES: usize = 1024;
+
+/// Canonical grasps per shape, shared by clones of the stream and by rayon workers.
+#[derive(Debug, Clone, Default)]
+struct CanonicalCache(Arc<Mutex<HashMap<ShapeKey, Arc<CanonicalGrasps>>>>);
+
+impl CanonicalCache {
+    fn get(&self, key: &ShapeKey) -> Option<Arc<CanonicalGrasps>> {
+        // A poisoned lock only means another thread panicked mid-insert of a complete value.
+        let map = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        map.get(key).cloned()
+    }
+
+    fn insert(&self, key: ShapeKey, grasps: CanonicalGrasps) -> Arc<CanonicalGrasps> {
+        let grasps = Arc::new(grasps);
+        let mut map = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        if map.len() >= CACHED_SHAPES {
+            map.clear();
+        }
+        map.insert(key, grasps.clone());
+        grasps
+    }
 }
 
 impl SampleGrasp {
@@ -76,6 +142,7 @@ impl SampleGrasp {
         SampleGrasp {
             gripper,
             directions: directions.max(1),
+            cache: CanonicalCache::default(),
         }
     }
 
@@ -86,12 +153,60 @@ impl SampleGrasp {
 
     /// Every grasp of `shape`, unranked, in generation order; `rng` turns the cylinder fan.
     pub fn candidates(&self, shape: &Shape, rng: &mut ChaCha8Rng) -> Vec<Candidate> {
-        let mut out = Vec::new();
+        match shape {
+            Shape::Box { .. } => self.canonical(shape).all(),
+            Shape::Cylinder { .. } => {
+                let n = self.directions;
+                let offset = rng.random_range(0.0..TAU / n as f64);
+                let fan = self.canonical(shape);
+                // An upright cylinder is symmetric about its axis: the grasps from azimuth θ
+                // are those from azimuth 0 turned by θ, placement depth and all.
+                let turned = |k: usize, family: &[Candidate]| {
+                    let yaw = UnitQuaternion::from_axis_angle(
+                        &Vector3::z_axis(),
+                        offset + TAU * k as f64 / n as f64,
+                    );
+                    family
+                        .iter()
+                        .map(|c| {
+                            let mut c = c.clone();
+                            c.grasp.object_from_tcp = Pose::from_parts(
+                                Translation3::from(
+                                    yaw * c.grasp.object_from_tcp.translation.vector,
+                                ),
+                                yaw * c.grasp.object_from_tcp.rotation,
+                            );
+                            c
+                        })
+                        .collect::<Vec<_>>()
+                };
+                let mut out = Vec::with_capacity(n * (fan.top.len() + fan.side.len()));
+                for k in 0..n {
+                    out.extend(turned(k, &fan.top));
+                }
+                for k in 0..n {
+                    out.extend(turned(k, &fan.side));
+                }
+                out
+            }
+            _ => Vec::new(),
+        }
+    }
+
+    /// The grasps of `shape` in its canonical orientation (a cylinder's fan at azimuth 0),
+    /// computed once per shape: placing each takes a dozen exact intersection tests, and the
+    /// same objects are grasped in every hypothetical state of every decision.
+    fn canonical(&self, shape: &Shape) -> Arc<CanonicalGrasps> {
+        let key = ShapeKey::of(shape);
+        if let Some(hit) = self.cache.get(&key) {
+            return hit;
+        }
+        let mut fan = CanonicalGrasps::default();
         match shape {
             Shape::Box { half_extents: he } => {
                 for (closing, half_width) in [(Vector3::x(), he.x), (Vector3::y(), he.y)] {
                     for sign in [1.0, -1.0] {
-                        self.top(shape, closing * sign, 2.0 * half_width, &mut out);
+                        self.top(shape, closing * sign, 2.0 * half_width, &mut fan.top);
                     }
                 }
                 for (face, half_width) in [
@@ -100,29 +215,25 @@ impl SampleGrasp {
                     (Vector3::y(), he.x),
                     (-Vector3::y(), he.x),
                 ] {
-                    self.side_family(shape, face, 2.0 * half_width, he.z, &mut out);
+                    self.side_family(shape, face, 2.0 * half_width, he.z, &mut fan.side);
                 }
             }
             Shape::Cylinder {
                 radius,
                 half_height,
             } => {
-                let n = self.directions;
-                let offset = rng.random_range(0.0..TAU / n as f64);
-                let direction = |k: usize| {
-                    let angle = offset + TAU * k as f64 / n as f64;
-                    Vector3::new(angle.cos(), angle.sin(), 0.0)
-                };
-                for k in 0..n {
-                    self.top(shape, direction(k), 2.0 * radius, &mut out);
-                }
-                for k in 0..n {
-                    self.side_family(shape, direction(k), 2.0 * radius, *half_height, &mut out);
-                }
+                self.top(shape, Vector3::x(), 2.0 * radius, &mut fan.top);
+                self.side_family(
+                    shape,
+                    Vector3::x(),
+                    2.0 * radius,
+                    *half_height,
+                    &mut fan.side,
+                );
             }
             _ => {}
         }
-        out
+        self.cache.insert(key, fan)
     }
 
     /// A grasp from above closing along `closing`.
@@ -574,6 +685,54 @@ mod tests {
         let closing = |g: &Grasp| g.object_from_tcp.rotation * Vector3::y();
         let angle = closing(&a[0].grasp).angle(&closing(&a[1].grasp));
         assert!((angle - PI / 4.0).abs() < 1e-9, "{angle}");
+    }
+
+    #[test]
+    fn turned_cylinder_grasps_match_grasps_placed_at_their_azimuth() {
+        let sampler = SampleGrasp::default();
+        let shape = Shape::cylinder(0.03, 0.06);
+        let fan = sampler.candidates(&shape, &mut ChaCha8Rng::seed_from_u64(7));
+        // The same draw of the fan's offset, then every side grasp placed directly.
+        let offset = ChaCha8Rng::seed_from_u64(7).random_range(0.0..TAU / 8.0);
+        let mut direct = Vec::new();
+        for k in 0..8 {
+            let angle = offset + TAU * k as f64 / 8.0;
+            let face = Vector3::new(angle.cos(), angle.sin(), 0.0);
+            sampler.side_family(&shape, face, 0.03, 0.03, &mut direct);
+        }
+        let turned: Vec<&Candidate> = fan
+            .iter()
+            .filter(|c| c.grasp.kind == GraspKind::Side)
+            .collect();
+        assert_eq!(turned.len(), direct.len());
+        for (t, d) in turned.iter().zip(&direct) {
+            let (a, b) = (&t.grasp.object_from_tcp, &d.grasp.object_from_tcp);
+            // parry tests the palm in f32 and GJK stops within its own tolerance: depths
+            // found at different azimuths agree to a few hundredths of a millimetre.
+            assert!(
+                (a.translation.vector - b.translation.vector).norm() < 1e-4,
+                "{:e}",
+                (a.translation.vector - b.translation.vector).norm()
+            );
+            assert!(a.rotation.angle_to(&b.rotation) < 1e-9);
+            assert_eq!(t.bonus, d.bonus);
+        }
+    }
+
+    #[test]
+    fn remembered_grasps_equal_a_fresh_samplers() {
+        let warm = SampleGrasp::default();
+        for shape in [
+            Shape::cylinder(0.033, 0.05),
+            Shape::cuboid(0.02, 0.03, 0.06),
+        ] {
+            let first = warm.candidates(&shape, &mut rng());
+            let again = warm.candidates(&shape, &mut rng());
+            let fresh = SampleGrasp::default().candidates(&shape, &mut rng());
+            assert!(!first.is_empty());
+            assert_eq!(first, again);
+            assert_eq!(first, fresh);
+        }
     }
 
     #[test]
