@@ -467,6 +467,42 @@ fn target_pixel_count_equals_target_pixels_of_full_segmentation() {
     );
 }
 
+#[test]
+fn covering_pixels_equal_the_segmentation_labels_over_the_target_alone() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut covered_cases = 0;
+    for _ in 0..200 {
+        let n = rng.random_range(2..16);
+        let meshes = rng.random_bool(0.3);
+        let scene = random_scene(&mut rng, n, meshes);
+        let prepared = PreparedScene::new(&scene).unwrap();
+        let camera = random_camera(&mut rng, 64, 64);
+        let target = scene.target().unwrap();
+        let mut alone = Scene::new("alone");
+        let alone_id = alone.insert(target.clone()).unwrap();
+        let target_only = PreparedScene::new(&alone).unwrap().segment(&camera);
+        let seen = prepared.segment(&camera);
+        let mut expected: std::collections::BTreeMap<ObjectId, usize> = Default::default();
+        for (ghost, label) in target_only.labels().zip(seen.labels()) {
+            if ghost == Some(alone_id)
+                && let Some(id) = label
+                && id != target.id()
+            {
+                *expected.entry(id).or_default() += 1;
+            }
+        }
+        let actual: std::collections::BTreeMap<ObjectId, usize> = prepared
+            .covering_pixels(target.id(), &camera)
+            .into_iter()
+            .collect();
+        assert_eq!(actual, expected);
+        if !expected.is_empty() {
+            covered_cases += 1;
+        }
+    }
+    assert!(covered_cases > 10, "{covered_cases}");
+}
+
 fn two_box_scene() -> (Scene, ObjectId, ObjectId) {
     let mut scene = Scene::new("occlusion");
     let target = scene

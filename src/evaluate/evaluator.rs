@@ -1,7 +1,7 @@
 //! The `SkeletonEvaluator` seam and the paper's three evaluators: unit cost, effort only, and
 //! effort plus visibility.
 
-use std::collections::HashMap;
+use rayon::prelude::*;
 
 use crate::robot::IkConfig;
 use crate::task::ActionId;
@@ -118,9 +118,6 @@ impl SkeletonEvaluator for GeometricEvaluator {
         }
         let terms = cost_terms(problem.domain);
         let stepper = Stepper::new(problem, &params, &terms);
-        // Skeletons share prefixes (the same first pick, the same detect); each prefix's
-        // hypothesis is computed once.
-        let mut cache: HashMap<Vec<ActionId>, Hypothesis> = HashMap::new();
         let mut root = Hypothesis::initial(problem);
         let ik = *root.robot.ik.config();
         if ik.max_attempts > self.ik_attempts {
@@ -129,31 +126,64 @@ impl SkeletonEvaluator for GeometricEvaluator {
                 ..ik
             });
         }
-        skeletons
-            .iter()
-            .map(|skeleton| {
-                let mut prefix: Vec<ActionId> = Vec::with_capacity(skeleton.len());
-                let mut current = root.clone();
-                for action in &skeleton.actions {
-                    prefix.push(action.id);
-                    if let Some(h) = cache.get(&prefix) {
-                        current = h.clone();
-                        continue;
-                    }
-                    let salt = prefix.iter().fold(0xcbf2_9ce4_8422_2325u64, |acc, a| {
-                        (acc ^ u64::from(a.0)).wrapping_mul(0x0100_0000_01b3)
-                    });
-                    current = stepper.step(&current, action, salt);
-                    cache.insert(prefix.clone(), current.clone());
-                }
-                SkeletonEstimate {
-                    total: current.total,
-                    actions: current.estimates,
-                    bindings: current.bindings,
-                }
-            })
-            .collect()
+        let members: Vec<usize> = (0..skeletons.len()).collect();
+        let mut priced = price_prefix_tree(&stepper, skeletons, &root, 0, PREFIX_SALT, &members);
+        // Every member comes back exactly once.
+        priced.sort_by_key(|(index, _)| *index);
+        priced.into_iter().map(|(_, estimate)| estimate).collect()
     }
+}
+
+/// The salt of the empty prefix; each action's id is folded in (FNV-1a over the ids), so a
+/// prefix's streams draw the same values whichever skeletons share it.
+const PREFIX_SALT: u64 = 0xcbf2_9ce4_8422_2325;
+
+fn extend_salt(salt: u64, action: ActionId) -> u64 {
+    (salt ^ u64::from(action.0)).wrapping_mul(0x0100_0000_01b3)
+}
+
+/// Prices the skeletons `members` (indices into `skeletons`), which share their first
+/// `depth` actions and reach `h` after them: each distinct next action is priced once for
+/// every skeleton that takes it, and the branches, which share nothing, run in parallel.
+/// Returns each member's estimate.
+fn price_prefix_tree(
+    stepper: &Stepper<'_, '_>,
+    skeletons: &[Skeleton],
+    h: &Hypothesis,
+    depth: usize,
+    salt: u64,
+    members: &[usize],
+) -> Vec<(usize, SkeletonEstimate)> {
+    let mut done = Vec::new();
+    // Branches in the order their first skeleton comes, each with its members in order.
+    let mut branches: Vec<(ActionId, Vec<usize>)> = Vec::new();
+    for &m in members {
+        match skeletons[m].actions.get(depth) {
+            None => done.push((
+                m,
+                SkeletonEstimate {
+                    total: h.total,
+                    actions: h.estimates.clone(),
+                    bindings: h.bindings.clone(),
+                },
+            )),
+            Some(action) => match branches.iter_mut().find(|(id, _)| *id == action.id) {
+                Some((_, group)) => group.push(m),
+                None => branches.push((action.id, vec![m])),
+            },
+        }
+    }
+    let priced: Vec<Vec<(usize, SkeletonEstimate)>> = branches
+        .par_iter()
+        .map(|(id, group)| {
+            let action = &skeletons[group[0]].actions[depth];
+            let salt = extend_salt(salt, *id);
+            let next = stepper.step(h, action, salt);
+            price_prefix_tree(stepper, skeletons, &next, depth + 1, salt, group)
+        })
+        .collect();
+    done.extend(priced.into_iter().flatten());
+    done
 }
 
 /// The index of the cheapest estimate (ties: the earlier, i.e. shorter, skeleton).

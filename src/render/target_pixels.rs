@@ -41,6 +41,65 @@ impl PreparedScene {
             .collect();
         count_visible(&view, target, &occluders)
     }
+
+    /// For each object that hides part of object `id` from `camera`, the number of pixels in
+    /// which it is the one seen instead: the pixels where `id`'s surface lies within the
+    /// image and the segmentation shows another object. Only `id`'s projected rectangle is
+    /// traced; the attribution follows the segmentation's nearest-hit rule exactly.
+    pub fn covering_pixels(&self, id: ObjectId, camera: &Camera) -> Vec<(ObjectId, usize)> {
+        let Some(slot) = self.slot_of(id) else {
+            return Vec::new();
+        };
+        let view = self.view(camera);
+        let Some(target) = view.objects.iter().find(|o| o.slot as usize == slot) else {
+            return Vec::new();
+        };
+        let occluders: Vec<&ObjectView> = view
+            .objects
+            .iter()
+            .filter(|o| {
+                o.slot != target.slot && o.rect.overlaps(&target.rect) && o.z_min <= target.z_max
+            })
+            .collect();
+        let mut counts: Vec<usize> = vec![0; occluders.len()];
+        let rect = target.rect;
+        for v in rect.v0..rect.v1 {
+            for u in rect.u0..rect.u1 {
+                let t = view.hit_depth(target, u, v);
+                if !t.is_finite() {
+                    continue;
+                }
+                let mut best = (t, target.slot, None);
+                for (i, o) in occluders.iter().enumerate() {
+                    // Front to back by z_min: nothing further on can be nearer.
+                    if o.z_min > best.0 {
+                        break;
+                    }
+                    if !o.rect.contains(u, v) {
+                        continue;
+                    }
+                    let t_o = view.clip(intersect(
+                        &o.primitive,
+                        view.scene,
+                        &o.origin,
+                        &o.direction(u, v),
+                    ));
+                    if closer(t_o, o.slot, best.0, best.1) {
+                        best = (t_o, o.slot, Some(i));
+                    }
+                }
+                if let Some(i) = best.2 {
+                    counts[i] += 1;
+                }
+            }
+        }
+        occluders
+            .iter()
+            .zip(counts)
+            .filter(|(_, n)| *n > 0)
+            .filter_map(|(o, n)| self.objects.get(o.slot as usize).map(|p| (p.id, n)))
+            .collect()
+    }
 }
 
 fn count_visible(view: &CameraView<'_>, target: &ObjectView, occluders: &[&ObjectView]) -> usize {

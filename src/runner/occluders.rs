@@ -13,25 +13,13 @@ pub fn occluders_of_target(scene: &Scene, cameras: &[Camera], max: usize) -> Vec
     let Some(target) = scene.target() else {
         return Vec::new();
     };
-    let mut alone = Scene::new("target alone");
-    let Ok(alone_id) = alone.insert(target.clone()) else {
-        return Vec::new();
-    };
-    let (Ok(full), Ok(alone_prepared)) = (PreparedScene::new(scene), PreparedScene::new(&alone))
-    else {
+    let Ok(prepared) = PreparedScene::new(scene) else {
         return Vec::new();
     };
     let mut covered: HashMap<ObjectId, usize> = HashMap::new();
     for camera in cameras {
-        let seen = full.segment(camera);
-        let target_only = alone_prepared.segment(camera);
-        for (ghost, label) in target_only.labels().zip(seen.labels()) {
-            if ghost == Some(alone_id)
-                && let Some(id) = label
-                && id != target.id()
-            {
-                *covered.entry(id).or_default() += 1;
-            }
+        for (id, n) in prepared.covering_pixels(target.id(), camera) {
+            *covered.entry(id).or_default() += n;
         }
     }
     let mut ranked: Vec<(usize, String)> = covered

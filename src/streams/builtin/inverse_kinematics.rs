@@ -138,12 +138,17 @@ impl InverseKinematics {
         let opened = self
             .gripper
             .with_opening(&robot.model, &robot.conf, opening);
-        let hand_blocked = self.hand_check
-            && [&target, &approach_target].into_iter().any(|tool| {
-                [robot.conf.as_slice(), opened.as_slice()]
-                    .into_iter()
-                    .any(|q| hand_collides(robot, &world, object.id(), tool, q))
-            });
+        let hand_blocked = self.hand_check && {
+            let rigid = links_rigid_with_tool(robot);
+            [robot.conf.as_slice(), opened.as_slice()]
+                .into_iter()
+                .any(|q| {
+                    let hand = hand_spheres(robot, &rigid, q);
+                    [&target, &approach_target]
+                        .into_iter()
+                        .any(|tool| hand_collides(robot, &world, object.id(), tool, &hand))
+                })
+        };
         if hand_blocked {
             return Err(StreamError::failed(
                 NAME,
@@ -228,68 +233,98 @@ impl InverseKinematics {
 fn links_rigid_with_tool(robot: &RobotContext) -> Vec<LinkId> {
     let model: &RobotModel = &robot.model;
     let chain = robot.ik.chain();
-    let is_chain_joint = |link: LinkId| {
+    let parent_joint = |link: LinkId| {
         model
             .link(link)
             .and_then(|l| l.parent_joint)
             .and_then(|j| model.joint(j))
+    };
+    let is_chain_joint = |link: LinkId| {
+        parent_joint(link)
             .and_then(|j| j.variable)
             .is_some_and(|v| chain.variables().contains(&v))
     };
-    let path = model.path_from_root(robot.tool_link);
-    let Some(&carrier) = path.iter().rev().find(|&&l| is_chain_joint(l)) else {
+    // The carrier: the nearest link at or above the tool moved by a chain joint.
+    let mut carrier = Some(robot.tool_link);
+    while let Some(link) = carrier {
+        if is_chain_joint(link) {
+            break;
+        }
+        carrier = parent_joint(link).map(|j| j.parent);
+    }
+    let Some(carrier) = carrier else {
         return Vec::new();
     };
+    // A link is rigid with the tool when walking up from it meets the carrier before any
+    // other chain joint.
     (0..model.links().len())
         .map(LinkId)
         .filter(|&link| {
-            let path = model.path_from_root(link);
-            match path.iter().position(|&l| l == carrier) {
-                Some(at) => !path.iter().skip(at + 1).any(|&l| is_chain_joint(l)),
-                None => false,
+            let mut current = Some(link);
+            while let Some(l) = current {
+                if l == carrier {
+                    return true;
+                }
+                if is_chain_joint(l) {
+                    return false;
+                }
+                current = parent_joint(l).map(|j| j.parent);
             }
+            false
         })
         .collect()
 }
 
-/// Whether the hand collides with `world` (ignoring `object`) wherever IK puts the tool link
-/// within its tolerances of `tool` (base frame), the values outside the chain as in `q`.
-fn hand_collides(
-    robot: &RobotContext,
-    world: &CollisionWorld,
-    object: ObjectId,
-    tool: &Pose,
-    q: &[f64],
-) -> bool {
-    let Ok(poses) = robot.model.link_poses(q) else {
-        return false;
-    };
-    let Some(tool_now) = poses.get(robot.tool_link.0) else {
-        return false;
-    };
-    let tool_from_base = tool_now.inverse();
+/// A collision sphere of the hand in the tool frame, shrunk by the IK tolerances' worst
+/// displacement of its centre (the position tolerance plus the angle tolerance times its
+/// distance from the tool point); spheres that shrink to nothing are left out.
+struct HandSphere {
+    center: nalgebra::Point3<f64>,
+    radius: f64,
+}
+
+/// The spheres of the links in `rigid` in the tool frame, the values outside the chain as
+/// in `q`; empty when IK does not solve for the full pose (the hand may then turn freely).
+fn hand_spheres(robot: &RobotContext, rigid: &[LinkId], q: &[f64]) -> Vec<HandSphere> {
     let config = robot.ik.config();
     if config.mode != crate::robot::IkMode::Pose {
-        return false;
+        return Vec::new();
     }
-    let world_from_tool = robot.world_from_base * tool;
-    let rigid = links_rigid_with_tool(robot);
+    let Ok(poses) = robot.model.link_poses(q) else {
+        return Vec::new();
+    };
+    let Some(tool_now) = poses.get(robot.tool_link.0) else {
+        return Vec::new();
+    };
+    let tool_from_base = tool_now.inverse();
     robot
         .model
         .collision_spheres()
         .iter()
         .filter(|s| rigid.contains(&s.link))
-        .any(|s| {
-            let Some(link_pose) = poses.get(s.link.0) else {
-                return false;
-            };
-            // The centre in the tool frame, then where the target tool pose puts it.
-            let local = tool_from_base * (link_pose * s.center);
+        .filter_map(|s| {
+            let link_pose = poses.get(s.link.0)?;
+            let center = tool_from_base * (link_pose * s.center);
             let slack =
-                config.position_tolerance + config.angle_tolerance * local.coords.norm() + 1e-9;
-            let shrunk = s.radius - slack;
-            shrunk > 0.0 && world.sphere_collides(&(world_from_tool * local), shrunk, &[object])
+                config.position_tolerance + config.angle_tolerance * center.coords.norm() + 1e-9;
+            let radius = s.radius - slack;
+            (radius > 0.0).then_some(HandSphere { center, radius })
         })
+        .collect()
+}
+
+/// Whether any of the `hand` spheres collides with `world` (ignoring `object`) wherever IK
+/// puts the tool link within its tolerances of `tool` (base frame).
+fn hand_collides(
+    robot: &RobotContext,
+    world: &CollisionWorld,
+    object: ObjectId,
+    tool: &Pose,
+    hand: &[HandSphere],
+) -> bool {
+    let world_from_tool = robot.world_from_base * tool;
+    hand.iter()
+        .any(|s| world.sphere_collides(&(world_from_tool * s.center), s.radius, &[object]))
 }
 
 struct IkInstance<'s> {
