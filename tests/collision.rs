@@ -453,3 +453,42 @@ fn a_held_object_may_rest_on_its_support_but_not_sink_into_it() {
     .ignoring_objects([board]);
     assert!(!ignoring.collides_with_scene(&world, &link_at(0.097)));
 }
+
+#[test]
+fn checking_a_configuration_and_a_variant_together_agrees_with_two_checks() {
+    use imagine_tamp::geometry::collision::RobotCollisionChecker;
+    use imagine_tamp::robot::RobotModel;
+    let scene = Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/problems/shelf/scene.toml"
+    )))
+    .unwrap();
+    let world = CollisionWorld::new(&scene);
+    let model = RobotModel::panda();
+    let can = scene.find("soup_can").unwrap().id();
+    let checker =
+        RobotCollisionChecker::new(&model, &world, *scene.robot_base()).ignoring_objects([can]);
+    let limits = model.joint_limits().to_vec();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut outcomes = [0usize; 4];
+    for _ in 0..2000 {
+        let q: Vec<f64> = limits
+            .iter()
+            .map(|&(lo, hi)| rng.random_range(lo..=hi))
+            .collect();
+        // The variant turns the wrist and moves the fingers: only the hand's links move.
+        let mut variant = q.clone();
+        for i in [limits.len() - 2, limits.len() - 1] {
+            let (lo, hi) = limits[i];
+            variant[i] = rng.random_range(lo..=hi);
+        }
+        let separate = (checker.is_free(&q), checker.is_free(&variant));
+        assert_eq!(
+            checker.is_free_both(&q, &variant),
+            separate.0 && separate.1,
+            "{q:?} / {variant:?}"
+        );
+        outcomes[usize::from(separate.0) * 2 + usize::from(separate.1)] += 1;
+    }
+    assert!(outcomes.iter().all(|&n| n > 0), "{outcomes:?}");
+}

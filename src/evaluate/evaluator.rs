@@ -68,6 +68,20 @@ impl SkeletonEvaluator for UnitCostEvaluator {
 /// late successes into infeasible candidates.
 pub const EVALUATION_IK_ATTEMPTS: usize = 16;
 
+/// Iteration budget of one IK attempt while pricing (refinement keeps the solver's own).
+///
+/// Attempts that fail cost most of the pricing's IK time: in the first `mc` decision on the
+/// generated 15-occluder shelf (seed 0), 123 of 295 attempts failed and took 73 % of the
+/// 4,899 iterations (29 on average, most ending at the stall test), while 95 % of the
+/// attempts that converged did so within 17 iterations. With this budget and
+/// [`EVALUATION_IK_STALL`] the same decision takes 3,437 iterations and prices every
+/// skeleton exactly as before. Past the budget an attempt counts as failed and the next
+/// seed is tried.
+pub const EVALUATION_IK_ITERATIONS: usize = 20;
+
+/// Iterations without a 1 % error decrease after which a pricing attempt is abandoned.
+pub const EVALUATION_IK_STALL: usize = 6;
+
 /// Non-unit geometric costs: ĉ_effort for manipulation, ĉ_view for detection, each priced in
 /// the state the skeleton's earlier actions leave. With `visibility` off this is the
 /// paper's `effort` evaluator (λ_vis = 0); with it on, `mc`.
@@ -120,11 +134,14 @@ impl SkeletonEvaluator for GeometricEvaluator {
         let stepper = Stepper::new(problem, &params, &terms);
         let mut root = Hypothesis::initial(problem);
         let ik = *root.robot.ik.config();
-        if ik.max_attempts > self.ik_attempts {
-            root.robot.ik = root.robot.ik.clone().with_config(IkConfig {
-                max_attempts: self.ik_attempts,
-                ..ik
-            });
+        let pricing = IkConfig {
+            max_attempts: ik.max_attempts.min(self.ik_attempts),
+            max_iterations: ik.max_iterations.min(EVALUATION_IK_ITERATIONS),
+            stall_iterations: ik.stall_iterations.min(EVALUATION_IK_STALL),
+            ..ik
+        };
+        if pricing != ik {
+            root.robot.ik = root.robot.ik.clone().with_config(pricing);
         }
         let members: Vec<usize> = (0..skeletons.len()).collect();
         let mut priced = price_prefix_tree(&stepper, skeletons, &root, 0, PREFIX_SALT, &members);

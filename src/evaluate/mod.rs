@@ -18,7 +18,8 @@ pub use cost_terms::{
 };
 pub use estimate::{ActionEstimate, CostTerm, SkeletonEstimate};
 pub use evaluator::{
-    EVALUATION_IK_ATTEMPTS, GeometricEvaluator, SkeletonEvaluator, UnitCostEvaluator, cheapest,
+    EVALUATION_IK_ATTEMPTS, EVALUATION_IK_ITERATIONS, EVALUATION_IK_STALL, GeometricEvaluator,
+    SkeletonEvaluator, UnitCostEvaluator, cheapest,
 };
 pub use problem::EvaluationProblem;
 pub use skeleton::{Skeleton, SkeletonAction};

@@ -10,7 +10,7 @@
 //! improving is abandoned and the solver restarts from a configuration drawn uniformly
 //! within the limits, from a seeded ChaCha8 generator.
 
-use nalgebra::{Isometry3, Matrix6, Matrix6xX, Vector3, Vector6};
+use nalgebra::{Isometry3, Matrix6xX, Vector3, Vector6};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -431,6 +431,10 @@ pub fn pose_error(
 }
 
 /// `step = Jᵀ (J Jᵀ + λ I)⁻¹ e`; false when the system is not positive definite.
+///
+/// The 6 × 6 normal matrix is factorised by hand (lower triangle only, fixed loops): this runs
+/// once or twice per IK iteration, and the generic decomposition cost as much as the
+/// forward kinematics and Jacobian together.
 #[inline]
 fn damped_step(
     jacobian: &Matrix6xX<f64>,
@@ -438,20 +442,95 @@ fn damped_step(
     damping: f64,
     step: &mut [f64],
 ) -> bool {
-    let mut normal = Matrix6::<f64>::zeros();
-    for k in 0..jacobian.ncols() {
-        let column: Vector6<f64> = jacobian.fixed_view::<6, 1>(0, k).into_owned();
-        normal.ger(1.0, &column, &column, 1.0);
+    let columns = jacobian.as_slice().chunks_exact(6);
+    let mut l = [[0.0_f64; 6]; 6];
+    for c in columns.clone() {
+        for i in 0..6 {
+            for j in 0..=i {
+                l[i][j] += c[i] * c[j];
+            }
+        }
     }
-    for d in 0..6 {
-        normal[(d, d)] += damping;
+    for (d, row) in l.iter_mut().enumerate() {
+        row[d] += damping;
     }
-    let Some(cholesky) = normal.cholesky() else {
-        return false;
-    };
-    let y = cholesky.solve(error);
-    for (j, s) in step.iter_mut().enumerate() {
-        *s = jacobian.column(j).dot(&y);
+    for j in 0..6 {
+        let mut pivot = l[j][j];
+        for k in 0..j {
+            pivot -= l[j][k] * l[j][k];
+        }
+        // `!(> 0)` also refuses NaN.
+        if !(pivot > 0.0) {
+            return false;
+        }
+        let root = pivot.sqrt();
+        l[j][j] = root;
+        for i in j + 1..6 {
+            let mut sum = l[i][j];
+            for k in 0..j {
+                sum -= l[i][k] * l[j][k];
+            }
+            l[i][j] = sum / root;
+        }
+    }
+    let mut y = [0.0_f64; 6];
+    for i in 0..6 {
+        let mut sum = error[i];
+        for k in 0..i {
+            sum -= l[i][k] * y[k];
+        }
+        y[i] = sum / l[i][i];
+    }
+    for i in (0..6).rev() {
+        let mut sum = y[i];
+        for k in i + 1..6 {
+            sum -= l[k][i] * y[k];
+        }
+        y[i] = sum / l[i][i];
+    }
+    for (s, c) in step.iter_mut().zip(columns) {
+        *s = c.iter().zip(&y).map(|(a, b)| a * b).sum();
     }
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix6;
+    use rand::Rng;
+
+    #[test]
+    fn damped_step_matches_the_generic_cholesky_solution() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for n in [3, 6, 7, 9] {
+            for _ in 0..50 {
+                let jacobian = Matrix6xX::from_fn(n, |_, _| rng.random_range(-1.0..1.0));
+                let error = Vector6::from_fn(|_, _| rng.random_range(-1.0..1.0));
+                let damping = rng.random_range(1e-5..1.0);
+                let mut step = vec![0.0; n];
+                assert!(damped_step(&jacobian, &error, damping, &mut step));
+                let normal: Matrix6<f64> =
+                    &jacobian * jacobian.transpose() + Matrix6::identity() * damping;
+                let y = normal.cholesky().unwrap().solve(&error);
+                let expected = jacobian.transpose() * y;
+                for (a, b) in step.iter().zip(expected.iter()) {
+                    assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{a} vs {b}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn damped_step_refuses_a_system_that_is_not_positive_definite() {
+        let jacobian = Matrix6xX::zeros(7);
+        let mut step = vec![0.0; 7];
+        assert!(!damped_step(&jacobian, &Vector6::zeros(), 0.0, &mut step));
+        assert!(!damped_step(
+            &jacobian,
+            &Vector6::zeros(),
+            f64::NAN,
+            &mut step
+        ));
+    }
 }

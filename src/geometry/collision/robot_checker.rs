@@ -105,12 +105,43 @@ impl<'a> RobotCollisionChecker<'a> {
         {
             return false;
         }
+        self.attached_free(&spheres, &poses)
+    }
+
+    /// Whether both `q` and `variant` are free, as two [`RobotCollisionChecker::is_free`]
+    /// calls would say. Meant for configurations that differ in a few joints (the fingers
+    /// opened, say): at `variant` only the spheres of links that moved are tested against the
+    /// scene again, since the others sit exactly where they were found free.
+    pub fn is_free_both(&self, q: &[f64], variant: &[f64]) -> bool {
+        let Ok((spheres, poses)) = self.spheres_at(q) else {
+            return false;
+        };
+        if self.world.any_collision(&spheres, &self.ignore_objects)
+            || self.self_pairs.collides(&spheres, self.self_margin)
+            || !self.attached_free(&spheres, &poses)
+        {
+            return false;
+        }
+        let Ok((variant_spheres, variant_poses)) = self.spheres_at(variant) else {
+            return false;
+        };
+        let moved: Vec<WorldSphere> = variant_spheres
+            .iter()
+            .filter(|s| poses.get(s.link.0) != variant_poses.get(s.link.0))
+            .copied()
+            .collect();
+        !self.world.any_collision(&moved, &self.ignore_objects)
+            && !self.self_pairs.collides(&variant_spheres, self.self_margin)
+            && self.attached_free(&variant_spheres, &variant_poses)
+    }
+
+    fn attached_free(&self, spheres: &[WorldSphere], poses: &[Pose]) -> bool {
         self.attached.iter().all(|a| {
             let Some(link_pose) = poses.get(a.link().0).map(|p| self.base * p) else {
                 return false;
             };
             !a.collides_with_scene(self.world, &link_pose)
-                && !a.collides_with_robot(&spheres, &link_pose)
+                && !a.collides_with_robot(spheres, &link_pose)
         })
     }
 

@@ -110,8 +110,7 @@ impl InverseKinematics {
         let opening = grasp.width + 2.0 * self.gripper.clearance;
         let usable = |q: &[f64]| {
             robot.model.within_limits(q, 1e-9)
-                && checker.is_free(q)
-                && checker.is_free(&self.gripper.with_opening(&robot.model, q, opening))
+                && checker.is_free_both(q, &self.gripper.with_opening(&robot.model, q, opening))
         };
 
         let base_from_world = robot.world_from_base.inverse();
@@ -133,7 +132,19 @@ impl InverseKinematics {
                 .ok()
                 .map(|s| s.q)
         };
-        let accept = |q: &[f64]| usable(q) && solve_approach(q).is_some();
+        // The approach found while accepting a configuration is the one returned with it.
+        let approach_of_accepted = std::sync::Mutex::new(None);
+        let accept = |q: &[f64]| {
+            if !usable(q) {
+                return false;
+            }
+            let approach = solve_approach(q);
+            let found = approach.is_some();
+            if found && let Ok(mut slot) = approach_of_accepted.lock() {
+                *slot = approach;
+            }
+            found
+        };
 
         let opened = self
             .gripper
@@ -169,9 +180,14 @@ impl InverseKinematics {
             .solve_with(&target, Some(&robot.conf), &accept, &mut rng)
         {
             Ok(solution) => {
-                let approach = solve_approach(&solution.q).ok_or_else(|| {
-                    StreamError::failed(NAME, "the approach pose became unreachable")
-                })?;
+                let approach = approach_of_accepted
+                    .into_inner()
+                    .ok()
+                    .flatten()
+                    .or_else(|| solve_approach(&solution.q))
+                    .ok_or_else(|| {
+                        StreamError::failed(NAME, "the approach pose became unreachable")
+                    })?;
                 Ok(GraspConfiguration {
                     q: solution.q,
                     approach,
