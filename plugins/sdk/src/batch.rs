@@ -89,18 +89,7 @@ impl<'a> BatchOutputs<'a> {
                 open.push(output);
                 Ok(())
             }
-            Target::Sink(target) => {
-                let sink = target.due()?;
-                write_output(sink, &output)?;
-                // SAFETY: the host's callback, valid for the call.
-                let s = unsafe { (sink.end_output)(sink.host) };
-                if s != abi::STATUS_OK {
-                    return Err(StreamError::Internal(format!(
-                        "the host refused an output (status {s})"
-                    )));
-                }
-                Ok(())
-            }
+            Target::Sink(target) => write_closed(target.due()?, &output),
         }
     }
 
@@ -151,6 +140,19 @@ impl<'a> BatchOutputs<'a> {
         }
         Ok(())
     }
+}
+
+/// Writes `output` to `sink` and closes it.
+pub(crate) fn write_closed(sink: &ImtOutputSink, output: &StreamOutput) -> Result<(), StreamError> {
+    write_output(sink, output)?;
+    // SAFETY: the host's callback, valid for the call.
+    let s = unsafe { (sink.end_output)(sink.host) };
+    if s != abi::STATUS_OK {
+        return Err(StreamError::Internal(format!(
+            "the host refused an output (status {s})"
+        )));
+    }
+    Ok(())
 }
 
 /// Closes the current input tuple on `sink` with the status of `result` and, unless OK, its

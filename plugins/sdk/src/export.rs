@@ -406,7 +406,7 @@ unsafe extern "C" fn evaluate_batch(
         let raw = unsafe { values(inputs, total) };
         if tuples == 1 {
             // SAFETY: the host's context is valid for the call.
-            return unsafe { answer_one(stream, raw, ctx, max_outputs, sink) };
+            return unsafe { answer_one(stream, raw, width, ctx, max_outputs, sink) };
         }
         // Tuples that do not decode are answered alone; the rest go to the stream together,
         // decoded into this thread's reused tuple buffers.
@@ -444,26 +444,25 @@ unsafe extern "C" fn evaluate_batch(
 }
 
 /// One input tuple, answered through [`Stream::call`] with each output written to the sink
-/// as it is drawn: no batch of results is built around it.
+/// as it is drawn: no batch of results, nor a [`BatchOutputs`], is built around it.
 ///
 /// # Safety
 /// `raw` and `ctx` must be valid for the call.
 unsafe fn answer_one(
     stream: &dyn Stream,
     raw: &[ImtValue],
+    width: usize,
     ctx: *const ImtContext,
     max_outputs: usize,
     sink: &ImtOutputSink,
 ) -> Result<Status, StreamError> {
-    let mut out = BatchOutputs::to_sink(sink, Vec::new());
     let result = with_input_buffer(|buffer| {
-        decode_into(raw, stream.arity().inputs, buffer)?;
-        let mut emit = |output| out.output(output);
+        decode_into(raw, width, buffer)?;
+        let mut emit = |output: StreamOutput| crate::batch::write_closed(sink, &output);
         // SAFETY: the host's context is valid for the call.
         unsafe { with_context(ctx, |ctx| stream.call(buffer, ctx, max_outputs, &mut emit)) }
     });
-    out.end_tuple(result)?;
-    out.finish(1)?;
+    crate::batch::end_tuple(sink, result)?;
     Ok(abi::STATUS_OK)
 }
 

@@ -12,7 +12,7 @@ use super::super::output::StreamOutput;
 use super::super::stream::{Stream, StreamInstance, draw};
 use super::super::value::Value;
 use super::calls::{self, CallFailure, InstanceHandle};
-use super::codec::WireValues;
+use super::codec::{self, WireValues};
 use super::context_view::WireContext;
 use super::error::PluginLoadError;
 use super::library::{PluginLibrary, PluginStreamInfo};
@@ -180,23 +180,22 @@ impl PluginStream {
     }
 
     /// One crossing of the plugin's batch entry for `tuples` valid tuples whose inputs
-    /// `values` lists one after another: encoded into one buffer, the outputs copied into one
-    /// collector and handed to `decode` on the caller's thread once the plugin closed every
-    /// tuple.
+    /// `values` lists one after another, the outputs decoded as they arrive and handed to
+    /// `take` once the plugin closed every tuple.
     ///
-    /// Without a time limit the call runs here on this thread's in-place collector; under
-    /// one, the buffers travel to a worker and back.
+    /// Without a time limit the call runs here, on views that borrow the inputs; under one,
+    /// owned copies of the inputs and the collector travel to a worker and back.
     fn cross<'v, R>(
         &self,
-        values: impl IntoIterator<Item = &'v Value>,
+        values: impl Iterator<Item = &'v Value> + Clone,
         tuples: usize,
         ctx: &StreamContext<'_>,
         max_outputs: usize,
-        decode: impl FnOnce(&mut OutputCollector) -> R,
+        take: impl FnOnce(&mut OutputCollector) -> R,
     ) -> Result<R, CallFailure> {
-        let wire = WireValues::encode(values);
-        let wire_ctx = WireContext::new(ctx);
         let index = self.info.index;
+        let mut collector =
+            OutputCollector::for_batch(tuples, max_outputs, self.info.arity.outputs);
         let ended = |collector: &OutputCollector| {
             let ended = collector.tuples_ended();
             if ended == tuples {
@@ -207,27 +206,24 @@ impl PluginStream {
                 )))
             }
         };
+        let wire_ctx = WireContext::new(ctx);
         if self.limiter.limit().is_none() {
-            return OutputCollector::with_batch(max_outputs, |collector| {
+            let raw_ctx = wire_ctx.raw();
+            codec::with_views(values, |raw| {
                 calls::evaluate_batch(
                     &self.library,
                     index,
-                    &wire,
+                    raw,
                     tuples,
-                    &wire_ctx,
+                    &raw_ctx,
                     max_outputs,
-                    collector,
-                )?;
-                ended(collector)?;
-                Ok(decode(collector))
-            })
-            .unwrap_or_else(|| {
-                Err(CallFailure::Internal(
-                    "the calling thread is shutting down".into(),
-                ))
-            });
+                    &mut collector,
+                )
+            })?;
+            ended(&collector)?;
+            return Ok(take(&mut collector));
         }
-        let collector = OutputCollector::for_batch(max_outputs);
+        let wire = WireValues::encode(values);
         let library = Arc::clone(&self.library);
         let (result, mut collector, wire, wire_ctx) = self.limiter.run(
             move || {
@@ -235,9 +231,9 @@ impl PluginStream {
                 let result = calls::evaluate_batch(
                     &library,
                     index,
-                    &wire,
+                    wire.as_slice(),
                     tuples,
-                    &wire_ctx,
+                    &wire_ctx.raw(),
                     max_outputs,
                     &mut collector,
                 );
@@ -247,11 +243,9 @@ impl PluginStream {
         )?;
         // The buffers go back to this thread's spares.
         drop((wire, wire_ctx));
-        let decoded = result
-            .and_then(|()| ended(&collector))
-            .map(|()| decode(&mut collector));
-        collector.recycle();
-        decoded
+        result?;
+        ended(&collector)?;
+        Ok(take(&mut collector))
     }
 
     fn tuple_result(&self, outcome: TupleOutcome) -> Result<Vec<StreamOutput>, StreamError> {
@@ -292,8 +286,8 @@ struct PluginInstance<'s> {
 }
 
 /// What one step of an instance leaves: the handle if the instance lives on, whether an
-/// output was written, and the buffers, handed back to be decoded and recycled on the
-/// caller's thread.
+/// output was written, the collector holding it, and the inputs' buffers, handed back to be
+/// recycled on the caller's thread.
 struct Step {
     handle: Option<InstanceHandle>,
     result: Result<bool, CallFailure>,
@@ -321,7 +315,7 @@ fn step(
         }
         InstanceState::Live(handle) => (handle, None),
         InstanceState::Pending(inputs, ctx) => {
-            match calls::instantiate(library, info.0, &inputs, &ctx) {
+            match calls::instantiate(library, info.0, inputs.as_slice(), &ctx.raw()) {
                 Ok(handle) => (handle, Some((inputs, ctx))),
                 Err(e) => {
                     return Step {
@@ -358,7 +352,7 @@ impl StreamInstance for PluginInstance<'_> {
         let stream = self.stream;
         let index = (stream.info.index, stream.info.arity.outputs);
         let single = stream.single_output();
-        let collector = OutputCollector::for_next();
+        let collector = OutputCollector::for_next(stream.info.arity.outputs);
         let Step {
             handle,
             result,
@@ -398,7 +392,6 @@ impl StreamInstance for PluginInstance<'_> {
             Ok(false) => Ok(None),
             Err(f) => Err(stream.error(f)),
         };
-        collector.recycle();
         output
     }
 }
@@ -459,7 +452,13 @@ impl Stream for PluginStream {
             return self.call_through_instance(inputs, ctx, max_outputs);
         }
         self.check_width(inputs)?;
-        match self.cross(inputs, 1, ctx, max_outputs, OutputCollector::take_first) {
+        match self.cross(
+            inputs.iter(),
+            1,
+            ctx,
+            max_outputs,
+            OutputCollector::take_first,
+        ) {
             Ok(Some(outcome)) => self.tuple_result(outcome),
             Ok(None) => Ok(Vec::new()),
             Err(failure) => Err(self.error(failure)),
@@ -488,7 +487,7 @@ impl Stream for PluginStream {
             Vec::new().into_iter()
         } else {
             let decoded = self.cross(
-                valid.into_iter().flatten(),
+                valid.iter().flat_map(|t| t.iter()),
                 tuples,
                 ctx,
                 max_outputs,

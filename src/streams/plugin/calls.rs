@@ -4,10 +4,8 @@
 use std::ffi::c_void;
 use std::time::Duration;
 
-use imagine_tamp_plugin_sdk::abi::{self, Status};
+use imagine_tamp_plugin_sdk::abi::{self, ImtContext, ImtValue, Status};
 
-use super::codec::WireValues;
-use super::context_view::WireContext;
 use super::library::PluginLibrary;
 use super::sink::OutputCollector;
 
@@ -59,26 +57,25 @@ fn failure(library: &PluginLibrary, status: Status) -> CallFailure {
     CallFailure::Status(status, last_error(library))
 }
 
-/// `instantiate` for stream `stream` of `library`.
+/// `instantiate` for stream `stream` of `library`, on inputs and a context whose pointers
+/// are valid for the call.
 pub fn instantiate(
     library: &PluginLibrary,
     stream: u32,
-    inputs: &WireValues,
-    ctx: &WireContext,
+    raw: &[ImtValue],
+    ctx: &ImtContext,
 ) -> Result<InstanceHandle, CallFailure> {
     let fns = library.fns();
     let mut handle: *mut c_void = std::ptr::null_mut();
-    let raw = inputs.as_slice();
-    let ctx = ctx.raw();
-    // SAFETY: the inputs and context are owned by the caller for the whole call; `handle` is
-    // a valid out slot.
+    // SAFETY: the caller keeps what the inputs and the context point to alive for the whole
+    // call; `handle` is a valid out slot.
     let status = unsafe {
         (fns.instantiate)(
             fns.plugin,
             stream,
             raw.as_ptr(),
             raw.len(),
-            &ctx,
+            ctx,
             &mut handle,
         )
     };
@@ -124,15 +121,15 @@ pub fn destroy(library: &PluginLibrary, handle: InstanceHandle) {
     unsafe { (fns.destroy_instance)(fns.plugin, handle.0) };
 }
 
-/// `evaluate_batch` of stream `stream` over `tuples` tuples laid out in `inputs`, writing
-/// into `collector` (fresh from [`OutputCollector::for_batch`]); decode the tuples with
-/// [`OutputCollector::take_tuples`].
+/// `evaluate_batch` of stream `stream` over `tuples` tuples laid out in `raw` (valid for the
+/// call, as is `ctx`), writing into `collector` (fresh from [`OutputCollector::for_batch`]);
+/// take the tuples with [`OutputCollector::take_tuples`].
 pub fn evaluate_batch(
     library: &PluginLibrary,
     stream: u32,
-    inputs: &WireValues,
+    raw: &[ImtValue],
     tuples: usize,
-    ctx: &WireContext,
+    ctx: &ImtContext,
     max_outputs: usize,
     collector: &mut OutputCollector,
 ) -> Result<(), CallFailure> {
@@ -143,8 +140,6 @@ pub fn evaluate_batch(
         ));
     };
     let sink = collector.sink();
-    let raw = inputs.as_slice();
-    let ctx = ctx.raw();
     // SAFETY: as for `instantiate` and `next`.
     let status = unsafe {
         batch(
@@ -152,7 +147,7 @@ pub fn evaluate_batch(
             stream,
             raw.as_ptr(),
             tuples,
-            &ctx,
+            ctx,
             max_outputs,
             &sink,
         )

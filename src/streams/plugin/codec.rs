@@ -90,7 +90,7 @@ impl WireValues {
         for value in values {
             let start = wire.numbers.len();
             let text_start = wire.text.len();
-            let kind = wire.push_numbers(value);
+            let kind = lay_out(value, &mut wire.numbers, &mut wire.text);
             wire.raw.push(ImtValue {
                 kind,
                 reserved: 0,
@@ -112,60 +112,6 @@ impl WireValues {
         wire
     }
 
-    fn push_numbers(&mut self, value: &Value) -> u32 {
-        let n = &mut self.numbers;
-        match value {
-            Value::Symbol(s) => {
-                self.text.push_str(s);
-                abi::VALUE_SYMBOL
-            }
-            Value::Pose(p) => {
-                n.extend_from_slice(&pose_array(p));
-                abi::VALUE_POSE
-            }
-            Value::Grasp(g) => {
-                n.extend_from_slice(&pose_array(&g.object_from_tcp));
-                n.push(g.approach_distance);
-                n.push(g.width);
-                n.push(match g.kind {
-                    GraspKind::Top => abi::GRASP_TOP,
-                    GraspKind::Side => abi::GRASP_SIDE,
-                });
-                abi::VALUE_GRASP
-            }
-            Value::Conf(q) => {
-                n.extend_from_slice(q);
-                abi::VALUE_CONF
-            }
-            Value::Trajectory(t) => {
-                let joints = t.waypoints.first().map_or(0, Vec::len);
-                n.push(t.waypoints.len() as f64);
-                n.push(joints as f64);
-                n.extend_from_slice(&t.times);
-                for w in &t.waypoints {
-                    n.extend_from_slice(w);
-                }
-                abi::VALUE_TRAJECTORY
-            }
-            Value::Viewpoint(v) => {
-                let vp = &v.viewpoint;
-                n.extend_from_slice(&[vp.eye.x, vp.eye.y, vp.eye.z]);
-                n.extend_from_slice(&[vp.look_at.x, vp.look_at.y, vp.look_at.z]);
-                n.extend_from_slice(&pose_array(&vp.pose));
-                n.extend_from_slice(&v.conf);
-                abi::VALUE_VIEWPOINT
-            }
-            Value::Number(x) => {
-                n.push(*x);
-                abi::VALUE_NUMBER
-            }
-            Value::Custom { kind, data } => {
-                n.extend_from_slice(data);
-                *kind
-            }
-        }
-    }
-
     /// The values' wire views, valid while `self` is.
     pub fn as_slice(&self) -> &[ImtValue] {
         &self.raw
@@ -180,6 +126,160 @@ impl WireValues {
     pub fn is_empty(&self) -> bool {
         self.raw.is_empty()
     }
+}
+
+/// Appends `value`'s wire numbers to `n` (and a symbol's name to `text`); returns its kind.
+fn lay_out(value: &Value, n: &mut Vec<f64>, text: &mut String) -> u32 {
+    match value {
+        Value::Symbol(s) => {
+            text.push_str(s);
+            abi::VALUE_SYMBOL
+        }
+        Value::Pose(p) => {
+            n.extend_from_slice(&pose_array(p));
+            abi::VALUE_POSE
+        }
+        Value::Grasp(g) => {
+            n.extend_from_slice(&pose_array(&g.object_from_tcp));
+            n.push(g.approach_distance);
+            n.push(g.width);
+            n.push(match g.kind {
+                GraspKind::Top => abi::GRASP_TOP,
+                GraspKind::Side => abi::GRASP_SIDE,
+            });
+            abi::VALUE_GRASP
+        }
+        Value::Conf(q) => {
+            n.extend_from_slice(q);
+            abi::VALUE_CONF
+        }
+        Value::Trajectory(t) => {
+            let joints = t.waypoints.first().map_or(0, Vec::len);
+            n.push(t.waypoints.len() as f64);
+            n.push(joints as f64);
+            n.extend_from_slice(&t.times);
+            for w in &t.waypoints {
+                n.extend_from_slice(w);
+            }
+            abi::VALUE_TRAJECTORY
+        }
+        Value::Viewpoint(v) => {
+            let vp = &v.viewpoint;
+            n.extend_from_slice(&[vp.eye.x, vp.eye.y, vp.eye.z]);
+            n.extend_from_slice(&[vp.look_at.x, vp.look_at.y, vp.look_at.z]);
+            n.extend_from_slice(&pose_array(&vp.pose));
+            n.extend_from_slice(&v.conf);
+            abi::VALUE_VIEWPOINT
+        }
+        Value::Number(x) => {
+            n.push(*x);
+            abi::VALUE_NUMBER
+        }
+        Value::Custom { kind, data } => {
+            n.extend_from_slice(data);
+            *kind
+        }
+    }
+}
+
+/// Scratch space for [`with_views`], kept per thread so a call allocates nothing for its
+/// inputs once it has grown to fit.
+#[derive(Default)]
+struct Scratch {
+    numbers: Vec<f64>,
+    raw: Vec<ImtValue>,
+}
+
+thread_local! {
+    static SCRATCH: std::cell::Cell<Scratch> = std::cell::Cell::new(Scratch::default());
+}
+
+/// Marks a view whose data pointer is still an offset into the scratch arena.
+const LAID_OUT: u32 = 1;
+
+/// Most views [`with_views`] builds on the stack.
+const STACK_VIEWS: usize = 8;
+
+/// The view of `value` that borrows it, when its memory is in the wire layout already
+/// (names, configurations, numbers, custom data).
+fn borrowed_view(value: &Value) -> Option<ImtValue> {
+    let view = |kind: u32, data: &[f64], name: ImtStr| ImtValue {
+        kind,
+        reserved: 0,
+        data: data.as_ptr(),
+        len: data.len(),
+        name,
+    };
+    Some(match value {
+        Value::Symbol(s) => view(abi::VALUE_SYMBOL, &[], ImtStr::new(s)),
+        Value::Conf(q) => view(abi::VALUE_CONF, q, ImtStr::EMPTY),
+        Value::Number(x) => view(abi::VALUE_NUMBER, std::slice::from_ref(x), ImtStr::EMPTY),
+        Value::Custom { kind, data } => view(*kind, data, ImtStr::EMPTY),
+        Value::Pose(_) | Value::Grasp(_) | Value::Trajectory(_) | Value::Viewpoint(_) => {
+            return None;
+        }
+    })
+}
+
+/// Runs `f` with the wire views of `values`, which borrow them: names, configurations,
+/// numbers and custom data are pointed at where they lie, and only the values whose memory is
+/// not in the wire layout (poses, grasps, trajectories, viewpoints) are copied, into this
+/// thread's scratch arena. For calls made on the caller's thread only: a call that may be
+/// abandoned needs the owned [`WireValues`].
+pub fn with_views<'v, R>(
+    values: impl Iterator<Item = &'v Value> + Clone,
+    f: impl FnOnce(&[ImtValue]) -> R,
+) -> R {
+    // A few inputs that all borrow, the usual case, need no arena: their views fit here.
+    let mut stack = [const { std::mem::MaybeUninit::<ImtValue>::uninit() }; STACK_VIEWS];
+    let mut n = 0;
+    for value in values.clone() {
+        match (stack.get_mut(n), borrowed_view(value)) {
+            (Some(slot), Some(view)) => {
+                slot.write(view);
+                n += 1;
+            }
+            _ => return with_scratch_views(values, f),
+        }
+    }
+    // SAFETY: the first `n` slots were written above, and `ImtValue` is `Copy`.
+    f(unsafe { std::slice::from_raw_parts(stack.as_ptr().cast::<ImtValue>(), n) })
+}
+
+/// [`with_views`] for many values or values that must be laid out.
+fn with_scratch_views<'v, R>(
+    values: impl Iterator<Item = &'v Value>,
+    f: impl FnOnce(&[ImtValue]) -> R,
+) -> R {
+    // Taking the scratch out (instead of borrowing it) leaves a nested call an empty one.
+    let mut scratch = SCRATCH.try_with(std::cell::Cell::take).unwrap_or_default();
+    let Scratch { numbers, raw } = &mut scratch;
+    for value in values {
+        raw.push(borrowed_view(value).unwrap_or_else(|| {
+            let start = numbers.len();
+            let kind = lay_out(value, numbers, &mut String::new());
+            ImtValue {
+                kind,
+                reserved: LAID_OUT,
+                data: std::ptr::without_provenance(start),
+                len: numbers.len() - start,
+                name: ImtStr::EMPTY,
+            }
+        }));
+    }
+    let base = numbers.as_ptr();
+    for view in raw.iter_mut().filter(|v| v.reserved == LAID_OUT) {
+        // The offset lies inside the arena just built, which no longer grows.
+        view.data = base.wrapping_add(view.data.addr());
+        view.reserved = 0;
+    }
+    let result = f(raw);
+    numbers.clear();
+    raw.clear();
+    if numbers.capacity() * 8 + raw.capacity() * std::mem::size_of::<ImtValue>() <= POOL_MAX_BYTES {
+        let _ = SCRATCH.try_with(|cell| cell.set(scratch));
+    }
+    result
 }
 
 /// Reads one value a plugin handed over, refusing malformed and non-finite ones.

@@ -1,15 +1,13 @@
-//! The host's side of [`ImtOutputSink`]: callbacks that copy what a plugin writes into flat,
-//! host-owned buffers, refusing non-finite numbers as they arrive; the values are decoded
-//! into owned [`StreamOutput`]s only after the call, on the caller's thread.
+//! The host's side of [`ImtOutputSink`]: callbacks that decode what a plugin writes straight
+//! into host [`Value`]s and [`StreamOutput`]s as it arrives, refusing malformed and
+//! non-finite values on the spot.
 //!
-//! A callback therefore allocates nothing once the buffers have grown to fit (collectors are
-//! kept per thread and reused), and a call that ran on a worker thread under a time limit
-//! builds none of its outputs there: the buffers travel back with the call, so no output is
-//! allocated on one thread and freed on another.
+//! Decoding in the callback means the plugin's numbers are read once and land where the
+//! caller's result lives: the collector's vectors become the result, so a call allocates only
+//! what its result needs (a vector of outputs and one of values per output), like a built-in
+//! stream. A collector starts with no buffers, so making one costs nothing.
 
-use std::cell::RefCell;
 use std::ffi::c_void;
-use std::ops::Range;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use imagine_tamp_plugin_sdk::abi::{self, ImtOutputSink, ImtStr, ImtValue, Status};
@@ -29,165 +27,53 @@ pub enum TupleOutcome {
     Malformed(String),
 }
 
-/// A value as the plugin wrote it: its kind, and where its numbers and name were copied.
-#[derive(Debug, Clone)]
-struct RawValue {
-    kind: u32,
-    numbers: Range<usize>,
-    name: Range<usize>,
-}
-
-/// A closed output: its values end at `values_end` (they start where the previous one's end).
-#[derive(Debug, Clone, Copy)]
-struct RawOutput {
-    values_end: usize,
-    cost: Option<f64>,
-}
-
-/// How a closed tuple ended.
-#[derive(Debug, Clone)]
-enum RawEnd {
-    /// OK: its outputs end at this index of the outputs (they start where the previous
-    /// tuple's end).
-    Outputs(usize),
-    /// A status other than OK; the message's bytes in the text buffer.
-    Status(Status, Range<usize>),
-    /// Refused by the host.
-    Malformed(String),
-}
-
 /// Collects what a plugin writes during one `next` or `evaluate_batch` call.
 #[derive(Debug, Default)]
 pub struct OutputCollector {
-    numbers: Vec<f64>,
-    text: Vec<u8>,
-    values: Vec<RawValue>,
-    outputs: Vec<RawOutput>,
-    tuples: Vec<RawEnd>,
-    /// Where the open output's values start.
-    open_values: usize,
-    /// Where the open tuple's outputs start.
-    open_outputs: usize,
+    /// Values of the open output.
+    open: Vec<Value>,
+    /// The open output's cost.
     cost: Option<f64>,
+    /// Closed outputs of the open tuple (batch).
+    outputs: Vec<StreamOutput>,
+    /// The first closed tuple (batch): apart, so a one-tuple call allocates no list of them.
+    first: Option<TupleOutcome>,
+    /// The closed tuples after the first.
+    rest: Vec<TupleOutcome>,
     wrote_something: bool,
     /// The first problem with the open tuple (batch) or output (`next`).
     error: Option<String>,
     max_outputs: usize,
+    /// Values per output, the size of each output's vector.
+    width: usize,
     batch: bool,
 }
 
-/// At most this many spare collectors per thread.
-const POOL_SIZE: usize = 4;
-/// Collectors whose buffers grew past this many bytes are freed rather than kept.
-const POOL_MAX_BYTES: usize = 1 << 20;
-
-thread_local! {
-    static POOL: RefCell<Vec<OutputCollector>> = const { RefCell::new(Vec::new()) };
-    /// The collector of calls made on this thread without a time limit, lent in place so a
-    /// call moves no collector around.
-    static IN_PLACE: RefCell<OutputCollector> = RefCell::new(OutputCollector::default());
-}
-
 impl OutputCollector {
-    fn pooled() -> OutputCollector {
-        POOL.try_with(|pool| pool.try_borrow_mut().ok().and_then(|mut p| p.pop()))
-            .ok()
-            .flatten()
-            .unwrap_or_default()
+    /// A collector for one `next` call of a stream with `width` outputs.
+    pub fn for_next(width: usize) -> OutputCollector {
+        OutputCollector {
+            width,
+            ..OutputCollector::default()
+        }
     }
 
-    /// A collector for one `next` call (buffers reused from this thread's spares).
-    pub fn for_next() -> OutputCollector {
-        OutputCollector::pooled()
-    }
-
-    /// A collector for a batch of at most `max_outputs` outputs per tuple.
-    pub fn for_batch(max_outputs: usize) -> OutputCollector {
+    /// A collector for a batch of `tuples` input tuples, at most `max_outputs` outputs per
+    /// tuple, `width` values each.
+    pub fn for_batch(tuples: usize, max_outputs: usize, width: usize) -> OutputCollector {
         OutputCollector {
             max_outputs,
+            width,
             batch: true,
-            ..OutputCollector::pooled()
+            // Room for the first one too, which joins them in `take_tuples`.
+            rest: Vec::with_capacity(if tuples > 1 { tuples } else { 0 }),
+            ..OutputCollector::default()
         }
-    }
-
-    /// Runs `f` with this thread's in-place collector, set up for a batch of at most
-    /// `max_outputs` outputs per tuple and emptied afterwards (with a fresh one when that one
-    /// is already lent, as in a plugin call made from inside another); `None` when the thread
-    /// is being torn down and has no collector left to lend.
-    pub fn with_batch<R>(
-        max_outputs: usize,
-        f: impl FnOnce(&mut OutputCollector) -> R,
-    ) -> Option<R> {
-        IN_PLACE
-            .try_with(|cell| match cell.try_borrow_mut() {
-                Ok(mut collector) => {
-                    collector.max_outputs = max_outputs;
-                    collector.batch = true;
-                    let result = f(&mut collector);
-                    collector.clear();
-                    result
-                }
-                Err(_) => {
-                    let mut collector = OutputCollector::for_batch(max_outputs);
-                    let result = f(&mut collector);
-                    collector.recycle();
-                    result
-                }
-            })
-            .ok()
-    }
-
-    /// Bytes the buffers hold on to.
-    fn capacity_bytes(&self) -> usize {
-        self.numbers.capacity() * std::mem::size_of::<f64>()
-            + self.text.capacity()
-            + self.values.capacity() * std::mem::size_of::<RawValue>()
-            + self.outputs.capacity() * std::mem::size_of::<RawOutput>()
-            + self.tuples.capacity() * std::mem::size_of::<RawEnd>()
-    }
-
-    /// Empties every buffer and resets the state, keeping the capacity unless it grew past
-    /// what a spare may hold.
-    fn clear(&mut self) {
-        if self.capacity_bytes() > POOL_MAX_BYTES {
-            *self = OutputCollector::default();
-            return;
-        }
-        self.numbers.clear();
-        self.text.clear();
-        self.values.clear();
-        self.outputs.clear();
-        self.tuples.clear();
-        self.open_values = 0;
-        self.open_outputs = 0;
-        self.cost = None;
-        self.wrote_something = false;
-        self.error = None;
     }
 
     /// How many input tuples the plugin has closed.
     pub fn tuples_ended(&self) -> usize {
-        self.tuples.len()
-    }
-
-    /// Empties the buffers (keeping their capacity) and keeps them as this thread's spare.
-    pub fn recycle(mut self) {
-        if self.capacity_bytes() > POOL_MAX_BYTES {
-            return;
-        }
-        self.clear();
-        let spare = OutputCollector {
-            max_outputs: 0,
-            batch: false,
-            ..self
-        };
-        let _ = POOL.try_with(|pool| {
-            if let Ok(mut pool) = pool.try_borrow_mut()
-                && pool.len() < POOL_SIZE
-            {
-                pool.push(spare);
-            }
-        });
+        usize::from(self.first.is_some()) + self.rest.len()
     }
 
     /// The sink to hand to the plugin; valid while `self` is not moved.
@@ -216,84 +102,25 @@ impl OutputCollector {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        let values = self.decode_values(0..self.values.len())?;
         Ok(StreamOutput {
-            values,
+            values: std::mem::take(&mut self.open),
             cost: self.cost.take(),
         })
     }
 
     /// After `evaluate_batch` returned OK: each tuple's outcome, in order.
     pub fn take_tuples(&mut self) -> Vec<TupleOutcome> {
-        let mut outputs_start = 0;
-        let mut values_start = 0;
-        let mut outcomes = Vec::with_capacity(self.tuples.len());
-        for end in &self.tuples {
-            outcomes.push(self.outcome(end, &mut outputs_start, &mut values_start));
+        let mut tuples = std::mem::take(&mut self.rest);
+        if let Some(first) = self.first.take() {
+            tuples.insert(0, first);
         }
-        outcomes
+        tuples
     }
 
     /// After `evaluate_batch` of one tuple returned OK: its outcome (none if the plugin
     /// closed no tuple; the caller checks [`OutputCollector::tuples_ended`]).
     pub fn take_first(&mut self) -> Option<TupleOutcome> {
-        let end = self.tuples.first()?;
-        Some(self.outcome(end, &mut 0, &mut 0))
-    }
-
-    /// The outcome of the tuple that ended with `end`, its outputs starting at
-    /// `outputs_start` and their values at `values_start` (both moved past it).
-    fn outcome(
-        &self,
-        end: &RawEnd,
-        outputs_start: &mut usize,
-        values_start: &mut usize,
-    ) -> TupleOutcome {
-        match end {
-            RawEnd::Outputs(outputs_end) => {
-                let mut decoded = Vec::with_capacity(outputs_end - *outputs_start);
-                let mut failure = None;
-                for output in &self.outputs[*outputs_start..*outputs_end] {
-                    let range = *values_start..output.values_end;
-                    *values_start = output.values_end;
-                    match self.decode_values(range) {
-                        Ok(values) => decoded.push(StreamOutput {
-                            values,
-                            cost: output.cost,
-                        }),
-                        Err(e) => {
-                            failure.get_or_insert(e);
-                        }
-                    }
-                }
-                *outputs_start = *outputs_end;
-                match failure {
-                    Some(e) => TupleOutcome::Malformed(e),
-                    None => TupleOutcome::Outputs(decoded),
-                }
-            }
-            RawEnd::Status(status, message) => TupleOutcome::Status(
-                *status,
-                String::from_utf8_lossy(&self.text[message.clone()]).into_owned(),
-            ),
-            RawEnd::Malformed(reason) => TupleOutcome::Malformed(reason.clone()),
-        }
-    }
-
-    /// The values at `range`, decoded; a refusal names the value's place in its output.
-    fn decode_values(&self, range: Range<usize>) -> Result<Vec<Value>, String> {
-        self.values[range]
-            .iter()
-            .enumerate()
-            .map(|(i, v)| {
-                codec::decode_parts(
-                    v.kind,
-                    &self.numbers[v.numbers.clone()],
-                    &self.text[v.name.clone()],
-                )
-                .map_err(|reason| format!("output value {i}: {reason}"))
-            })
-            .collect()
+        self.first.take()
     }
 
     fn refuse(&mut self, reason: String) -> Status {
@@ -314,28 +141,20 @@ impl OutputCollector {
             // The output is refused already; what follows is not kept.
             return self.refuse(String::new());
         }
-        let data = if raw.len == 0 || raw.data.is_null() {
-            &[][..]
-        } else {
-            // SAFETY: the plugin's value is valid for the duration of this callback.
-            unsafe { std::slice::from_raw_parts(raw.data, raw.len) }
-        };
-        if let Err(reason) = codec::check_finite(raw.kind, data) {
-            let index = self.values.len() - self.open_values;
-            return self.refuse(format!("output value {index}: {reason}"));
+        // SAFETY: the plugin's value is valid for the duration of this callback.
+        match unsafe { codec::decode(raw) } {
+            Ok(value) => {
+                if self.open.capacity() == 0 {
+                    self.open.reserve_exact(self.width.max(1));
+                }
+                self.open.push(value);
+                abi::STATUS_OK
+            }
+            Err(reason) => {
+                let index = self.open.len();
+                self.refuse(format!("output value {index}: {reason}"))
+            }
         }
-        // SAFETY: as above.
-        let name = unsafe { raw.name.as_bytes() };
-        let numbers = self.numbers.len()..self.numbers.len() + data.len();
-        self.numbers.extend_from_slice(data);
-        let text = self.text.len()..self.text.len() + name.len();
-        self.text.extend_from_slice(name);
-        self.values.push(RawValue {
-            kind: raw.kind,
-            numbers,
-            name: text,
-        });
-        abi::STATUS_OK
     }
 
     fn set_cost(&mut self, cost: f64) -> Status {
@@ -351,17 +170,25 @@ impl OutputCollector {
         if !self.batch {
             return abi::STATUS_OK;
         }
-        self.outputs.push(RawOutput {
-            values_end: self.values.len(),
-            cost: self.cost.take(),
-        });
-        self.open_values = self.values.len();
-        if self.outputs.len() - self.open_outputs > self.max_outputs && self.error.is_none() {
-            self.error = Some(format!(
-                "gave more than the {} outputs asked for",
-                self.max_outputs
-            ));
+        if self.error.is_none() {
+            if self.outputs.len() == self.max_outputs {
+                self.error = Some(format!(
+                    "gave more than the {} outputs asked for",
+                    self.max_outputs
+                ));
+            } else {
+                if self.outputs.capacity() == 0 {
+                    // A function, test or cost gives one output; a sampler grows as it goes.
+                    self.outputs.reserve_exact(self.max_outputs.clamp(1, 8));
+                }
+                self.outputs.push(StreamOutput {
+                    values: std::mem::take(&mut self.open),
+                    cost: self.cost.take(),
+                });
+            }
         }
+        self.open.clear();
+        self.cost = None;
         abi::STATUS_OK
     }
 
@@ -369,37 +196,29 @@ impl OutputCollector {
         if !self.batch {
             return abi::STATUS_OK;
         }
-        let leftover = self.values.len() > self.open_values || self.cost.is_some();
+        let leftover = !self.open.is_empty() || self.cost.is_some();
         // Values written without closing their output belong to no output.
-        self.values.truncate(self.open_values);
+        self.open.clear();
         self.cost = None;
         let end = match self.error.take() {
-            Some(e) => RawEnd::Malformed(e),
+            Some(e) => TupleOutcome::Malformed(e),
             None if status != abi::STATUS_OK => {
                 // SAFETY: the plugin's message is valid for the duration of this callback.
                 let bytes = unsafe { message.as_bytes() };
-                let at = self.text.len()..self.text.len() + bytes.len();
-                self.text.extend_from_slice(bytes);
-                RawEnd::Status(status, at)
+                TupleOutcome::Status(status, String::from_utf8_lossy(bytes).into_owned())
             }
-            None if leftover => RawEnd::Malformed(
+            None if leftover => TupleOutcome::Malformed(
                 "wrote output values without closing the output (end_output)".into(),
             ),
-            None => RawEnd::Outputs(self.outputs.len()),
+            None => TupleOutcome::Outputs(std::mem::take(&mut self.outputs)),
         };
-        if !matches!(end, RawEnd::Outputs(_)) {
-            // The tuple's outputs are not kept; the next tuple's start after the last kept.
-            let kept = self.open_outputs;
-            let values_end = kept
-                .checked_sub(1)
-                .and_then(|i| self.outputs.get(i))
-                .map_or(0, |o| o.values_end);
-            self.outputs.truncate(kept);
-            self.values.truncate(values_end);
-            self.open_values = values_end;
+        // A refused tuple's outputs are not kept.
+        self.outputs.clear();
+        if self.first.is_none() && self.rest.is_empty() {
+            self.first = Some(end);
+        } else {
+            self.rest.push(end);
         }
-        self.open_outputs = self.outputs.len();
-        self.tuples.push(end);
         abi::STATUS_OK
     }
 }
@@ -452,7 +271,7 @@ mod tests {
 
     #[test]
     fn a_next_call_collects_one_output_and_stops_at_garbage() {
-        let mut c = OutputCollector::for_next();
+        let mut c = OutputCollector::for_next(1);
         let sink = c.sink();
         // SAFETY: `c` outlives the calls and is not moved meanwhile.
         unsafe {
@@ -470,7 +289,7 @@ mod tests {
 
     #[test]
     fn a_batch_keeps_each_tuple_apart() {
-        let mut c = OutputCollector::for_batch(1);
+        let mut c = OutputCollector::for_batch(7, 1, 1);
         let sink = c.sink();
         let message = "no grasp fits";
         // SAFETY: as above.
@@ -520,10 +339,7 @@ mod tests {
                 one(7.0),
             ]
         );
-        // A recycled collector starts empty.
-        c.recycle();
-        let mut again = OutputCollector::for_batch(1);
-        assert_eq!(again.take_tuples(), vec![]);
-        again.recycle();
+        // Taking the tuples empties the collector.
+        assert_eq!(c.take_tuples(), vec![]);
     }
 }
