@@ -6,12 +6,14 @@
 //!   (`imagine_tamp_plugin_v1`) and checks the descriptor's `abi_version` and `struct_size`
 //!   before reading anything else.
 //! - [`PluginStream`]: one of its streams as a host [`crate::streams::Stream`], converting
-//!   values both ways ([`codec`], [`context_view`]) and copying outputs out of the plugin
-//!   through host-owned sinks ([`sink`]).
+//!   values both ways ([`codec`], [`context_view`]): inputs go out as views (borrowing the
+//!   caller's values when the call runs on its thread), outputs are decoded into host values
+//!   by the sink's callbacks as the plugin writes them ([`sink`]).
 //! - [`CallLimiter`] / [`WorkerPool`]: an optional time limit per call, set per binding
 //!   ([`PluginOptions::timeout_for`]: a run config binding's `timeout_s`, 10 s by default).
 //!   A call past it is abandoned on its worker thread (threads cannot be killed safely) and
-//!   reported as [`crate::streams::StreamError::TimedOut`].
+//!   reported as [`crate::streams::StreamError::TimedOut`]; calls in quick succession are
+//!   handed over without waking a sleeping thread.
 //! - [`PluginResolver`]: a [`crate::streams::StreamResolver`] for built-ins and plugins that
 //!   loads each library once.
 //!
