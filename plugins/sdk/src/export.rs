@@ -285,7 +285,10 @@ fn decode_into(raw: &[ImtValue], expected: usize, out: &mut Vec<Value>) -> Resul
     }
     for (i, v) in raw.iter().enumerate() {
         // SAFETY: the host keeps the inputs alive for the call.
-        out.push(unsafe { Value::decode(v) }.map_err(|e| StreamError::bad_input(i, e.0))?);
+        match unsafe { Value::decode(v) } {
+            Ok(value) => out.push(value),
+            Err(e) => return Err(StreamError::bad_input(i, e.0)),
+        }
     }
     Ok(())
 }

@@ -360,6 +360,11 @@ impl Value {
     /// # Safety
     /// `raw.data` must point to `raw.len` readable numbers and `raw.name` to its bytes.
     pub unsafe fn decode(raw: &ImtValue) -> Result<Value, DecodeError> {
+        // The most common input, a number, without the general dispatch.
+        if raw.kind == abi::VALUE_NUMBER && raw.len == 1 && !raw.data.is_null() {
+            // SAFETY: forwarded from the caller: `data` points to one readable number.
+            return Ok(Value::Number(unsafe { *raw.data }));
+        }
         // SAFETY: forwarded from the caller.
         let data = unsafe { f64_slice(raw.data, raw.len) };
         // SAFETY: forwarded from the caller.

@@ -141,12 +141,19 @@ impl PluginStream {
         Ok(())
     }
 
+    #[inline]
     fn check_width(&self, inputs: &[Value]) -> Result<(), StreamError> {
-        let expected = self.info.arity.inputs;
-        if inputs.len() == expected {
+        if inputs.len() == self.info.arity.inputs {
             return Ok(());
         }
-        Err(StreamError::Plugin {
+        Err(self.width_error(inputs))
+    }
+
+    /// Kept out of line so that the check above stays a comparison in every call.
+    #[cold]
+    fn width_error(&self, inputs: &[Value]) -> StreamError {
+        let expected = self.info.arity.inputs;
+        StreamError::Plugin {
             plugin: self.library.path().display().to_string(),
             stream: self.declared.clone(),
             reason: format!(
@@ -154,7 +161,7 @@ impl PluginStream {
                 inputs.len(),
                 self.info.name
             ),
-        })
+        }
     }
 
     /// The host's default batch: one instance per tuple.
@@ -246,6 +253,30 @@ impl PluginStream {
         result?;
         ended(&collector)?;
         Ok(take(&mut collector))
+    }
+
+    /// Each result of one crossing of the batch entry for `tuples` tuples of the right width,
+    /// whose inputs `values` lists one after another.
+    fn batch_of<'v>(
+        &self,
+        values: impl Iterator<Item = &'v Value> + Clone,
+        tuples: usize,
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
+        if tuples == 0 {
+            return Vec::new();
+        }
+        match self.cross(
+            values,
+            tuples,
+            ctx,
+            max_outputs,
+            OutputCollector::take_tuples,
+        ) {
+            Ok(outcomes) => outcomes.into_iter().map(|o| self.tuple_result(o)).collect(),
+            Err(failure) => vec![Err(self.error(failure)); tuples],
+        }
     }
 
     fn tuple_result(&self, outcome: TupleOutcome) -> Result<Vec<StreamOutput>, StreamError> {
@@ -474,6 +505,11 @@ impl Stream for PluginStream {
         if !self.info.has_batch {
             return self.evaluate_each(inputs, ctx, max_outputs);
         }
+        let width = self.info.arity.inputs;
+        if inputs.iter().all(|t| t.len() == width) {
+            // The usual case: no tuple to set aside and put back in its place.
+            return self.batch_of(inputs.iter().flatten(), inputs.len(), ctx, max_outputs);
+        }
         let widths: Vec<Result<(), StreamError>> =
             inputs.iter().map(|t| self.check_width(t)).collect();
         let valid: Vec<&Vec<Value>> = inputs
@@ -482,29 +518,14 @@ impl Stream for PluginStream {
             .filter(|(_, w)| w.is_ok())
             .map(|(t, _)| t)
             .collect();
-        let tuples = valid.len();
-        let mut outcomes = if tuples == 0 {
-            Vec::new().into_iter()
-        } else {
-            let decoded = self.cross(
+        let mut outcomes = self
+            .batch_of(
                 valid.iter().flat_map(|t| t.iter()),
-                tuples,
+                valid.len(),
                 ctx,
                 max_outputs,
-                OutputCollector::take_tuples,
-            );
-            match decoded {
-                Ok(outcomes) => outcomes
-                    .into_iter()
-                    .map(|o| self.tuple_result(o))
-                    .collect::<Vec<_>>()
-                    .into_iter(),
-                Err(failure) => {
-                    let error = self.error(failure);
-                    vec![Err(error); tuples].into_iter()
-                }
-            }
-        };
+            )
+            .into_iter();
         widths
             .into_iter()
             .map(|w| match w {

@@ -287,6 +287,15 @@ fn with_scratch_views<'v, R>(
 /// # Safety
 /// `raw.data` must point to `raw.len` readable numbers and `raw.name` to its bytes.
 pub unsafe fn decode(raw: &ImtValue) -> Result<Value, String> {
+    // The most common output, a number, without the general checks (a non-finite one takes
+    // the general path, for its message).
+    if raw.kind == abi::VALUE_NUMBER && raw.len == 1 && !raw.data.is_null() {
+        // SAFETY: per the contract, `data` points to one readable number.
+        let x = unsafe { *raw.data };
+        if x.is_finite() {
+            return Ok(Value::Number(x));
+        }
+    }
     let data = if raw.len == 0 || raw.data.is_null() {
         &[][..]
     } else {

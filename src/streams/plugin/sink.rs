@@ -36,10 +36,13 @@ pub struct OutputCollector {
     cost: Option<f64>,
     /// Closed outputs of the open tuple (batch).
     outputs: Vec<StreamOutput>,
-    /// The first closed tuple (batch): apart, so a one-tuple call allocates no list of them.
+    /// The closed tuple of a one-tuple batch: apart, so a single call allocates no list.
     first: Option<TupleOutcome>,
-    /// The closed tuples after the first.
+    /// The closed tuples of a longer batch, in order.
     rest: Vec<TupleOutcome>,
+    /// Whether the batch has more than one tuple (then every tuple goes to `rest`, so taking
+    /// them moves nothing).
+    many: bool,
     wrote_something: bool,
     /// The first problem with the open tuple (batch) or output (`next`).
     error: Option<String>,
@@ -65,7 +68,7 @@ impl OutputCollector {
             max_outputs,
             width,
             batch: true,
-            // Room for the first one too, which joins them in `take_tuples`.
+            many: tuples > 1,
             rest: Vec::with_capacity(if tuples > 1 { tuples } else { 0 }),
             ..OutputCollector::default()
         }
@@ -112,6 +115,7 @@ impl OutputCollector {
     pub fn take_tuples(&mut self) -> Vec<TupleOutcome> {
         let mut tuples = std::mem::take(&mut self.rest);
         if let Some(first) = self.first.take() {
+            // Only a one-tuple batch keeps its tuple apart, so the list is empty here.
             tuples.insert(0, first);
         }
         tuples
@@ -145,7 +149,9 @@ impl OutputCollector {
         match unsafe { codec::decode(raw) } {
             Ok(value) => {
                 if self.open.capacity() == 0 {
-                    self.open.reserve_exact(self.width.max(1));
+                    // Allocated at its final size at once: growing an empty vector takes
+                    // the slow path.
+                    self.open = Vec::with_capacity(self.width.max(1));
                 }
                 self.open.push(value);
                 abi::STATUS_OK
@@ -179,7 +185,7 @@ impl OutputCollector {
             } else {
                 if self.outputs.capacity() == 0 {
                     // A function, test or cost gives one output; a sampler grows as it goes.
-                    self.outputs.reserve_exact(self.max_outputs.clamp(1, 8));
+                    self.outputs = Vec::with_capacity(self.max_outputs.clamp(1, 8));
                 }
                 self.outputs.push(StreamOutput {
                     values: std::mem::take(&mut self.open),
@@ -214,10 +220,10 @@ impl OutputCollector {
         };
         // A refused tuple's outputs are not kept.
         self.outputs.clear();
-        if self.first.is_none() && self.rest.is_empty() {
-            self.first = Some(end);
-        } else {
+        if self.many || self.first.is_some() {
             self.rest.push(end);
+        } else {
+            self.first = Some(end);
         }
         abi::STATUS_OK
     }
