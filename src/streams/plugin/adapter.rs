@@ -413,7 +413,7 @@ impl StreamInstance for PluginInstance<'_> {
         if let Some(handle) = handle {
             self.state = InstanceState::Live(handle);
         }
-        let output = match result {
+        match result {
             Ok(true) => collector
                 .take_output()
                 .map_err(CallFailure::Malformed)
@@ -422,8 +422,7 @@ impl StreamInstance for PluginInstance<'_> {
                 .map_err(|f| stream.error(f)),
             Ok(false) => Ok(None),
             Err(f) => Err(stream.error(f)),
-        };
-        output
+        }
     }
 }
 
