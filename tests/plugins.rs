@@ -618,6 +618,20 @@ fn without_a_time_limit_calls_run_on_the_callers_thread_with_the_same_errors() {
             Ok(vec![StreamOutput::one(Value::Conf(vec![0.5, 0.25]))]),
         ]
     );
+    // A tuple of the wrong width is answered alone; the others still cross together.
+    let mixed = vec![vec![Value::Number(1.0)], vec![], vec![Value::Number(2.0)]];
+    assert_eq!(
+        set.call_batch(set.id("echo").unwrap(), &mixed, &ctx, 1),
+        vec![
+            Ok(vec![StreamOutput::one(Value::Number(1.0))]),
+            Err(StreamError::bad_input(
+                "echo",
+                0,
+                "given 0 inputs, declared 1"
+            )),
+            Ok(vec![StreamOutput::one(Value::Number(2.0))]),
+        ]
+    );
 }
 
 #[test]
