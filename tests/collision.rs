@@ -492,3 +492,39 @@ fn checking_a_configuration_and_a_variant_together_agrees_with_two_checks() {
     }
     assert!(outcomes.iter().all(|&n| n > 0), "{outcomes:?}");
 }
+
+#[test]
+fn bodies_hit_are_the_bodies_of_the_colliding_pairs() {
+    let scene = Scene::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/problems/shelf/scene.toml"
+    )))
+    .unwrap();
+    let world = CollisionWorld::new(&scene);
+    let ignore = [scene.find("soup_can").unwrap().id()];
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut sizes = std::collections::BTreeSet::new();
+    for _ in 0..300 {
+        let n = rng.random_range(0..12);
+        let spheres: Vec<_> = (0..n)
+            .map(|i| {
+                let c = Point3::new(
+                    rng.random_range(0.4..0.95),
+                    rng.random_range(-0.5..0.5),
+                    rng.random_range(0.3..1.0),
+                );
+                WorldSphere::new(c, rng.random_range(0.01..0.08), LinkId(i % 9))
+            })
+            .collect();
+        let mut pairs = Vec::new();
+        world.colliding_pairs(&spheres, &ignore, &mut pairs);
+        let mut expected: Vec<ObjectId> = pairs.iter().map(|c| c.object).collect();
+        expected.sort();
+        expected.dedup();
+        let mut hit = world.bodies_hit(&spheres, &ignore);
+        hit.sort();
+        assert_eq!(hit, expected);
+        sizes.insert(hit.len());
+    }
+    assert!(sizes.len() >= 3, "{sizes:?}");
+}

@@ -75,8 +75,8 @@ impl GraspBlockers {
         let mut best: Option<Vec<ObjectId>> = None;
         for grasp in &grasps {
             let mut hit: Vec<ObjectId> = Vec::new();
-            if let Ok(report) = checker.report(&grasp.configuration) {
-                hit.extend(report.scene.iter().map(|c| c.object));
+            if let Ok(bodies) = checker.scene_bodies_hit(&grasp.configuration) {
+                hit.extend(bodies);
             }
             for back in APPROACH_OFFSETS {
                 let palm =

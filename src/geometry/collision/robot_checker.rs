@@ -145,6 +145,13 @@ impl<'a> RobotCollisionChecker<'a> {
         })
     }
 
+    /// The scene bodies the robot's spheres touch at `q` (each once, in body order; held
+    /// objects and self-contact are not looked at), or the model's error for a bad `q`.
+    pub fn scene_bodies_hit(&self, q: &[f64]) -> Result<Vec<ObjectId>, KinematicsError> {
+        let (spheres, _) = self.spheres_at(q)?;
+        Ok(self.world.bodies_hit(&spheres, &self.ignore_objects))
+    }
+
     /// Everything in collision at `q`.
     pub fn report(&self, q: &[f64]) -> Result<CollisionReport, KinematicsError> {
         let (spheres, poses) = self.spheres_at(q)?;

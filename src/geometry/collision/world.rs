@@ -300,6 +300,29 @@ impl CollisionWorld {
         })
     }
 
+    /// The bodies not in `ignore` that some sphere is within the margin of, each once, in
+    /// body order: what [`CollisionWorld::colliding_pairs`] would name, without the pairs.
+    /// A body is tested sphere by sphere only until one touches it.
+    pub fn bodies_hit(&self, spheres: &[WorldSphere], ignore: &[ObjectId]) -> Vec<ObjectId> {
+        let Some(reach) = self.robot_box(spheres) else {
+            return Vec::new();
+        };
+        let margin = self.margin;
+        let grow = margin.max(0.0);
+        self.bodies
+            .iter()
+            .filter(|b| b.aabb.intersects(&reach) && !ignore.contains(&b.id))
+            .filter(|b| {
+                spheres.iter().any(|s| {
+                    let reach2 = (s.radius + grow) * (s.radius + grow);
+                    b.aabb.distance_squared_to_point(&s.center) <= reach2
+                        && b.point_distance(&s.center).0 - s.radius < margin
+                })
+            })
+            .map(|b| b.id)
+            .collect()
+    }
+
     fn robot_box(&self, spheres: &[WorldSphere]) -> Option<Aabb> {
         let grow = self.margin.max(0.0);
         spheres
