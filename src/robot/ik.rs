@@ -455,21 +455,17 @@ fn damped_step(
         row[d] += damping;
     }
     for j in 0..6 {
-        let mut pivot = l[j][j];
-        for k in 0..j {
-            pivot -= l[j][k] * l[j][k];
-        }
-        // `!(> 0)` also refuses NaN.
-        if !(pivot > 0.0) {
+        let pivot = l[j][..j].iter().fold(l[j][j], |p, v| p - v * v);
+        if pivot.is_nan() || pivot <= 0.0 {
             return false;
         }
         let root = pivot.sqrt();
         l[j][j] = root;
         for i in j + 1..6 {
-            let mut sum = l[i][j];
-            for k in 0..j {
-                sum -= l[i][k] * l[j][k];
-            }
+            let sum = l[i][..j]
+                .iter()
+                .zip(&l[j][..j])
+                .fold(l[i][j], |s, (a, b)| s - a * b);
             l[i][j] = sum / root;
         }
     }

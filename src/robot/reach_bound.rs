@@ -62,7 +62,7 @@ impl ReachBound {
             return None;
         }
         let limits = chain.limits();
-        let mut rng = ChaCha8Rng::seed_from_u64(0x7265_6163_68);
+        let mut rng = ChaCha8Rng::seed_from_u64(0x0072_6561_6368);
         let random = |rng: &mut ChaCha8Rng| -> Vec<f64> {
             limits
                 .iter()
