@@ -163,26 +163,34 @@ fn sphere_chain_hits_a_wall_only_when_it_reaches_it() {
     assert!(!with_margin.any_collision(&chain(0.45), &[]));
 }
 
-#[test]
-fn both_broad_phases_find_the_same_pairs() {
-    let scene = Scene::load(std::path::Path::new(concat!(
+/// The shelf scene shipped in `problems/`.
+fn shipped_shelf() -> Scene {
+    Scene::load(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/problems/shelf/scene.toml"
     )))
-    .unwrap();
+    .unwrap()
+}
+
+/// A sphere of radius up to `max_radius` somewhere in and around the shipped shelf.
+fn sphere_near_the_shelf(rng: &mut ChaCha8Rng, max_radius: f64, link: LinkId) -> WorldSphere {
+    let c = Point3::new(
+        rng.random_range(0.4..0.95),
+        rng.random_range(-0.5..0.5),
+        rng.random_range(0.3..1.0),
+    );
+    WorldSphere::new(c, rng.random_range(0.01..max_radius), link)
+}
+
+#[test]
+fn both_broad_phases_find_the_same_pairs() {
+    let scene = shipped_shelf();
     let scan = CollisionWorld::new(&scene);
     let mut bvh = scan.clone();
     bvh.set_broad_phase(BroadPhase::Bvh);
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let spheres: Vec<_> = (0..500)
-        .map(|i| {
-            let c = Point3::new(
-                rng.random_range(0.4..0.95),
-                rng.random_range(-0.5..0.5),
-                rng.random_range(0.3..1.0),
-            );
-            WorldSphere::new(c, rng.random_range(0.01..0.06), LinkId(i % 9))
-        })
+        .map(|i| sphere_near_the_shelf(&mut rng, 0.06, LinkId(i % 9)))
         .collect();
     let (mut a, mut b) = (Vec::new(), Vec::new());
     scan.signed_distances(&spheres, 0.05, &[], &mut a);
@@ -234,11 +242,7 @@ fn self_collision_respects_the_ignore_list() {
 
 #[test]
 fn held_object_hits_the_shelf_wall_when_moved_into_it() {
-    let scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/problems/shelf/scene.toml"
-    )))
-    .unwrap();
+    let scene = shipped_shelf();
     let world = CollisionWorld::new(&scene);
     let left_wall = scene.find("shelf/left_wall").unwrap();
     let wall_y = left_wall.aabb().mins.y; // inner face (the shelf is turned by π)
@@ -321,11 +325,7 @@ fn signed_distance_gradients_match_finite_differences() {
 
 #[test]
 fn batched_signed_distances_match_single_queries() {
-    let scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/problems/shelf/scene.toml"
-    )))
-    .unwrap();
+    let scene = shipped_shelf();
     let world = CollisionWorld::new(&scene);
     let mut rng = ChaCha8Rng::seed_from_u64(9);
     let spheres: Vec<_> = (0..61)
@@ -458,11 +458,7 @@ fn a_held_object_may_rest_on_its_support_but_not_sink_into_it() {
 fn checking_a_configuration_and_a_variant_together_agrees_with_two_checks() {
     use imagine_tamp::geometry::collision::RobotCollisionChecker;
     use imagine_tamp::robot::RobotModel;
-    let scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/problems/shelf/scene.toml"
-    )))
-    .unwrap();
+    let scene = shipped_shelf();
     let world = CollisionWorld::new(&scene);
     let model = RobotModel::panda();
     let can = scene.find("soup_can").unwrap().id();
@@ -495,11 +491,7 @@ fn checking_a_configuration_and_a_variant_together_agrees_with_two_checks() {
 
 #[test]
 fn bodies_hit_are_the_bodies_of_the_colliding_pairs() {
-    let scene = Scene::load(std::path::Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/problems/shelf/scene.toml"
-    )))
-    .unwrap();
+    let scene = shipped_shelf();
     let world = CollisionWorld::new(&scene);
     let ignore = [scene.find("soup_can").unwrap().id()];
     let mut rng = ChaCha8Rng::seed_from_u64(5);
@@ -507,14 +499,7 @@ fn bodies_hit_are_the_bodies_of_the_colliding_pairs() {
     for _ in 0..300 {
         let n = rng.random_range(0..12);
         let spheres: Vec<_> = (0..n)
-            .map(|i| {
-                let c = Point3::new(
-                    rng.random_range(0.4..0.95),
-                    rng.random_range(-0.5..0.5),
-                    rng.random_range(0.3..1.0),
-                );
-                WorldSphere::new(c, rng.random_range(0.01..0.08), LinkId(i % 9))
-            })
+            .map(|i| sphere_near_the_shelf(&mut rng, 0.08, LinkId(i % 9)))
             .collect();
         let mut pairs = Vec::new();
         world.colliding_pairs(&spheres, &ignore, &mut pairs);

@@ -27,19 +27,10 @@ impl PreparedScene {
             return 0;
         };
         let view = self.view(camera);
-        let Some(target) = view.objects.iter().find(|o| o.slot as usize == slot) else {
-            return 0;
-        };
-        // Occluders keep the view's front-to-back order, so a loop over them can stop at the
-        // first whose depth range starts beyond the target's hit.
-        let occluders: Vec<&ObjectView> = view
-            .objects
-            .iter()
-            .filter(|o| {
-                o.slot != target.slot && o.rect.overlaps(&target.rect) && o.z_min <= target.z_max
-            })
-            .collect();
-        count_visible(&view, target, &occluders)
+        match target_and_occluders(&view, slot) {
+            Some((target, occluders)) => count_visible(&view, target, &occluders),
+            None => 0,
+        }
     }
 
     /// For each object that hides part of object `id` from `camera`, the number of pixels in
@@ -51,16 +42,9 @@ impl PreparedScene {
             return Vec::new();
         };
         let view = self.view(camera);
-        let Some(target) = view.objects.iter().find(|o| o.slot as usize == slot) else {
+        let Some((target, occluders)) = target_and_occluders(&view, slot) else {
             return Vec::new();
         };
-        let occluders: Vec<&ObjectView> = view
-            .objects
-            .iter()
-            .filter(|o| {
-                o.slot != target.slot && o.rect.overlaps(&target.rect) && o.z_min <= target.z_max
-            })
-            .collect();
         let mut counts: Vec<usize> = vec![0; occluders.len()];
         let rect = target.rect;
         for v in rect.v0..rect.v1 {
@@ -100,6 +84,25 @@ impl PreparedScene {
             .filter_map(|(o, n)| self.objects.get(o.slot as usize).map(|p| (p.id, n)))
             .collect()
     }
+}
+
+/// The object in `slot` as `view` sees it (none when it is culled), and the objects that may
+/// hide part of it: those whose rectangle overlaps its own and whose depth range starts
+/// before its own ends. They keep the view's front-to-back order, so a loop over them can
+/// stop at the first whose depth range starts beyond a pixel's hit.
+fn target_and_occluders<'v>(
+    view: &'v CameraView<'_>,
+    slot: usize,
+) -> Option<(&'v ObjectView, Vec<&'v ObjectView>)> {
+    let target = view.objects.iter().find(|o| o.slot as usize == slot)?;
+    let occluders = view
+        .objects
+        .iter()
+        .filter(|o| {
+            o.slot != target.slot && o.rect.overlaps(&target.rect) && o.z_min <= target.z_max
+        })
+        .collect();
+    Some((target, occluders))
 }
 
 fn count_visible(view: &CameraView<'_>, target: &ObjectView, occluders: &[&ObjectView]) -> usize {

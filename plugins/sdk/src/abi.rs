@@ -167,6 +167,19 @@ pub struct ImtValue {
     pub name: ImtStr,
 }
 
+impl ImtValue {
+    /// A view of `data` (and `name`) tagged `kind`; valid as long as they are.
+    pub fn view(kind: u32, data: &[f64], name: ImtStr) -> ImtValue {
+        ImtValue {
+            kind,
+            reserved: 0,
+            data: data.as_ptr(),
+            len: data.len(),
+            name,
+        }
+    }
+}
+
 /// One object of the scene hypothesis.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]

@@ -322,13 +322,7 @@ impl Value {
     /// Calls `f` with this value's wire form. The view borrows `self` (and, for poses and
     /// numbers, a stack copy), so it is only valid inside `f`.
     pub fn with_encoded<R>(&self, f: impl FnOnce(&ImtValue) -> R) -> R {
-        let view = |kind: u32, data: &[f64], name: ImtStr| ImtValue {
-            kind,
-            reserved: 0,
-            data: data.as_ptr(),
-            len: data.len(),
-            name,
-        };
+        let view = ImtValue::view;
         match self {
             Value::Symbol(s) => f(&view(abi::VALUE_SYMBOL, &[], ImtStr::new(s))),
             Value::Pose(p) => f(&view(abi::VALUE_POSE, &p.to_array(), ImtStr::EMPTY)),

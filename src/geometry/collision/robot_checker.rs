@@ -100,12 +100,7 @@ impl<'a> RobotCollisionChecker<'a> {
         let Ok((spheres, poses)) = self.spheres_at(q) else {
             return false;
         };
-        if self.world.any_collision(&spheres, &self.ignore_objects)
-            || self.self_pairs.collides(&spheres, self.self_margin)
-        {
-            return false;
-        }
-        self.attached_free(&spheres, &poses)
+        self.free(&spheres, &spheres, &poses)
     }
 
     /// Whether both `q` and `variant` are free, as two [`RobotCollisionChecker::is_free`]
@@ -116,10 +111,7 @@ impl<'a> RobotCollisionChecker<'a> {
         let Ok((spheres, poses)) = self.spheres_at(q) else {
             return false;
         };
-        if self.world.any_collision(&spheres, &self.ignore_objects)
-            || self.self_pairs.collides(&spheres, self.self_margin)
-            || !self.attached_free(&spheres, &poses)
-        {
+        if !self.free(&spheres, &spheres, &poses) {
             return false;
         }
         let Ok((variant_spheres, variant_poses)) = self.spheres_at(variant) else {
@@ -130,9 +122,17 @@ impl<'a> RobotCollisionChecker<'a> {
             .filter(|s| poses.get(s.link.0) != variant_poses.get(s.link.0))
             .copied()
             .collect();
-        !self.world.any_collision(&moved, &self.ignore_objects)
-            && !self.self_pairs.collides(&variant_spheres, self.self_margin)
-            && self.attached_free(&variant_spheres, &variant_poses)
+        self.free(&moved, &variant_spheres, &variant_poses)
+    }
+
+    /// Whether `against_scene` clear the scene and the configuration that has `spheres` and
+    /// link `poses` is free of self and held-object collisions.
+    fn free(&self, against_scene: &[WorldSphere], spheres: &[WorldSphere], poses: &[Pose]) -> bool {
+        !self
+            .world
+            .any_collision(against_scene, &self.ignore_objects)
+            && !self.self_pairs.collides(spheres, self.self_margin)
+            && self.attached_free(spheres, poses)
     }
 
     fn attached_free(&self, spheres: &[WorldSphere], poses: &[Pose]) -> bool {

@@ -287,17 +287,17 @@ impl CollisionWorld {
         if near.is_empty() {
             return false;
         }
-        let margin = self.margin;
-        let grow = margin.max(0.0);
         spheres.iter().any(|s| {
-            let reach2 = (s.radius + grow) * (s.radius + grow);
-            near.iter().any(|&slot| {
-                self.bodies.get(slot).is_some_and(|b| {
-                    b.aabb.distance_squared_to_point(&s.center) <= reach2
-                        && b.point_distance(&s.center).0 - s.radius < margin
-                })
-            })
+            near.iter()
+                .any(|&slot| self.bodies.get(slot).is_some_and(|b| self.touches(b, s)))
         })
+    }
+
+    /// Whether `sphere` is within the margin of `body` (its box first, then the exact distance).
+    fn touches(&self, body: &Body, sphere: &WorldSphere) -> bool {
+        let reach = sphere.radius + self.margin.max(0.0);
+        body.aabb.distance_squared_to_point(&sphere.center) <= reach * reach
+            && body.point_distance(&sphere.center).0 - sphere.radius < self.margin
     }
 
     /// The bodies not in `ignore` that some sphere is within the margin of, each once, in
@@ -307,18 +307,10 @@ impl CollisionWorld {
         let Some(reach) = self.robot_box(spheres) else {
             return Vec::new();
         };
-        let margin = self.margin;
-        let grow = margin.max(0.0);
         self.bodies
             .iter()
             .filter(|b| b.aabb.intersects(&reach) && !ignore.contains(&b.id))
-            .filter(|b| {
-                spheres.iter().any(|s| {
-                    let reach2 = (s.radius + grow) * (s.radius + grow);
-                    b.aabb.distance_squared_to_point(&s.center) <= reach2
-                        && b.point_distance(&s.center).0 - s.radius < margin
-                })
-            })
+            .filter(|b| spheres.iter().any(|s| self.touches(b, s)))
             .map(|b| b.id)
             .collect()
     }

@@ -260,34 +260,18 @@ fn links_rigid_with_tool(robot: &RobotContext) -> Vec<LinkId> {
             .and_then(|j| j.variable)
             .is_some_and(|v| chain.variables().contains(&v))
     };
+    // A link and its ancestors, walking up to the root.
+    let up_from =
+        |link: LinkId| std::iter::successors(Some(link), |&l| parent_joint(l).map(|j| j.parent));
     // The carrier: the nearest link at or above the tool moved by a chain joint.
-    let mut carrier = Some(robot.tool_link);
-    while let Some(link) = carrier {
-        if is_chain_joint(link) {
-            break;
-        }
-        carrier = parent_joint(link).map(|j| j.parent);
-    }
-    let Some(carrier) = carrier else {
+    let Some(carrier) = up_from(robot.tool_link).find(|&l| is_chain_joint(l)) else {
         return Vec::new();
     };
     // A link is rigid with the tool when walking up from it meets the carrier before any
     // other chain joint.
     (0..model.links().len())
         .map(LinkId)
-        .filter(|&link| {
-            let mut current = Some(link);
-            while let Some(l) = current {
-                if l == carrier {
-                    return true;
-                }
-                if is_chain_joint(l) {
-                    return false;
-                }
-                current = parent_joint(l).map(|j| j.parent);
-            }
-            false
-        })
+        .filter(|&link| up_from(link).find(|&l| l == carrier || is_chain_joint(l)) == Some(carrier))
         .collect()
 }
 

@@ -203,13 +203,7 @@ const STACK_VIEWS: usize = 8;
 /// The view of `value` that borrows it, when its memory is in the wire layout already
 /// (names, configurations, numbers, custom data).
 fn borrowed_view(value: &Value) -> Option<ImtValue> {
-    let view = |kind: u32, data: &[f64], name: ImtStr| ImtValue {
-        kind,
-        reserved: 0,
-        data: data.as_ptr(),
-        len: data.len(),
-        name,
-    };
+    let view = ImtValue::view;
     Some(match value {
         Value::Symbol(s) => view(abi::VALUE_SYMBOL, &[], ImtStr::new(s)),
         Value::Conf(q) => view(abi::VALUE_CONF, q, ImtStr::EMPTY),
@@ -491,13 +485,7 @@ mod tests {
 
     #[test]
     fn malformed_and_non_finite_outputs_are_refused() {
-        let view = |kind: u32, data: &[f64]| ImtValue {
-            kind,
-            reserved: 0,
-            data: data.as_ptr(),
-            len: data.len(),
-            name: ImtStr::EMPTY,
-        };
+        let view = |kind: u32, data: &[f64]| ImtValue::view(kind, data, ImtStr::EMPTY);
         let nan = [f64::NAN];
         // SAFETY: every view points at a live local array.
         unsafe {
