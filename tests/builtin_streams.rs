@@ -16,7 +16,8 @@ use imagine_tamp::render::PreparedScene;
 use imagine_tamp::robot::panda::{PANDA_READY_ARM, PANDA_TCP_LINK};
 use imagine_tamp::robot::{JointTrajectory, RobotModel};
 use imagine_tamp::streams::builtin::{
-    InverseKinematics, SampleGrasp, SamplePlacement, SampleViewpoint, VisibilityCost,
+    InverseKinematics, ParallelGripper, SampleGrasp, SamplePlacement, SampleViewpoint,
+    VisibilityCost,
 };
 use imagine_tamp::streams::{
     BindingTable, BuiltinResolver, FluentFact, Grasp, GraspKind, RobotContext, Stream,
@@ -141,6 +142,60 @@ fn grasps_are_deterministic_per_seed() {
     assert_ne!(grasps_of(&f, "soup_can", 4), grasps_of(&f, "soup_can", 5));
     // Boxes have a fixed set of grasps.
     assert_eq!(grasps_of(&f, "tea_box", 4), grasps_of(&f, "tea_box", 5));
+}
+
+#[test]
+fn a_grasp_call_gives_what_an_instance_gives_first() {
+    // `call` tests palms only until it has enough free grasps; the grasps and their order
+    // must still be the instance's, whose palm-blocked grasps all come last.
+    let f = Fixture::new();
+    let stream = SampleGrasp::default();
+    let world = &f.world;
+    let mut saw_blocked_first_cut = false;
+    for object in [
+        "soup_can",
+        "cereal_box",
+        "tea_box",
+        "tomato_can",
+        "spice_jar",
+    ] {
+        for seed in 0..3 {
+            let ctx = f.ctx(seed);
+            let all = draw(&stream, &[sym(object)], &ctx, usize::MAX).unwrap();
+            for n in [1, 3, 8, all.len(), all.len() + 5] {
+                let called = stream.call(&[sym(object)], &ctx, n).unwrap();
+                assert_eq!(
+                    called,
+                    all[..n.min(all.len())],
+                    "{object} seed {seed} n {n}"
+                );
+            }
+            // Some object has palm-blocked grasps, so the partition was exercised.
+            let id = f.scene.find(object).unwrap().id();
+            let pose = f.pose_of(object);
+            let blocked = |o: &StreamOutput| {
+                let g = o.values[0].as_grasp().unwrap();
+                let tcp = pose * g.object_from_tcp;
+                let backed_off = tcp * Translation3::new(0.0, 0.0, -g.approach_distance);
+                [tcp, backed_off].iter().any(|hand| {
+                    let (palm, at) = ParallelGripper::panda().palm_at(hand);
+                    world.shape_collides(&palm, &at, &[id])
+                })
+            };
+            let first_blocked = all.iter().position(blocked);
+            if let Some(k) = first_blocked {
+                saw_blocked_first_cut = true;
+                assert!(
+                    all[k..].iter().all(blocked),
+                    "{object}: a free grasp after a blocked one"
+                );
+            }
+        }
+    }
+    assert!(
+        saw_blocked_first_cut,
+        "no object on the shelf had a palm-blocked grasp"
+    );
 }
 
 #[test]

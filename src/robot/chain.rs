@@ -1,7 +1,7 @@
 //! A serial kinematic chain from a base link to a tip link, with fixed joints folded
 //! into the moving joints' origins so evaluation touches only the moving joints.
 
-use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use super::error::KinematicsError;
 use super::model::{JointKind, LinkId, RobotModel};
@@ -41,6 +41,32 @@ pub struct KinematicChain {
     tip_offset: Isometry3<f64>,
     variables: Vec<usize>,
     limits: Vec<(f64, f64)>,
+    /// The joints' fixed origins and axes as matrices, for the Jacobian's inner loop.
+    pub(crate) frames: Vec<FixedFrame>,
+    /// The tip offset as a matrix and a translation.
+    pub(crate) tip_frame: FixedFrame,
+}
+
+/// A joint's origin as a rotation matrix and a translation, and its axis: quaternion
+/// products cost about three times the matrix arithmetic the Jacobian needs.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct FixedFrame {
+    pub(crate) rotation: Matrix3<f64>,
+    pub(crate) translation: Vector3<f64>,
+    pub(crate) axis: Vector3<f64>,
+    /// The axis is exactly +z, so a rotation about it mixes two columns only.
+    pub(crate) z_axis: bool,
+}
+
+impl FixedFrame {
+    fn new(origin: &Isometry3<f64>, axis: &Vector3<f64>) -> Self {
+        FixedFrame {
+            rotation: origin.rotation.to_rotation_matrix().into_inner(),
+            translation: origin.translation.vector,
+            axis: *axis,
+            z_axis: *axis == Vector3::z(),
+        }
+    }
 }
 
 impl KinematicChain {
@@ -112,13 +138,19 @@ impl KinematicChain {
                     .unwrap_or((f64::NEG_INFINITY, f64::INFINITY))
             })
             .collect();
+        let frames = joints
+            .iter()
+            .map(|j| FixedFrame::new(&j.origin, &j.axis))
+            .collect();
         Ok(KinematicChain {
             base,
             tip,
             joints,
+            tip_frame: FixedFrame::new(&accumulated, &Vector3::z()),
             tip_offset: accumulated,
             variables,
             limits,
+            frames,
         })
     }
 

@@ -8,7 +8,8 @@
 //! - [`ik`], [`ik_batch`]: damped-least-squares inverse kinematics with limits, seeded
 //!   restarts and a parallel, thread-count-independent batch API; [`reach_bound`] refuses
 //!   poses no configuration reaches before any restart is spent.
-//! - [`collision_model`]: the sphere model and self-collision ignore list.
+//! - [`collision_model`]: the sphere model and self-collision ignore list;
+//!   [`self_collision_table`]: the sphere pairs a self-collision check tests, by link pair.
 //! - [`panda`]: the shipped Franka Emika Panda.
 //!
 //! Poses are `nalgebra::Isometry3<f64>`, the project's pose type.
@@ -25,6 +26,7 @@ pub mod mesh;
 pub mod model;
 pub mod panda;
 pub mod reach_bound;
+pub mod self_collision_table;
 pub mod trajectory;
 pub mod urdf;
 
@@ -34,7 +36,8 @@ pub use error::{KinematicsError, RobotError};
 pub use ik::{AcceptAll, IkConfig, IkError, IkFilter, IkMode, IkSolution, IkSolver};
 pub use ik_batch::{IkBatchStats, derive_seed};
 pub use link_geometry::{GeometrySource, LinkGeometry, Shape};
-pub use model::{Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel, sphere_pairs};
+pub use model::{Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
 pub use reach_bound::{ReachBound, ReachCheck};
+pub use self_collision_table::{SelfCollisionTable, sphere_pairs};
 pub use trajectory::{JointTrajectory, joint_distance};
 pub use urdf::{LoadedRobot, MeshPolicy, UrdfLoader};

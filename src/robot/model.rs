@@ -15,6 +15,7 @@ use super::collision_model::{LinkSphere, ordered_pair};
 use super::error::{KinematicsError, RobotError};
 use super::fk::FkPlan;
 use super::link_geometry::{LinkGeometry, Shape};
+use super::self_collision_table::SelfCollisionTable;
 
 /// Handle of a link: its index in [`RobotModel::links`] and in pose arrays.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -166,9 +167,9 @@ pub struct RobotModel {
     link_index: HashMap<String, LinkId>,
     joint_index: HashMap<String, JointId>,
     pub(crate) fk: FkPlan,
-    /// [`RobotModel::self_collision_sphere_pairs`], computed on first use (every collision
-    /// checker asks for it) and forgotten when the ignore list changes.
-    sphere_pairs: std::sync::OnceLock<std::sync::Arc<[(u32, u32)]>>,
+    /// [`RobotModel::self_collision_table`], computed on first use (every collision checker
+    /// asks for it) and forgotten when the ignore list changes.
+    sphere_pairs: std::sync::OnceLock<std::sync::Arc<SelfCollisionTable>>,
 }
 
 impl RobotModel {
@@ -491,11 +492,13 @@ impl RobotModel {
 
     /// The collision-sphere pairs worth testing for self-collision, as indices into
     /// [`RobotModel::collision_spheres`] (`i < j`): spheres on different links whose link pair
-    /// is not ignored (adjacent links touch by design).
-    pub fn self_collision_sphere_pairs(&self) -> std::sync::Arc<[(u32, u32)]> {
+    /// is not ignored (adjacent links touch by design), also grouped by link pair.
+    pub fn self_collision_table(&self) -> std::sync::Arc<SelfCollisionTable> {
         self.sphere_pairs
             .get_or_init(|| {
-                sphere_pairs(&self.spheres, |a, b| self.is_self_collision_ignored(a, b)).into()
+                std::sync::Arc::new(SelfCollisionTable::new(&self.spheres, |a, b| {
+                    self.is_self_collision_ignored(a, b)
+                }))
             })
             .clone()
     }
@@ -739,23 +742,6 @@ fn adjacent_link_pairs(links: &[Link], joints: &[Joint]) -> Vec<(LinkId, LinkId)
             let (ba, bb) = (body[a], body[b]);
             if ba == bb || body_pairs.contains(&(ba, bb)) || body_pairs.contains(&(bb, ba)) {
                 pairs.push((LinkId(a), LinkId(b)));
-            }
-        }
-    }
-    pairs
-}
-
-/// Index pairs `(i, j)`, `i < j`, of `spheres` on different links, skipping link pairs for
-/// which `ignored(a, b)` holds: the pairs a self-collision check tests.
-pub fn sphere_pairs(
-    spheres: &[LinkSphere],
-    ignored: impl Fn(LinkId, LinkId) -> bool,
-) -> Vec<(u32, u32)> {
-    let mut pairs = Vec::new();
-    for (i, a) in spheres.iter().enumerate() {
-        for (j, b) in spheres.iter().enumerate().skip(i + 1) {
-            if a.link != b.link && !ignored(a.link, b.link) {
-                pairs.push((i as u32, j as u32));
             }
         }
     }

@@ -2,23 +2,20 @@
 
 use std::sync::Arc;
 
+use nalgebra::{Point3, Vector3};
+
 use super::sphere::WorldSphere;
-use crate::robot::{LinkId, LinkSphere, RobotModel};
+use crate::robot::{LinkId, LinkSphere, RobotModel, SelfCollisionTable};
 
 /// The sphere pairs worth testing: spheres on different links whose link pair is not ignored
 /// (adjacent links touch by design). Shared: a model computes its pairs once.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct SelfCollisionPairs {
-    pairs: Arc<[(u32, u32)]>,
+    table: Arc<SelfCollisionTable>,
 }
 
-impl Default for SelfCollisionPairs {
-    fn default() -> Self {
-        Self {
-            pairs: Arc::from(Vec::new()),
-        }
-    }
-}
+/// Most links whose bounds [`SelfCollisionPairs::collides`] keeps on the stack.
+const STACK_LINKS: usize = 32;
 
 /// Two robot spheres closer than the margin.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,7 +33,7 @@ impl SelfCollisionPairs {
     /// skipping link pairs for which `ignored(a, b)` holds.
     pub fn new(spheres: &[LinkSphere], ignored: impl Fn(LinkId, LinkId) -> bool) -> Self {
         Self {
-            pairs: crate::robot::sphere_pairs(spheres, ignored).into(),
+            table: Arc::new(SelfCollisionTable::new(spheres, ignored)),
         }
     }
 
@@ -44,37 +41,69 @@ impl SelfCollisionPairs {
     /// once per model).
     pub fn for_model(model: &RobotModel) -> Self {
         Self {
-            pairs: model.self_collision_sphere_pairs(),
+            table: model.self_collision_table(),
         }
     }
 
     /// Number of sphere pairs tested.
     pub fn len(&self) -> usize {
-        self.pairs.len()
+        self.table.pairs().len()
     }
 
     /// Whether no pair is tested.
     pub fn is_empty(&self) -> bool {
-        self.pairs.is_empty()
+        self.table.pairs().is_empty()
     }
 
     /// Whether any tested pair is closer than `margin` (0: overlapping).
+    ///
+    /// A link pair's sphere pairs are tested only when the balls bounding the two links are
+    /// within `margin` of each other; the answer is the one testing every pair gives.
     pub fn collides(&self, spheres: &[WorldSphere], margin: f64) -> bool {
-        self.pairs.iter().any(
-            |&(i, j)| match (spheres.get(i as usize), spheres.get(j as usize)) {
-                (Some(a), Some(b)) => {
-                    let reach = a.radius + b.radius + margin;
-                    (a.center - b.center).norm_squared() < reach * reach
+        let links = self.table.links();
+        let mut stack = [Point3::origin(); STACK_LINKS];
+        let mut heap = Vec::new();
+        let centroids: &mut [Point3<f64>] = if links.len() <= STACK_LINKS {
+            &mut stack[..links.len()]
+        } else {
+            heap.resize(links.len(), Point3::origin());
+            &mut heap
+        };
+        for (centroid, bound) in centroids.iter_mut().zip(links) {
+            let mut sum = Vector3::zeros();
+            for &i in &bound.spheres {
+                match spheres.get(i as usize) {
+                    Some(s) => sum += s.center.coords,
+                    // Spheres missing from the list (a link without a pose): test pair by
+                    // pair, which skips them.
+                    None => return self.collides_flat(spheres, margin),
                 }
-                _ => false,
-            },
-        )
+            }
+            *centroid = Point3::from(sum / bound.spheres.len().max(1) as f64);
+        }
+        let pairs = self.table.grouped_pairs();
+        self.table.groups().iter().any(|g| {
+            let (a, b) = (g.a as usize, g.b as usize);
+            let reach = links[a].radius + links[b].radius + margin;
+            (centroids[a] - centroids[b]).norm_squared() < reach * reach
+                && pairs[g.start as usize..g.end as usize]
+                    .iter()
+                    .any(|&(i, j)| pair_within(spheres, i, j, margin))
+        })
+    }
+
+    /// [`SelfCollisionPairs::collides`] by testing every pair.
+    fn collides_flat(&self, spheres: &[WorldSphere], margin: f64) -> bool {
+        self.table
+            .pairs()
+            .iter()
+            .any(|&(i, j)| pair_within(spheres, i, j, margin))
     }
 
     /// Every tested pair closer than `margin`, appended to `out` (cleared first).
     pub fn contacts(&self, spheres: &[WorldSphere], margin: f64, out: &mut Vec<SelfContact>) {
         out.clear();
-        for &(i, j) in self.pairs.iter() {
+        for &(i, j) in self.table.pairs() {
             if let (Some(a), Some(b)) = (spheres.get(i as usize), spheres.get(j as usize)) {
                 let distance = (a.center - b.center).norm() - a.radius - b.radius;
                 if distance < margin {
@@ -86,5 +115,55 @@ impl SelfCollisionPairs {
                 }
             }
         }
+    }
+}
+
+/// Whether spheres `i` and `j` are closer than `margin` (false when either is missing).
+fn pair_within(spheres: &[WorldSphere], i: u32, j: u32, margin: f64) -> bool {
+    match (spheres.get(i as usize), spheres.get(j as usize)) {
+        (Some(a), Some(b)) => {
+            let reach = a.radius + b.radius + margin;
+            (a.center - b.center).norm_squared() < reach * reach
+        }
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::super::sphere::spheres_in_world;
+    use super::*;
+    use crate::geometry::Pose;
+
+    #[test]
+    fn link_bounds_never_change_the_answer_of_testing_every_pair() {
+        let model = RobotModel::panda();
+        let pairs = SelfCollisionPairs::for_model(&model);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut spheres = Vec::new();
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..2000 {
+            let q = model.random_configuration(&mut rng);
+            let poses = model.link_poses(&q).unwrap();
+            spheres_in_world(
+                &Pose::identity(),
+                &poses,
+                model.collision_spheres(),
+                &mut spheres,
+            );
+            for margin in [0.0, 0.02, 0.1] {
+                let flat = pairs.collides_flat(&spheres, margin);
+                assert_eq!(pairs.collides(&spheres, margin), flat, "{q:?} at {margin}");
+                if flat { hits += 1 } else { misses += 1 }
+            }
+        }
+        // Both answers were exercised.
+        assert!(
+            hits > 100 && misses > 100,
+            "{hits} colliding, {misses} free"
+        );
     }
 }

@@ -34,7 +34,7 @@ use rayon::prelude::*;
 use super::gripper::ParallelGripper;
 use super::inputs;
 use super::seeding::call_seed;
-use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
+use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker, WorldSphere};
 use crate::geometry::{ObjectId, Pose};
 use crate::robot::{IkConfig, IkError, LinkId, RobotModel};
 use crate::streams::context::{RobotContext, StreamContext};
@@ -281,6 +281,7 @@ fn links_rigid_with_tool(robot: &RobotContext) -> Vec<LinkId> {
 struct HandSphere {
     center: nalgebra::Point3<f64>,
     radius: f64,
+    link: LinkId,
 }
 
 /// The spheres of the links in `rigid` in the tool frame, the values outside the chain as
@@ -308,13 +309,18 @@ fn hand_spheres(robot: &RobotContext, rigid: &[LinkId], q: &[f64]) -> Vec<HandSp
             let slack =
                 config.position_tolerance + config.angle_tolerance * center.coords.norm() + 1e-9;
             let radius = s.radius - slack;
-            (radius > 0.0).then_some(HandSphere { center, radius })
+            (radius > 0.0).then_some(HandSphere {
+                center,
+                radius,
+                link: s.link,
+            })
         })
         .collect()
 }
 
 /// Whether any of the `hand` spheres collides with `world` (ignoring `object`) wherever IK
-/// puts the tool link within its tolerances of `tool` (base frame).
+/// puts the tool link within its tolerances of `tool` (base frame). The spheres go to the
+/// world together, so the bodies far from the hand are set aside once for all of them.
 fn hand_collides(
     robot: &RobotContext,
     world: &CollisionWorld,
@@ -323,8 +329,11 @@ fn hand_collides(
     hand: &[HandSphere],
 ) -> bool {
     let world_from_tool = robot.world_from_base * tool;
-    hand.iter()
-        .any(|s| world.sphere_collides(&(world_from_tool * s.center), s.radius, &[object]))
+    let spheres: Vec<WorldSphere> = hand
+        .iter()
+        .map(|s| WorldSphere::new(world_from_tool * s.center, s.radius, s.link))
+        .collect();
+    world.any_collision(&spheres, &[object])
 }
 
 struct IkInstance<'s> {

@@ -60,8 +60,6 @@ const PLACEMENT_BRACKET: f64 = 1e-6;
 /// Half-width of the bracket around the swept palm's first contact that the bisection
 /// refines, metres (the `f32` cast is off by up to about 30 µm at these distances).
 const CAST_BRACKET: f64 = 5e-5;
-/// Penalty of a grasp whose palm collides at the object's current pose.
-const PALM_COLLISION_PENALTY: f64 = 3.0;
 /// Side grasps taken high only when that is at least this far above the centre, metres.
 const MIN_HEIGHT_DIFFERENCE: f64 = 0.005;
 
@@ -416,7 +414,7 @@ impl SampleGrasp {
 
     /// The candidates of the object at `object_pose` sorted best first (see the module docs);
     /// `world` (when given) demotes grasps whose palm collides with bodies other than
-    /// `object`.
+    /// `object` to the end, in their order.
     pub fn ranked(
         &self,
         candidates: Vec<Candidate>,
@@ -424,13 +422,29 @@ impl SampleGrasp {
         robot_base: &Point3<f64>,
         world: Option<(&CollisionWorld, ObjectId)>,
     ) -> Vec<Grasp> {
+        let order = self.by_score(candidates, object_pose, robot_base);
+        match world {
+            Some((world, object)) => {
+                self.palm_free_first(order, world, object, object_pose, usize::MAX)
+            }
+            None => order,
+        }
+    }
+
+    /// The candidates sorted by score alone, best first (ties keep the generation order).
+    fn by_score(
+        &self,
+        candidates: Vec<Candidate>,
+        object_pose: &Pose,
+        robot_base: &Point3<f64>,
+    ) -> Vec<Grasp> {
         let to_object = object_pose.translation.vector - robot_base.coords;
         let facing = Vector3::new(to_object.x, to_object.y, 0.0).try_normalize(1e-9);
         let mut scored: Vec<(f64, usize, Grasp)> = candidates
             .into_iter()
             .enumerate()
             .map(|(i, c)| {
-                let mut score = match c.grasp.kind {
+                let score = match c.grasp.kind {
                     GraspKind::Top => TOP_GRASP_SCORE,
                     GraspKind::Side => {
                         let approach =
@@ -442,17 +456,39 @@ impl SampleGrasp {
                         }
                     }
                 };
-                score += c.bonus;
-                if let Some((world, object)) = world
-                    && self.palm_collides(world, object, object_pose, &c.grasp)
-                {
-                    score -= PALM_COLLISION_PENALTY;
-                }
-                (score, i, c.grasp)
+                (score + c.bonus, i, c.grasp)
             })
             .collect();
         scored.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
         scored.into_iter().map(|(_, _, g)| g).collect()
+    }
+
+    /// The first `wanted` grasps of `order` once those whose palm collides are moved to the
+    /// end: palms are tested only until `wanted` free grasps are found, since the colliding
+    /// ones can then no longer make the cut.
+    fn palm_free_first(
+        &self,
+        order: Vec<Grasp>,
+        world: &CollisionWorld,
+        object: ObjectId,
+        object_pose: &Pose,
+        wanted: usize,
+    ) -> Vec<Grasp> {
+        let mut free = Vec::with_capacity(wanted.min(order.len()));
+        let mut blocked = Vec::new();
+        for grasp in order {
+            if free.len() == wanted {
+                break;
+            }
+            if self.palm_collides(world, object, object_pose, &grasp) {
+                blocked.push(grasp);
+            } else {
+                free.push(grasp);
+            }
+        }
+        let room = wanted - free.len();
+        free.extend(blocked.into_iter().take(room));
+        free
     }
 
     fn palm_collides(
@@ -522,6 +558,49 @@ impl Stream for SampleGrasp {
         inputs: &[Value],
         ctx: &StreamContext<'_>,
     ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
+        let grasps = self.best(inputs, ctx, usize::MAX)?;
+        Ok(Box::new(GraspInstance {
+            grasps: grasps.into_iter(),
+        }))
+    }
+
+    /// The first `max_outputs` grasps, as an instance would give them, with only as many
+    /// palms tested as it takes to find them.
+    fn call(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Result<Vec<StreamOutput>, StreamError> {
+        Ok(self
+            .best(inputs, ctx, max_outputs)?
+            .into_iter()
+            .map(|g| StreamOutput::one(Value::Grasp(g)))
+            .collect())
+    }
+
+    fn evaluate_batch(
+        &self,
+        inputs: &[Vec<Value>],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
+        inputs
+            .iter()
+            .map(|tuple| self.call(tuple, ctx, max_outputs))
+            .collect()
+    }
+}
+
+impl SampleGrasp {
+    /// The first `wanted` grasps of the object named by `inputs`, ranked in the context's
+    /// scene (see the module docs).
+    fn best(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+        wanted: usize,
+    ) -> Result<Vec<Grasp>, StreamError> {
         let scene = inputs::scene(NAME, ctx)?;
         let object = inputs::scene_object(NAME, scene, inputs, 0)?;
         let shape = object.shape();
@@ -555,15 +634,8 @@ impl Stream for SampleGrasp {
             .translation
             .vector;
         let world = inputs::collision_world(NAME, ctx)?;
-        let grasps = self.ranked(
-            candidates,
-            object.pose(),
-            &Point3::from(base),
-            Some((&world, object.id())),
-        );
-        Ok(Box::new(GraspInstance {
-            grasps: grasps.into_iter(),
-        }))
+        let order = self.by_score(candidates, object.pose(), &Point3::from(base));
+        Ok(self.palm_free_first(order, &world, object.id(), object.pose(), wanted))
     }
 }
 
