@@ -4,7 +4,7 @@
 //! of each of `a` and `b`. An object declared with an `(either a b)` type belongs to both.
 //! Cycles in the hierarchy (reported by domain lowering) cannot make these queries loop.
 
-use std::collections::{HashMap, HashSet};
+use hashbrown::{HashMap, HashSet};
 
 use super::ast::{Domain, Problem, TypeRef};
 

@@ -1,7 +1,7 @@
 //! The search entry point: optimal A* for one plan, bounded-graph enumeration for the K
 //! cheapest loop-free plans.
 
-use std::collections::HashMap;
+use hashbrown::HashMap;
 
 use super::error::SearchError;
 use super::heuristic::{Heuristic, HeuristicKind};

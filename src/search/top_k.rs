@@ -6,7 +6,9 @@
 //! best-first walk over a prefix tree pops complete plans in nondecreasing cost. A prefix is
 //! extended only to states not already on it, so no plan repeats a state.
 
-use std::collections::{BinaryHeap, HashSet};
+use std::collections::BinaryHeap;
+
+use hashbrown::HashSet;
 
 use super::limits::{Budget, LimitReached};
 use super::queue::{NodeEntry, within};

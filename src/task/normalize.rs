@@ -8,7 +8,7 @@
 //! two known objects is decided here; the rest is checked when parameters are bound. Effects
 //! are flattened into conditional effects with their own (`forall`) variables.
 
-use std::collections::{HashMap, HashSet};
+use hashbrown::{HashMap, HashSet};
 use std::sync::Arc;
 
 use crate::pddl::ast::{

@@ -23,7 +23,7 @@
 //! round, declarations run in file order and matches in the order of the facts they use, so
 //! placeholder names are deterministic.
 
-use std::collections::{HashMap, HashSet};
+use hashbrown::{HashMap, HashSet};
 
 use crate::pddl::ast::{
     Atom, Condition, ConditionKind, Domain, FunctionTerm, InitValue, Name, ObjectDecl, Problem,
