@@ -26,7 +26,9 @@ impl PreparedScene {
         let Some(slot) = self.slot_of(id) else {
             return 0;
         };
-        let view = self.view(camera);
+        let Some(view) = self.view_around(camera, slot) else {
+            return 0;
+        };
         match target_and_occluders(&view, slot) {
             Some((target, occluders)) => count_visible(&view, target, &occluders),
             None => 0,
@@ -41,7 +43,9 @@ impl PreparedScene {
         let Some(slot) = self.slot_of(id) else {
             return Vec::new();
         };
-        let view = self.view(camera);
+        let Some(view) = self.view_around(camera, slot) else {
+            return Vec::new();
+        };
         let Some((target, occluders)) = target_and_occluders(&view, slot) else {
             return Vec::new();
         };

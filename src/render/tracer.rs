@@ -325,6 +325,69 @@ impl PreparedScene {
     }
 }
 
+impl PreparedScene {
+    /// The view of object `slot` and of the objects that may hide part of it from `camera`
+    /// (none when `slot` is not seen): what [`PreparedScene::view`] would hold for them, in
+    /// the same order, without setting up the objects that provably cannot.
+    ///
+    /// An object is set aside when its bounding ball lies wholly in front of the near plane
+    /// and either beyond the target's depth range or outside the pyramid through the target's
+    /// pixel rectangle (grown by a pixel beyond the rectangle rounding, so a rectangle the
+    /// full set-up would give it could not overlap the target's). Counting one object's
+    /// pixels then costs a ball test for most of the scene instead of eight projected
+    /// corners each.
+    pub(crate) fn view_around(&self, camera: &Camera, slot: usize) -> Option<CameraView<'_>> {
+        let target = self
+            .objects
+            .get(slot)
+            .and_then(|o| ObjectView::new(slot as u32, o, camera))?;
+        let camera_from_world = camera.pose().inverse();
+        let f = camera.focal_length_pixels();
+        let (cx, cy) = camera.principal_point();
+        let grow = 0.5 + RECT_MARGIN_PIXELS + 1.0;
+        // Each edge as the plane through the optical centre, `x = k·z` (or `y = k·z`).
+        let slope = |edge: f64, centre: f64| (edge - centre) / f;
+        let left = slope(f64::from(target.rect.u0) - grow, cx);
+        let right = slope(f64::from(target.rect.u1) + grow, cx);
+        let top = slope(f64::from(target.rect.v0) - grow, cy);
+        let bottom = slope(f64::from(target.rect.v1) + grow, cy);
+        let outside = |lateral: f64, z: f64, k: f64| (lateral - k * z) / (1.0 + k * k).sqrt();
+        let near = camera.near();
+        let far_beyond = f64::from(target.z_max) + 1e-3;
+        let mut objects = vec![target];
+        for (i, object) in self.objects.iter().enumerate() {
+            if i == slot {
+                continue;
+            }
+            let c = camera_from_world * (object.pose * Point3::from(object.bounds_center));
+            let r = object.bounds_half.norm();
+            let z_front = c.z - r;
+            if z_front > near {
+                let behind = z_front * (1.0 - DEPTH_MARGIN_RELATIVE) - DEPTH_MARGIN_ABSOLUTE
+                    > far_beyond;
+                let aside = outside(c.x, c.z, left) < -r
+                    || outside(c.x, c.z, right) > r
+                    || outside(c.y, c.z, top) < -r
+                    || outside(c.y, c.z, bottom) > r;
+                if behind || aside {
+                    continue;
+                }
+            }
+            if let Some(view) = ObjectView::new(i as u32, object, camera) {
+                objects.push(view);
+            }
+        }
+        objects.sort_by(|a, b| a.z_min.total_cmp(&b.z_min).then(a.slot.cmp(&b.slot)));
+        Some(CameraView {
+            scene: self,
+            width: camera.width(),
+            near: camera.near() as f32,
+            far: camera.far() as f32,
+            objects,
+        })
+    }
+}
+
 /// Half-open pixel rectangle `[u0, u1) × [v0, v1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct PixelRect {
