@@ -8,6 +8,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
 use crate::geometry::{ObjectId, Pose, Scene, Shape};
 use crate::scenario::reach::{GraspReach, ReachChecker, object_seed};
@@ -63,17 +65,34 @@ impl GraspBlockers {
         world: &CollisionWorld,
         object: &str,
     ) -> Option<Vec<String>> {
+        let grasps = self.grasps_of(scene, object)?;
+        self.blockers_at(scene, world, object, &grasps)
+    }
+
+    /// The reachable grasps of `object` where it stands (remembered while it stays put).
+    fn grasps_of(&mut self, scene: &Scene, object: &str) -> Option<Vec<GraspReach>> {
         let o = scene.find(object)?;
-        let (id, shape, pose) = (o.id(), o.shape().clone(), *o.pose());
+        let (shape, pose) = (o.shape().clone(), *o.pose());
+        Some(self.reachable(object, &shape, &pose).to_vec())
+    }
+
+    /// [`GraspBlockers::blockers_of`] given the object's reachable grasps.
+    fn blockers_at(
+        &self,
+        scene: &Scene,
+        world: &CollisionWorld,
+        object: &str,
+        grasps: &[GraspReach],
+    ) -> Option<Vec<String>> {
+        let id = scene.find(object)?.id();
         let base = *self.reach.base();
-        let grasps = self.reachable(object, &shape, &pose).to_vec();
         let model = self.reach.model();
         let checker = RobotCollisionChecker::new(model, world, base).ignoring_objects([id]);
         let hand = Shape::Box {
             half_extents: nalgebra::Vector3::from(HAND_HALF_EXTENTS),
         };
         let mut best: Option<Vec<ObjectId>> = None;
-        for grasp in &grasps {
+        for grasp in grasps {
             let mut hit: Vec<ObjectId> = Vec::new();
             if let Ok(bodies) = checker.scene_bodies_hit(&grasp.configuration) {
                 hit.extend(bodies);
@@ -119,42 +138,75 @@ impl GraspBlockers {
         max: usize,
     ) -> Vec<String> {
         let world = CollisionWorld::new(scene);
-        let mut offered: Vec<String> = Vec::new();
-        let mut visiting: Vec<String> = Vec::new();
         let mut roots: Vec<&str> = vec![target];
         roots.extend(occluders.iter().map(String::as_str));
+        // The roots' blockers do not depend on one another: their grasps come from the cache
+        // (filled here, in order) and their collision checks run in parallel. Deeper
+        // blockers are found as the walk meets them.
+        let grasps: Vec<(&str, Option<Vec<GraspReach>>)> = roots
+            .iter()
+            .map(|&root| (root, self.grasps_of(scene, root)))
+            .collect();
+        let this = &*self;
+        let mut known: HashMap<String, Option<Vec<String>>> = grasps
+            .par_iter()
+            .map(|(root, grasps)| {
+                let blockers = grasps
+                    .as_ref()
+                    .and_then(|g| this.blockers_at(scene, &world, root, g));
+                (root.to_string(), blockers)
+            })
+            .collect();
+        let mut offered: Vec<String> = Vec::new();
+        let mut visiting: Vec<String> = Vec::new();
         for root in roots {
-            self.visit(scene, &world, root, target, 0, &mut visiting, &mut offered);
+            let mut walk = Walk {
+                scene,
+                world: &world,
+                target,
+                visiting: &mut visiting,
+                offered: &mut offered,
+                known: &mut known,
+            };
+            self.visit(&mut walk, root, 0);
         }
         offered.truncate(max);
         offered
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn visit(
-        &mut self,
-        scene: &Scene,
-        world: &CollisionWorld,
-        object: &str,
-        target: &str,
-        depth: usize,
-        visiting: &mut Vec<String>,
-        offered: &mut Vec<String>,
-    ) {
-        if offered.iter().any(|o| o == object) || visiting.iter().any(|o| o == object) {
+    fn visit(&mut self, walk: &mut Walk<'_>, object: &str, depth: usize) {
+        if walk.offered.iter().any(|o| o == object) || walk.visiting.iter().any(|o| o == object)
+        {
             return;
         }
-        visiting.push(object.to_string());
-        if depth < MAX_DEPTH
-            && let Some(blockers) = self.blockers_of(scene, world, object)
-        {
-            for b in blockers {
-                self.visit(scene, world, &b, target, depth + 1, visiting, offered);
+        walk.visiting.push(object.to_string());
+        if depth < MAX_DEPTH {
+            let blockers = match walk.known.get(object) {
+                Some(known) => known.clone(),
+                None => {
+                    let found = self.blockers_of(walk.scene, walk.world, object);
+                    walk.known.insert(object.to_string(), found.clone());
+                    found
+                }
+            };
+            for b in blockers.into_iter().flatten() {
+                self.visit(walk, &b, depth + 1);
             }
         }
-        visiting.pop();
-        if object != target && !offered.iter().any(|o| o == object) {
-            offered.push(object.to_string());
+        walk.visiting.pop();
+        if object != walk.target && !walk.offered.iter().any(|o| o == object) {
+            walk.offered.push(object.to_string());
         }
     }
+}
+
+/// Where the walk over blockers of blockers stands: the objects on the current path, those
+/// offered so far, and the blockers found so far in this scene.
+struct Walk<'w> {
+    scene: &'w Scene,
+    world: &'w CollisionWorld,
+    target: &'w str,
+    visiting: &'w mut Vec<String>,
+    offered: &'w mut Vec<String>,
+    known: &'w mut HashMap<String, Option<Vec<String>>>,
 }
