@@ -490,6 +490,37 @@ fn checking_a_configuration_and_a_variant_together_agrees_with_two_checks() {
 }
 
 #[test]
+fn the_grouped_check_agrees_with_the_full_contact_report() {
+    // `is_free` skips links whose bounding balls are clear of a body or of another link;
+    // `report` lists every contact pair by pair. Configurations near the shelf exercise
+    // scene hits, self-hits and free postures.
+    use imagine_tamp::geometry::collision::RobotCollisionChecker;
+    use imagine_tamp::robot::RobotModel;
+    let scene = shipped_shelf();
+    let world = CollisionWorld::new(&scene);
+    let model = RobotModel::panda();
+    let checker = RobotCollisionChecker::new(&model, &world, *scene.robot_base());
+    let limits = model.joint_limits().to_vec();
+    let mut rng = ChaCha8Rng::seed_from_u64(23);
+    let (mut scene_hits, mut self_hits, mut free) = (0, 0, 0);
+    for _ in 0..3000 {
+        let q: Vec<f64> = limits
+            .iter()
+            .map(|&(lo, hi)| rng.random_range(lo..=hi))
+            .collect();
+        let report = checker.report(&q).unwrap();
+        assert_eq!(checker.is_free(&q), report.is_free(), "{q:?}: {report:?}");
+        scene_hits += usize::from(!report.scene.is_empty());
+        self_hits += usize::from(!report.self_contacts.is_empty());
+        free += usize::from(report.is_free());
+    }
+    assert!(
+        scene_hits > 50 && self_hits > 50 && free > 50,
+        "{scene_hits} scene, {self_hits} self, {free} free"
+    );
+}
+
+#[test]
 fn bodies_hit_are_the_bodies_of_the_colliding_pairs() {
     let scene = shipped_shelf();
     let world = CollisionWorld::new(&scene);

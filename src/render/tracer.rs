@@ -363,8 +363,8 @@ impl PreparedScene {
             let r = object.bounds_half.norm();
             let z_front = c.z - r;
             if z_front > near {
-                let behind = z_front * (1.0 - DEPTH_MARGIN_RELATIVE) - DEPTH_MARGIN_ABSOLUTE
-                    > far_beyond;
+                let behind =
+                    z_front * (1.0 - DEPTH_MARGIN_RELATIVE) - DEPTH_MARGIN_ABSOLUTE > far_beyond;
                 let aside = outside(c.x, c.z, left) < -r
                     || outside(c.x, c.z, right) > r
                     || outside(c.y, c.z, top) < -r

@@ -175,8 +175,7 @@ impl GraspBlockers {
     }
 
     fn visit(&mut self, walk: &mut Walk<'_>, object: &str, depth: usize) {
-        if walk.offered.iter().any(|o| o == object) || walk.visiting.iter().any(|o| o == object)
-        {
+        if walk.offered.iter().any(|o| o == object) || walk.visiting.iter().any(|o| o == object) {
             return;
         }
         walk.visiting.push(object.to_string());

@@ -128,10 +128,27 @@ impl<'a> RobotCollisionChecker<'a> {
     /// Whether `against_scene` clear the scene and the configuration that has `spheres` and
     /// link `poses` is free of self and held-object collisions.
     fn free(&self, against_scene: &[WorldSphere], spheres: &[WorldSphere], poses: &[Pose]) -> bool {
-        !self
-            .world
-            .any_collision(against_scene, &self.ignore_objects)
-            && !self.self_pairs.collides(spheres, self.self_margin)
+        // The links' bounding balls serve the scene test and the self-collision test alike.
+        let mut groups = Vec::with_capacity(self.self_pairs.links());
+        if !self.self_pairs.link_groups(spheres, &mut groups) {
+            return !self
+                .world
+                .any_collision(against_scene, &self.ignore_objects)
+                && !self.self_pairs.collides(spheres, self.self_margin)
+                && self.attached_free(spheres, poses);
+        }
+        let whole = std::ptr::eq(against_scene, spheres);
+        let scene_hit = if whole {
+            self.world
+                .any_collision_grouped(spheres, &groups, &self.ignore_objects)
+        } else {
+            self.world
+                .any_collision(against_scene, &self.ignore_objects)
+        };
+        !scene_hit
+            && !self
+                .self_pairs
+                .collides_grouped(spheres, &groups, self.self_margin)
             && self.attached_free(spheres, poses)
     }
 

@@ -5,6 +5,7 @@ use std::sync::Arc;
 use nalgebra::{Point3, Vector3};
 
 use super::sphere::WorldSphere;
+use super::world::SphereGroup;
 use crate::robot::{LinkId, LinkSphere, RobotModel, SelfCollisionTable};
 
 /// The sphere pairs worth testing: spheres on different links whose link pair is not ignored
@@ -13,9 +14,6 @@ use crate::robot::{LinkId, LinkSphere, RobotModel, SelfCollisionTable};
 pub struct SelfCollisionPairs {
     table: Arc<SelfCollisionTable>,
 }
-
-/// Most links whose bounds [`SelfCollisionPairs::collides`] keeps on the stack.
-const STACK_LINKS: usize = 32;
 
 /// Two robot spheres closer than the margin.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,6 +43,11 @@ impl SelfCollisionPairs {
         }
     }
 
+    /// Number of links carrying spheres.
+    pub fn links(&self) -> usize {
+        self.table.links().len()
+    }
+
     /// Number of sphere pairs tested.
     pub fn len(&self) -> usize {
         self.table.pairs().len()
@@ -60,32 +63,56 @@ impl SelfCollisionPairs {
     /// A link pair's sphere pairs are tested only when the balls bounding the two links are
     /// within `margin` of each other; the answer is the one testing every pair gives.
     pub fn collides(&self, spheres: &[WorldSphere], margin: f64) -> bool {
-        let links = self.table.links();
-        let mut stack = [Point3::origin(); STACK_LINKS];
-        let mut heap = Vec::new();
-        let centroids: &mut [Point3<f64>] = if links.len() <= STACK_LINKS {
-            &mut stack[..links.len()]
-        } else {
-            heap.resize(links.len(), Point3::origin());
-            &mut heap
-        };
-        for (centroid, bound) in centroids.iter_mut().zip(links) {
+        let mut groups = Vec::new();
+        if !self.link_groups(spheres, &mut groups) {
+            return self.collides_flat(spheres, margin);
+        }
+        self.collides_grouped(spheres, &groups, margin)
+    }
+
+    /// Each link's spheres of `spheres` (in the model's order) under a ball around their
+    /// centroid, in [`SelfCollisionTable::links`] order, written to `out` (cleared first);
+    /// false when `spheres` lacks one of them (a link without a pose).
+    ///
+    /// [`SelfCollisionTable::links`]: crate::robot::SelfCollisionTable::links
+    pub fn link_groups<'s>(
+        &'s self,
+        spheres: &[WorldSphere],
+        out: &mut Vec<SphereGroup<'s>>,
+    ) -> bool {
+        out.clear();
+        for bound in self.table.links() {
             let mut sum = Vector3::zeros();
             for &i in &bound.spheres {
                 match spheres.get(i as usize) {
                     Some(s) => sum += s.center.coords,
-                    // Spheres missing from the list (a link without a pose): test pair by
-                    // pair, which skips them.
-                    None => return self.collides_flat(spheres, margin),
+                    None => return false,
                 }
             }
-            *centroid = Point3::from(sum / bound.spheres.len().max(1) as f64);
+            out.push(SphereGroup {
+                center: Point3::from(sum / bound.spheres.len().max(1) as f64),
+                radius: bound.radius,
+                members: &bound.spheres,
+            });
         }
+        true
+    }
+
+    /// [`SelfCollisionPairs::collides`] given the groups [`SelfCollisionPairs::link_groups`]
+    /// made of `spheres`.
+    pub fn collides_grouped(
+        &self,
+        spheres: &[WorldSphere],
+        groups: &[SphereGroup<'_>],
+        margin: f64,
+    ) -> bool {
         let pairs = self.table.grouped_pairs();
         self.table.groups().iter().any(|g| {
-            let (a, b) = (g.a as usize, g.b as usize);
-            let reach = links[a].radius + links[b].radius + margin;
-            (centroids[a] - centroids[b]).norm_squared() < reach * reach
+            let (Some(a), Some(b)) = (groups.get(g.a as usize), groups.get(g.b as usize)) else {
+                return false;
+            };
+            let reach = a.radius + b.radius + margin;
+            (a.center - b.center).norm_squared() < reach * reach
                 && pairs[g.start as usize..g.end as usize]
                     .iter()
                     .any(|&(i, j)| pair_within(spheres, i, j, margin))

@@ -293,6 +293,43 @@ impl CollisionWorld {
         })
     }
 
+    /// [`CollisionWorld::any_collision`] for spheres grouped under bounding balls (each
+    /// group's `members` index `spheres`; together the groups hold every sphere): a group's
+    /// spheres are tested only against the bodies its ball comes within the margin of. The
+    /// answer is the ungrouped one; grouping only skips tests that cannot succeed.
+    pub fn any_collision_grouped(
+        &self,
+        spheres: &[WorldSphere],
+        groups: &[SphereGroup<'_>],
+        ignore: &[ObjectId],
+    ) -> bool {
+        let Some(reach) = self.robot_box(spheres) else {
+            return false;
+        };
+        let near: smallvec_like::Slots = self
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.aabb.intersects(&reach) && !ignore.contains(&b.id))
+            .map(|(i, _)| i)
+            .collect();
+        if near.is_empty() {
+            return false;
+        }
+        let grow = self.margin.max(0.0);
+        groups.iter().any(|g| {
+            let limit = g.radius + grow;
+            near.iter().any(|&slot| {
+                self.bodies.get(slot).is_some_and(|b| {
+                    b.aabb.distance_squared_to_point(&g.center) <= limit * limit
+                        && g.members
+                            .iter()
+                            .any(|&i| spheres.get(i as usize).is_some_and(|s| self.touches(b, s)))
+                })
+            })
+        })
+    }
+
     /// Whether `sphere` is within the margin of `body` (its box first, then the exact distance).
     fn touches(&self, body: &Body, sphere: &WorldSphere) -> bool {
         let reach = sphere.radius + self.margin.max(0.0);
@@ -516,6 +553,17 @@ impl CollisionWorld {
             + self.slot_of.capacity() * std::mem::size_of::<Option<u32>>()
             + self.bvh.as_ref().map_or(0, Bvh::heap_memory_size)
     }
+}
+
+/// Spheres (indices into a list) and a ball around them all.
+#[derive(Debug, Clone, Copy)]
+pub struct SphereGroup<'a> {
+    /// Centre of the bounding ball.
+    pub center: Point3<f64>,
+    /// Its radius: no member reaches farther from the centre.
+    pub radius: f64,
+    /// The members' indices.
+    pub members: &'a [u32],
 }
 
 /// A fixed-capacity list of body slots without heap allocation in the hot path.
