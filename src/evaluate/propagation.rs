@@ -250,26 +250,43 @@ impl<'p, 'a> Stepper<'p, 'a> {
             .map_or(1.0, |a| a.cost);
         let sampled = candidates.len();
         let mut priced: Vec<(f64, ValueTable)> = Vec::with_capacity(sampled);
-        for candidate in candidates {
-            let cost = match (term, cost_stream) {
-                (Some((_, args)), Some(id)) => {
-                    let inputs: Option<Vec<Value>> = args
-                        .iter()
-                        .map(|a| match a {
-                            CostArg::Param(i) => action
-                                .args
-                                .get(*i)
-                                .and_then(|n| self.value_of(n, h, &candidate)),
-                            CostArg::Object(o) => self.value_of(o, h, &candidate),
-                        })
-                        .collect();
-                    inputs.and_then(|i| self.problem.streams.cost(id, &i, &ctx).ok())
+        match (term, cost_stream) {
+            (Some((_, args)), Some(id)) => {
+                // Every candidate's cost in one batch: a visibility cost renders all the
+                // viewpoints of one hypothesis together.
+                let inputs: Vec<Option<Vec<Value>>> = candidates
+                    .iter()
+                    .map(|candidate| {
+                        args.iter()
+                            .map(|a| match a {
+                                CostArg::Param(i) => action
+                                    .args
+                                    .get(*i)
+                                    .and_then(|n| self.value_of(n, h, candidate)),
+                                CostArg::Object(o) => self.value_of(o, h, candidate),
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let tuples: Vec<Vec<Value>> = inputs.iter().flatten().cloned().collect();
+                let mut costs = self
+                    .problem
+                    .streams
+                    .call_batch(id, &tuples, &ctx, 1)
+                    .into_iter()
+                    .map(|r| {
+                        r.ok()
+                            .and_then(|outputs| outputs.first().and_then(|o| o.cost))
+                    });
+                for (candidate, input) in candidates.into_iter().zip(&inputs) {
+                    if input.is_some()
+                        && let Some(c) = costs.next().flatten()
+                    {
+                        priced.push((c, candidate));
+                    }
                 }
-                _ => Some(constant),
-            };
-            if let Some(c) = cost {
-                priced.push((c, candidate));
             }
+            _ => priced.extend(candidates.into_iter().map(|c| (constant, c))),
         }
         // A stable sort keeps the streams' own best-first order among equal costs.
         priced.sort_by(|a, b| a.0.total_cmp(&b.0));
