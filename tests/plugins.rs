@@ -38,6 +38,7 @@ const CRATES: &[&str] = &[
     "wrong-abi",
     "short-descriptor",
     "future-abi",
+    "old-abi",
     "no-entry",
 ];
 
@@ -280,7 +281,7 @@ fn libraries_that_are_not_plugins_are_refused_naming_the_file() {
         refusal(&library("no-entry"), "x").to_string(),
         expect(
             &library("no-entry"),
-            "the library exports no `imagine_tamp_plugin_v1`; it is not an imagine-tamp \
+            "the library exports no `imagine_tamp_plugin_v2`; it is not an imagine-tamp \
              plugin (plugins define it with `imagine_tamp_plugin_sdk::export_plugin!`)"
         )
     );
@@ -288,17 +289,28 @@ fn libraries_that_are_not_plugins_are_refused_naming_the_file() {
         refusal(&library("future-abi"), "x").to_string(),
         expect(
             &library("future-abi"),
-            "the library exports no `imagine_tamp_plugin_v1`; it exports \
-             `imagine_tamp_plugin_v2`, so it was built for plugin ABI version 2 while this \
-             imagine-tamp speaks version 1"
+            "the library exports no `imagine_tamp_plugin_v2`; it exports \
+             `imagine_tamp_plugin_v3`, so it was built for plugin ABI version 3 while this \
+             imagine-tamp speaks version 2"
+        )
+    );
+    // A library built with the SDK of ABI version 1 is told to rebuild.
+    assert_eq!(
+        refusal(&library("old-abi"), "x").to_string(),
+        expect(
+            &library("old-abi"),
+            "the library exports no `imagine_tamp_plugin_v2`; it exports \
+             `imagine_tamp_plugin_v1`, so it was built for plugin ABI version 1, older than \
+             the version 2 this imagine-tamp speaks: rebuild it against the current \
+             imagine-tamp-plugin-sdk (or imagine_tamp_plugin.h)"
         )
     );
     assert_eq!(
         refusal(&library("wrong-abi"), "x").to_string(),
         expect(
             &library("wrong-abi"),
-            "ABI version mismatch: the library was built for plugin ABI version 2, this \
-             imagine-tamp speaks version 1; rebuild it against the matching \
+            "ABI version mismatch: the library was built for plugin ABI version 3, this \
+             imagine-tamp speaks version 2; rebuild it against the matching \
              imagine-tamp-plugin-sdk or header"
         )
     );
@@ -308,7 +320,7 @@ fn libraries_that_are_not_plugins_are_refused_naming_the_file() {
             &library("short-descriptor"),
             &format!(
                 "struct_size mismatch: the descriptor says it is 16 bytes but plugin ABI \
-                 version 1 needs at least {}; the library was built with a broken or foreign \
+                 version 2 needs at least {}; the library was built with a broken or foreign \
                  header",
                 std::mem::size_of::<ImtPluginDescriptor>()
             )

@@ -1,9 +1,9 @@
 /*
- * imagine_tamp_plugin.h — the C ABI of imagine-tamp stream plugins, version 1.
+ * imagine_tamp_plugin.h — the C ABI of imagine-tamp stream plugins, version 2.
  *
  * A plugin is a shared library exporting one function,
  *
- *     const ImtPluginDescriptor *imagine_tamp_plugin_v1(void);
+ *     const ImtPluginDescriptor *imagine_tamp_plugin_v2(void);
  *
  * returning a descriptor that stays valid until the host calls its destroy_plugin. This file
  * mirrors plugins/sdk/src/abi.rs field for field (a test of the SDK compiles it and compares
@@ -35,8 +35,8 @@
 extern "C" {
 #endif
 
-#define IMT_ABI_VERSION 1u
-#define IMT_ENTRY_SYMBOL "imagine_tamp_plugin_v1"
+#define IMT_ABI_VERSION 2u
+#define IMT_ENTRY_SYMBOL "imagine_tamp_plugin_v2"
 
 typedef int32_t ImtStatus;
 #define IMT_STATUS_OK 0
@@ -133,16 +133,16 @@ typedef struct ImtContext {
 } ImtContext;
 
 /*
- * next: push_value once per output value, set_cost for a cost stream, return IMT_STATUS_OK
- * (a test that holds pushes nothing). evaluate_batch: per input tuple, for each output its
- * push_value calls, optionally set_cost, then end_output; then end_tuple with the tuple's
- * status and message.
+ * next: push_output at most once (a test that holds may push an empty output or nothing),
+ * then return IMT_STATUS_OK. evaluate_batch: per input tuple, push_output once per output,
+ * then end_tuple with the tuple's status and message. push_output takes a whole output: its
+ * values_len values in :outputs order and, when cost is not NULL, its cost (version 1 took
+ * them through push_value, set_cost and end_output).
  */
 typedef struct ImtOutputSink {
     void *host;
-    ImtStatus (*push_value)(void *host, const ImtValue *value);
-    ImtStatus (*set_cost)(void *host, double cost);
-    ImtStatus (*end_output)(void *host);
+    ImtStatus (*push_output)(void *host, const ImtValue *values, size_t values_len,
+                             const double *cost);
     ImtStatus (*end_tuple)(void *host, ImtStatus status, ImtStr message);
 } ImtOutputSink;
 

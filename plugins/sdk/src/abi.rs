@@ -3,7 +3,7 @@
 //! Everything here is `#[repr(C)]` and mirrored one to one by `include/imagine_tamp_plugin.h`
 //! (a test compiles the header and compares every size and offset). The rules:
 //!
-//! - The library exports one function, [`ENTRY_SYMBOL`] (`imagine_tamp_plugin_v1`), taking no
+//! - The library exports one function, [`ENTRY_SYMBOL`] (`imagine_tamp_plugin_v2`), taking no
 //!   arguments and returning a pointer to an [`ImtPluginDescriptor`] that stays valid until the
 //!   host calls its `destroy_plugin`. The major version is part of the symbol's name, so a host
 //!   never calls into a library built for another major version; `abi_version` and
@@ -20,15 +20,21 @@
 //! - No function may unwind into the host: a Rust plugin catches every panic (the SDK's
 //!   entry points do) and reports it as [`STATUS_INTERNAL`].
 //! - Strings are UTF-8 and not NUL-terminated ([`ImtStr`]).
+//!
+//! Version 2 changed only [`ImtOutputSink`]: version 1 wrote an output through three
+//! callbacks (`push_value` per value, `set_cost`, `end_output`), so every output of a batch
+//! crossed the boundary three or more times; now [`ImtOutputSink::push_output`] hands over a
+//! whole output in one call. A version-1 library is refused at load time with a message
+//! asking for a rebuild against the current SDK or header.
 
 use std::ffi::c_void;
 
 /// The major version of this ABI. Any incompatible change increments it and renames
 /// [`ENTRY_SYMBOL`].
-pub const ABI_VERSION: u32 = 1;
+pub const ABI_VERSION: u32 = 2;
 
 /// Name of the function every plugin library exports.
-pub const ENTRY_SYMBOL: &str = "imagine_tamp_plugin_v1";
+pub const ENTRY_SYMBOL: &str = "imagine_tamp_plugin_v2";
 
 /// Prefix of the entry symbol; the major version follows it.
 pub const ENTRY_SYMBOL_PREFIX: &str = "imagine_tamp_plugin_v";
@@ -259,24 +265,25 @@ pub struct ImtContext {
 
 /// Where a plugin writes its outputs: host callbacks that copy what they are given.
 ///
-/// For `next`: `push_value` once per output value (in `:outputs` order), `set_cost` for a
-/// cost stream, then return [`STATUS_OK`]; a test that holds pushes nothing and returns OK.
-/// For `evaluate_batch`: for each input tuple in order, every output as `push_value`… then
-/// optionally `set_cost`, then `end_output`; then `end_tuple` with the tuple's status and
-/// message. A callback returning something other than [`STATUS_OK`] means the host refused
-/// the value; the plugin should stop and return that status. Callbacks may only be called on
-/// the thread that made the call, before it returns.
+/// For `next`: `push_output` at most once (a test that holds may push an empty output or
+/// nothing), then return [`STATUS_OK`]. For `evaluate_batch`: for each input tuple in order,
+/// `push_output` once per output, then `end_tuple` with the tuple's status and message. A
+/// callback returning something other than [`STATUS_OK`] means the host refused what it was
+/// given; the plugin should stop and return that status. Callbacks may only be called on the
+/// thread that made the call, before it returns.
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct ImtOutputSink {
     /// The host's state, passed back to every callback.
     pub host: *mut c_void,
-    /// Appends a value to the current output tuple (copied before returning).
-    pub push_value: unsafe extern "C" fn(host: *mut c_void, value: *const ImtValue) -> Status,
-    /// Sets the current output tuple's cost.
-    pub set_cost: unsafe extern "C" fn(host: *mut c_void, cost: f64) -> Status,
-    /// Closes the current output tuple (batch only).
-    pub end_output: unsafe extern "C" fn(host: *mut c_void) -> Status,
+    /// Appends one whole output to the current input tuple: `values_len` values in
+    /// `:outputs` order and, when `cost` is not null, its cost (all copied before returning).
+    pub push_output: unsafe extern "C" fn(
+        host: *mut c_void,
+        values: *const ImtValue,
+        values_len: usize,
+        cost: *const f64,
+    ) -> Status,
     /// Closes the current input tuple with its status and, unless OK, a message (batch only).
     pub end_tuple:
         unsafe extern "C" fn(host: *mut c_void, status: Status, message: ImtStr) -> Status,

@@ -2,8 +2,6 @@
 //! order, straight to the host's sink as they are produced (or into memory, for a plugin's
 //! own tests).
 
-use std::iter::Peekable;
-
 use crate::abi::{self, ImtOutputSink, ImtStr};
 use crate::export::write_output;
 use crate::stream::{StreamError, StreamOutput};
@@ -39,19 +37,36 @@ enum Target<'a> {
 struct SinkTarget<'a> {
     sink: &'a ImtOutputSink,
     /// Tuples the SDK could not decode, answered at their place in the host's order.
-    refused: Peekable<std::vec::IntoIter<(usize, StreamError)>>,
+    refused: std::vec::IntoIter<(usize, StreamError)>,
+    /// The host's index of the next refused tuple (`usize::MAX` when none is left), so the
+    /// usual case costs one comparison per output.
+    next_refused: usize,
     /// The host's index of the current tuple.
     position: usize,
 }
 
 impl<'a> SinkTarget<'a> {
     /// The sink, once the refused tuples due before the current one are closed.
+    #[inline]
     fn due(&mut self) -> Result<&'a ImtOutputSink, StreamError> {
-        while let Some((_, error)) = self.refused.next_if(|(at, _)| *at == self.position) {
-            self.position += 1;
-            end_tuple(self.sink, Err(error))?;
+        if self.next_refused == self.position {
+            self.close_refused()?;
         }
         Ok(self.sink)
+    }
+
+    /// Closes the refused tuples due at the current position.
+    #[cold]
+    fn close_refused(&mut self) -> Result<(), StreamError> {
+        while self.next_refused == self.position {
+            let Some((_, error)) = self.refused.next() else {
+                break;
+            };
+            self.position += 1;
+            self.next_refused = self.refused.as_slice().first().map_or(usize::MAX, |r| r.0);
+            end_tuple(self.sink, Err(error))?;
+        }
+        Ok(())
     }
 }
 
@@ -75,7 +90,8 @@ impl<'a> BatchOutputs<'a> {
         BatchOutputs {
             target: Target::Sink(SinkTarget {
                 sink,
-                refused: refused.into_iter().peekable(),
+                next_refused: refused.first().map_or(usize::MAX, |r| r.0),
+                refused: refused.into_iter(),
                 position: 0,
             }),
             ended: 0,
@@ -89,7 +105,7 @@ impl<'a> BatchOutputs<'a> {
                 open.push(output);
                 Ok(())
             }
-            Target::Sink(target) => write_closed(target.due()?, &output),
+            Target::Sink(target) => write_output(target.due()?, &output),
         }
     }
 
@@ -142,31 +158,21 @@ impl<'a> BatchOutputs<'a> {
     }
 }
 
-/// Writes `output` to `sink` and closes it.
-pub(crate) fn write_closed(sink: &ImtOutputSink, output: &StreamOutput) -> Result<(), StreamError> {
-    write_output(sink, output)?;
-    // SAFETY: the host's callback, valid for the call.
-    let s = unsafe { (sink.end_output)(sink.host) };
-    if s != abi::STATUS_OK {
-        return Err(StreamError::Internal(format!(
-            "the host refused an output (status {s})"
-        )));
-    }
-    Ok(())
-}
-
 /// Closes the current input tuple on `sink` with the status of `result` and, unless OK, its
 /// message.
 pub(crate) fn end_tuple(
     sink: &ImtOutputSink,
     result: Result<(), StreamError>,
 ) -> Result<(), StreamError> {
-    let (status, message) = match result {
-        Ok(()) => (abi::STATUS_OK, String::new()),
-        Err(e) => (e.status(), e.to_string()),
+    let s = match result {
+        // SAFETY: the host's callback, valid for the call.
+        Ok(()) => unsafe { (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY) },
+        Err(e) => {
+            let message = e.to_string();
+            // SAFETY: as above; `message` outlives the call.
+            unsafe { (sink.end_tuple)(sink.host, e.status(), ImtStr::new(&message)) }
+        }
     };
-    // SAFETY: the host's callback, valid for the call; `message` outlives it.
-    let s = unsafe { (sink.end_tuple)(sink.host, status, ImtStr::new(&message)) };
     if s != abi::STATUS_OK {
         return Err(StreamError::Internal(format!(
             "the host refused a tuple's end (status {s})"

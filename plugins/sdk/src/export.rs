@@ -293,25 +293,21 @@ fn decode_into(raw: &[ImtValue], expected: usize, out: &mut Vec<Value>) -> Resul
     Ok(())
 }
 
+/// Hands `output` (its values and cost) to the host in one `push_output` call.
 pub(crate) fn write_output(sink: &ImtOutputSink, output: &StreamOutput) -> Result<(), StreamError> {
-    for (i, value) in output.values.iter().enumerate() {
-        // SAFETY: the sink's callbacks are the host's, valid for this call; the encoded view
-        // lives for the duration of the callback.
-        let status = value.with_encoded(|raw| unsafe { (sink.push_value)(sink.host, raw) });
-        if status != abi::STATUS_OK {
-            return Err(StreamError::Internal(format!(
-                "the host refused output value {i} (status {status})"
-            )));
-        }
-    }
-    if let Some(cost) = output.cost {
-        // SAFETY: as above.
-        let status = unsafe { (sink.set_cost)(sink.host, cost) };
-        if status != abi::STATUS_OK {
-            return Err(StreamError::Internal(format!(
-                "the host refused the cost {cost} (status {status})"
-            )));
-        }
+    let cost = output
+        .cost
+        .as_ref()
+        .map_or(std::ptr::null(), |c| c as *const f64);
+    let status = Value::with_all_encoded(&output.values, |raw| {
+        // SAFETY: the sink's callback is the host's, valid for this call; the views and the
+        // cost live for the duration of the callback.
+        unsafe { (sink.push_output)(sink.host, raw.as_ptr(), raw.len(), cost) }
+    });
+    if status != abi::STATUS_OK {
+        return Err(StreamError::Internal(format!(
+            "the host refused an output (status {status})"
+        )));
     }
     Ok(())
 }
@@ -461,7 +457,7 @@ unsafe fn answer_one(
 ) -> Result<Status, StreamError> {
     let result = with_input_buffer(|buffer| {
         decode_into(raw, width, buffer)?;
-        let mut emit = |output: StreamOutput| crate::batch::write_closed(sink, &output);
+        let mut emit = |output: StreamOutput| write_output(sink, &output);
         // SAFETY: the host's context is valid for the call.
         unsafe { with_context(ctx, |ctx| stream.call(buffer, ctx, max_outputs, &mut emit)) }
     });
@@ -533,15 +529,16 @@ mod tests {
         ends: Vec<(Status, String)>,
     }
 
-    unsafe extern "C" fn push(host: *mut c_void, value: *const ImtValue) -> Status {
+    unsafe extern "C" fn push(
+        host: *mut c_void,
+        values: *const ImtValue,
+        len: usize,
+        _cost: *const f64,
+    ) -> Status {
         let c = unsafe { &mut *host.cast::<Collected>() };
-        c.values.push(unsafe { Value::decode(&*value) }.unwrap());
-        abi::STATUS_OK
-    }
-    unsafe extern "C" fn cost(_: *mut c_void, _: f64) -> Status {
-        abi::STATUS_OK
-    }
-    unsafe extern "C" fn end_output(_: *mut c_void) -> Status {
+        for value in unsafe { std::slice::from_raw_parts(values, len) } {
+            c.values.push(unsafe { Value::decode(value) }.unwrap());
+        }
         abi::STATUS_OK
     }
     unsafe extern "C" fn end_tuple(host: *mut c_void, status: Status, message: ImtStr) -> Status {
@@ -565,9 +562,7 @@ mod tests {
         let mut collected = Collected::default();
         let sink = ImtOutputSink {
             host: (&mut collected as *mut Collected).cast(),
-            push_value: push,
-            set_cost: cost,
-            end_output,
+            push_output: push,
             end_tuple,
         };
         let input = Value::Number(3.0);
@@ -700,9 +695,7 @@ mod tests {
         let mut collected = Collected::default();
         let sink = ImtOutputSink {
             host: (&mut collected as *mut Collected).cast(),
-            push_value: push,
-            set_cost: cost,
-            end_output,
+            push_output: push,
             end_tuple,
         };
         let numbers = [1.0, 2.0];

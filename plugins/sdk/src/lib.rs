@@ -63,14 +63,14 @@ pub use value::{DecodeError, Grasp, GraspKind, Pose, Trajectory, Value, Viewpoin
 ///
 /// Each `stream` is an expression whose type implements [`Stream`]; it is evaluated once,
 /// when the host loads the library. The macro defines the `extern "C"` entry symbol
-/// `imagine_tamp_plugin_v1` (one per library, so use the macro once), with the crate's
+/// `imagine_tamp_plugin_v2` (one per library, so use the macro once), with the crate's
 /// version from `CARGO_PKG_VERSION` as the plugin's version.
 #[macro_export]
 macro_rules! export_plugin {
     ($name:expr, [$($stream:expr),+ $(,)?] $(,)?) => {
         /// The plugin's entry point, looked up by imagine-tamp when it loads the library.
         #[unsafe(no_mangle)]
-        pub extern "C" fn imagine_tamp_plugin_v1() -> *const $crate::abi::ImtPluginDescriptor {
+        pub extern "C" fn imagine_tamp_plugin_v2() -> *const $crate::abi::ImtPluginDescriptor {
             $crate::export::entry($name, env!("CARGO_PKG_VERSION"), || {
                 ::std::vec![
                     $(::std::boxed::Box::new($stream) as ::std::boxed::Box<dyn $crate::Stream>),+

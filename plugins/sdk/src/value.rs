@@ -348,6 +348,21 @@ impl Value {
         }
     }
 
+    /// Calls `f` with the wire forms of all of `values` at once, as one output crosses the
+    /// ABI. The views borrow `values` (and stack copies), so they are only valid inside `f`.
+    pub fn with_all_encoded<R>(values: &[Value], f: impl FnOnce(&[ImtValue]) -> R) -> R {
+        /// Most views kept on the stack; longer outputs put theirs in a vector.
+        const STACK: usize = 8;
+        let blank = ImtValue::view(0, &[], ImtStr::EMPTY);
+        if values.len() <= STACK {
+            let mut views = [blank; STACK];
+            encode_from(values, &mut views[..values.len()], f)
+        } else {
+            let mut views = vec![blank; values.len()];
+            encode_from(values, &mut views, f)
+        }
+    }
+
     /// Reads a wire value. Numbers are not checked for finiteness here (the host does that
     /// for inputs and outputs alike); shapes and lengths are.
     ///
@@ -483,6 +498,28 @@ pub fn encode_trajectory(t: &Trajectory) -> Vec<f64> {
     data
 }
 
+/// Fills `views` with the wire forms of `values` (as long), each one's temporary kept alive
+/// by nesting the next inside its [`Value::with_encoded`], then calls `f` on all of them.
+fn encode_from<R>(values: &[Value], views: &mut [ImtValue], f: impl FnOnce(&[ImtValue]) -> R) -> R {
+    fn fill<R>(
+        values: &[Value],
+        views: &mut [ImtValue],
+        at: usize,
+        f: impl FnOnce(&[ImtValue]) -> R,
+    ) -> R {
+        match values.get(at) {
+            None => f(views),
+            Some(value) => value.with_encoded(|raw| {
+                if let Some(slot) = views.get_mut(at) {
+                    *slot = *raw;
+                }
+                fill(values, views, at + 1, f)
+            }),
+        }
+    }
+    fill(values, views, 0, f)
+}
+
 /// A grasp's wire data.
 pub fn encode_grasp(g: &Grasp) -> [f64; abi::GRASP_LEN] {
     let p = g.object_from_tcp.to_array();
@@ -531,6 +568,26 @@ mod tests {
         // SAFETY: the view is decoded while `v` is alive.
         v.with_encoded(|raw| unsafe { Value::decode(raw) })
             .unwrap_or_else(|e| panic!("{v:?} did not decode: {e}"))
+    }
+
+    #[test]
+    fn a_whole_output_encodes_at_once_on_the_stack_or_not() {
+        for n in [0, 1, 3, 8, 9, 20] {
+            let values: Vec<Value> = (0..n)
+                .map(|i| match i % 3 {
+                    0 => Value::Number(i as f64),
+                    1 => Value::Pose(Pose::from_translation([i as f64, 0.0, 0.0])),
+                    _ => Value::Symbol(format!("s{i}")),
+                })
+                .collect();
+            // SAFETY: the views are decoded inside the closure, while they are valid.
+            let back: Vec<Value> = Value::with_all_encoded(&values, |raw| {
+                raw.iter()
+                    .map(|r| unsafe { Value::decode(r) }.unwrap())
+                    .collect()
+            });
+            assert_eq!(back, values, "{n} values");
+        }
     }
 
     #[test]

@@ -67,9 +67,7 @@ fn rust_layouts() -> Vec<Layout> {
         },
         ImtOutputSink {
             host,
-            push_value,
-            set_cost,
-            end_output,
+            push_output,
             end_tuple
         },
         ImtStreamInfo {

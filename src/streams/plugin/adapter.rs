@@ -135,7 +135,7 @@ impl PluginStream {
         }
         if self.info.kind == StreamKind::Cost && output.cost.is_none() {
             return Err(CallFailure::Malformed(
-                "a cost stream's output has no cost (set_cost was not called)".into(),
+                "a cost stream's output has no cost (push_output was given none)".into(),
             ));
         }
         Ok(())

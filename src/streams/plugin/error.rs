@@ -80,12 +80,16 @@ pub enum PluginLoadError {
 }
 
 fn other_version_hint(found: Option<u32>) -> String {
+    use imagine_tamp_plugin_sdk::abi::{ABI_VERSION, ENTRY_SYMBOL_PREFIX};
     match found {
+        Some(v) if v < ABI_VERSION => format!(
+            "; it exports `{ENTRY_SYMBOL_PREFIX}{v}`, so it was built for plugin ABI version \
+             {v}, older than the version {ABI_VERSION} this imagine-tamp speaks: rebuild it \
+             against the current imagine-tamp-plugin-sdk (or imagine_tamp_plugin.h)"
+        ),
         Some(v) => format!(
-            "; it exports `{}{v}`, so it was built for plugin ABI version {v} while this \
-             imagine-tamp speaks version {}",
-            imagine_tamp_plugin_sdk::abi::ENTRY_SYMBOL_PREFIX,
-            imagine_tamp_plugin_sdk::abi::ABI_VERSION
+            "; it exports `{ENTRY_SYMBOL_PREFIX}{v}`, so it was built for plugin ABI version \
+             {v} while this imagine-tamp speaks version {ABI_VERSION}"
         ),
         None => "; it is not an imagine-tamp plugin (plugins define it with \
                  `imagine_tamp_plugin_sdk::export_plugin!`)"

@@ -3,7 +3,7 @@
 //! `name = { plugin = "path/to/lib.so", stream = "…" }`.
 //!
 //! - [`PluginLibrary`]: loads a library with libloading, looks up the versioned entry symbol
-//!   (`imagine_tamp_plugin_v1`) and checks the descriptor's `abi_version` and `struct_size`
+//!   (`imagine_tamp_plugin_v2`) and checks the descriptor's `abi_version` and `struct_size`
 //!   before reading anything else.
 //! - [`PluginStream`]: one of its streams as a host [`crate::streams::Stream`], converting
 //!   values both ways ([`codec`], [`context_view`]): inputs go out as views (borrowing the

@@ -30,11 +30,9 @@ pub enum TupleOutcome {
 /// Collects what a plugin writes during one `next` or `evaluate_batch` call.
 #[derive(Debug, Default)]
 pub struct OutputCollector {
-    /// Values of the open output.
-    open: Vec<Value>,
-    /// The open output's cost.
-    cost: Option<f64>,
-    /// Closed outputs of the open tuple (batch).
+    /// The output a `next` call wrote.
+    single: Option<StreamOutput>,
+    /// Outputs of the open tuple (batch).
     outputs: Vec<StreamOutput>,
     /// The closed tuple of a one-tuple batch: apart, so a single call allocates no list.
     first: Option<TupleOutcome>,
@@ -47,7 +45,7 @@ pub struct OutputCollector {
     /// The first problem with the open tuple (batch) or output (`next`).
     error: Option<String>,
     max_outputs: usize,
-    /// Values per output, the size of each output's vector.
+    /// Values per output, as the stream declares.
     width: usize,
     batch: bool,
 }
@@ -83,9 +81,7 @@ impl OutputCollector {
     pub fn sink(&mut self) -> ImtOutputSink {
         ImtOutputSink {
             host: (self as *mut OutputCollector).cast(),
-            push_value,
-            set_cost,
-            end_output,
+            push_output,
             end_tuple,
         }
     }
@@ -100,15 +96,13 @@ impl OutputCollector {
         self.error.as_deref()
     }
 
-    /// After `next` returned OK: the output it wrote, or why it is refused.
+    /// After `next` returned OK: the output it wrote (empty if it wrote none: a test that
+    /// holds), or why it is refused.
     pub fn take_output(&mut self) -> Result<StreamOutput, String> {
         if let Some(e) = self.error.take() {
             return Err(e);
         }
-        Ok(StreamOutput {
-            values: std::mem::take(&mut self.open),
-            cost: self.cost.take(),
-        })
+        Ok(self.single.take().unwrap_or_default())
     }
 
     /// After `evaluate_batch` returned OK: each tuple's outcome, in order.
@@ -139,62 +133,51 @@ impl OutputCollector {
         }
     }
 
-    fn push(&mut self, raw: &ImtValue) -> Status {
+    fn push_output(&mut self, raw: &[ImtValue], cost: Option<f64>) -> Status {
+        let again = self.wrote_something;
         self.wrote_something = true;
         if self.error.is_some() {
-            // The output is refused already; what follows is not kept.
+            // The tuple (or the `next` output) is refused already; what follows is not kept.
             return self.refuse(String::new());
         }
-        // SAFETY: the plugin's value is valid for the duration of this callback.
-        match unsafe { codec::decode(raw) } {
-            Ok(value) => {
-                if self.open.capacity() == 0 {
-                    // Allocated at its final size at once: growing an empty vector takes
-                    // the slow path.
-                    self.open = Vec::with_capacity(self.width.max(1));
-                }
-                self.open.push(value);
-                abi::STATUS_OK
-            }
-            Err(reason) => {
-                let index = self.open.len();
-                self.refuse(format!("output value {index}: {reason}"))
+        if !self.batch && again {
+            return self.refuse("next wrote more than one output".into());
+        }
+        if self.batch && self.outputs.len() == self.max_outputs {
+            return self.refuse(format!(
+                "gave more than the {} outputs asked for",
+                self.max_outputs
+            ));
+        }
+        if raw.len() != self.width {
+            // Checked before anything is read, so a garbage length allocates nothing.
+            return self.refuse(format!(
+                "{} values where the stream has {} outputs",
+                raw.len(),
+                self.width
+            ));
+        }
+        if let Some(c) = cost.filter(|c| !c.is_finite() || *c < 0.0) {
+            return self.refuse(format!("cost {c} is not a finite non-negative number"));
+        }
+        let mut values = Vec::with_capacity(raw.len());
+        for (index, raw) in raw.iter().enumerate() {
+            // SAFETY: the plugin's values are valid for the duration of this callback.
+            match unsafe { codec::decode(raw) } {
+                Ok(value) => values.push(value),
+                Err(reason) => return self.refuse(format!("output value {index}: {reason}")),
             }
         }
-    }
-
-    fn set_cost(&mut self, cost: f64) -> Status {
-        self.wrote_something = true;
-        if !cost.is_finite() || cost < 0.0 {
-            return self.refuse(format!("cost {cost} is not a finite non-negative number"));
-        }
-        self.cost = Some(cost);
-        abi::STATUS_OK
-    }
-
-    fn end_output(&mut self) -> Status {
+        let output = StreamOutput { values, cost };
         if !self.batch {
+            self.single = Some(output);
             return abi::STATUS_OK;
         }
-        if self.error.is_none() {
-            if self.outputs.len() == self.max_outputs {
-                self.error = Some(format!(
-                    "gave more than the {} outputs asked for",
-                    self.max_outputs
-                ));
-            } else {
-                if self.outputs.capacity() == 0 {
-                    // A function, test or cost gives one output; a sampler grows as it goes.
-                    self.outputs = Vec::with_capacity(self.max_outputs.clamp(1, 8));
-                }
-                self.outputs.push(StreamOutput {
-                    values: std::mem::take(&mut self.open),
-                    cost: self.cost.take(),
-                });
-            }
+        if self.outputs.capacity() == 0 {
+            // A function, test or cost gives one output; a sampler grows as it goes.
+            self.outputs = Vec::with_capacity(self.max_outputs.clamp(1, 8));
         }
-        self.open.clear();
-        self.cost = None;
+        self.outputs.push(output);
         abi::STATUS_OK
     }
 
@@ -202,10 +185,6 @@ impl OutputCollector {
         if !self.batch {
             return abi::STATUS_OK;
         }
-        let leftover = !self.open.is_empty() || self.cost.is_some();
-        // Values written without closing their output belong to no output.
-        self.open.clear();
-        self.cost = None;
         let end = match self.error.take() {
             Some(e) => TupleOutcome::Malformed(e),
             None if status != abi::STATUS_OK => {
@@ -213,9 +192,6 @@ impl OutputCollector {
                 let bytes = unsafe { message.as_bytes() };
                 TupleOutcome::Status(status, String::from_utf8_lossy(bytes).into_owned())
             }
-            None if leftover => TupleOutcome::Malformed(
-                "wrote output values without closing the output (end_output)".into(),
-            ),
             None => TupleOutcome::Outputs(std::mem::take(&mut self.outputs)),
         };
         // A refused tuple's outputs are not kept.
@@ -239,22 +215,30 @@ fn callback(host: *mut c_void, f: impl FnOnce(&mut OutputCollector) -> Status) -
     catch_unwind(AssertUnwindSafe(|| f(collector))).unwrap_or(abi::STATUS_INTERNAL)
 }
 
-unsafe extern "C" fn push_value(host: *mut c_void, value: *const ImtValue) -> Status {
+unsafe extern "C" fn push_output(
+    host: *mut c_void,
+    values: *const ImtValue,
+    values_len: usize,
+    cost: *const f64,
+) -> Status {
     callback(host, |c| {
-        // SAFETY: the plugin passes a valid value or null.
-        match unsafe { value.as_ref() } {
-            Some(raw) => c.push(raw),
-            None => c.refuse("push_value was given a null value".into()),
-        }
+        let raw: &[ImtValue] = if values_len == 0 {
+            &[]
+        } else if values.is_null() {
+            return c.refuse(format!(
+                "push_output was given {values_len} values at a null pointer"
+            ));
+        } else if values_len > isize::MAX as usize / std::mem::size_of::<ImtValue>() {
+            return c.refuse(format!("push_output was given {values_len} values"));
+        } else {
+            // SAFETY: the plugin passes `values_len` values valid for the callback; the
+            // length fits a slice (checked above).
+            unsafe { std::slice::from_raw_parts(values, values_len) }
+        };
+        // SAFETY: the plugin passes a valid number or null.
+        let cost = unsafe { cost.as_ref() }.copied();
+        c.push_output(raw, cost)
     })
-}
-
-unsafe extern "C" fn set_cost(host: *mut c_void, cost: f64) -> Status {
-    callback(host, |c| c.set_cost(cost))
-}
-
-unsafe extern "C" fn end_output(host: *mut c_void) -> Status {
-    callback(host, OutputCollector::end_output)
 }
 
 unsafe extern "C" fn end_tuple(host: *mut c_void, status: Status, message: ImtStr) -> Status {
@@ -275,22 +259,78 @@ mod tests {
         }
     }
 
+    /// `push_output` of `values`, with `cost` if any.
+    ///
+    /// # Safety
+    /// `sink` must be live.
+    unsafe fn push(sink: &ImtOutputSink, values: &[ImtValue], cost: Option<f64>) -> Status {
+        let cost = cost.as_ref().map_or(std::ptr::null(), |c| c as *const f64);
+        // SAFETY: per the contract; the values and the cost outlive the call.
+        unsafe { (sink.push_output)(sink.host, values.as_ptr(), values.len(), cost) }
+    }
+
     #[test]
     fn a_next_call_collects_one_output_and_stops_at_garbage() {
         let mut c = OutputCollector::for_next(1);
         let sink = c.sink();
         // SAFETY: `c` outlives the calls and is not moved meanwhile.
         unsafe {
-            assert_eq!((sink.push_value)(sink.host, &number(&1.5)), abi::STATUS_OK);
+            assert_eq!(push(&sink, &[number(&1.5)], None), abi::STATUS_OK);
+        }
+        assert_eq!(c.take_output(), Ok(StreamOutput::one(Value::Number(1.5))));
+
+        let mut c = OutputCollector::for_next(1);
+        let sink = c.sink();
+        // SAFETY: as above.
+        unsafe {
             assert_eq!(
-                (sink.push_value)(sink.host, &number(&f64::NAN)),
+                push(&sink, &[number(&f64::NAN)], None),
                 abi::STATUS_BAD_INPUT
             );
         }
         assert_eq!(
             c.take_output().unwrap_err(),
-            "output value 1: entry 0 of a number value is NaN, not a finite number"
+            "output value 0: entry 0 of a number value is NaN, not a finite number"
         );
+
+        // A second output, a wrong width, a bad cost and a null pointer are refused too.
+        let refused = |write: &dyn Fn(&ImtOutputSink)| {
+            let mut c = OutputCollector::for_next(1);
+            let sink = c.sink();
+            write(&sink);
+            c.take_output().unwrap_err()
+        };
+        // SAFETY: each collector outlives the calls made on its sink.
+        unsafe {
+            assert_eq!(
+                refused(&|s| {
+                    push(s, &[number(&1.0)], None);
+                    push(s, &[number(&2.0)], None);
+                }),
+                "next wrote more than one output"
+            );
+            assert_eq!(
+                refused(&|s| {
+                    push(s, &[number(&1.0), number(&2.0)], None);
+                }),
+                "2 values where the stream has 1 outputs"
+            );
+            assert_eq!(
+                refused(&|s| {
+                    push(s, &[number(&1.0)], Some(-1.0));
+                }),
+                "cost -1 is not a finite non-negative number"
+            );
+            assert_eq!(
+                refused(&|s| {
+                    (s.push_output)(s.host, std::ptr::null(), 1, std::ptr::null());
+                }),
+                "push_output was given 1 values at a null pointer"
+            );
+        }
+        // A test that holds may write nothing.
+        let mut c = OutputCollector::for_next(0);
+        assert_eq!(c.take_output(), Ok(StreamOutput::default()));
     }
 
     #[test]
@@ -298,23 +338,23 @@ mod tests {
         let mut c = OutputCollector::for_batch(7, 1, 1);
         let sink = c.sink();
         let message = "no grasp fits";
+        let ok = |sink: &ImtOutputSink| {
+            // SAFETY: the collector is live.
+            unsafe { (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY) }
+        };
         // SAFETY: as above.
         unsafe {
-            (sink.push_value)(sink.host, &number(&1.0));
-            (sink.end_output)(sink.host);
-            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+            push(&sink, &[number(&1.0)], None);
+            ok(&sink);
             (sink.end_tuple)(sink.host, abi::STATUS_FAILED, ImtStr::new(message));
-            (sink.push_value)(sink.host, &number(&2.0));
-            (sink.end_output)(sink.host);
-            (sink.push_value)(sink.host, &number(&3.0));
-            (sink.end_output)(sink.host);
-            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+            push(&sink, &[number(&2.0)], None);
+            push(&sink, &[number(&3.0)], None);
+            ok(&sink);
             // What a refused tuple wrote does not leak into the next.
-            (sink.push_value)(sink.host, &number(&4.0));
-            (sink.end_output)(sink.host);
-            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
-            (sink.push_value)(sink.host, &number(&5.0));
-            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+            push(&sink, &[number(&4.0)], None);
+            ok(&sink);
+            push(&sink, &[number(&5.0), number(&6.0)], None);
+            ok(&sink);
             let short_pose = [0.0; 3];
             let pose = ImtValue {
                 kind: abi::VALUE_POSE,
@@ -322,12 +362,10 @@ mod tests {
                 data: short_pose.as_ptr(),
                 ..number(&0.0)
             };
-            (sink.push_value)(sink.host, &pose);
-            (sink.end_output)(sink.host);
-            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
-            (sink.push_value)(sink.host, &number(&7.0));
-            (sink.end_output)(sink.host);
-            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+            push(&sink, &[pose], None);
+            ok(&sink);
+            push(&sink, &[number(&7.0)], Some(0.5));
+            ok(&sink);
         }
         let tuples = c.take_tuples();
         let one = |x: f64| TupleOutcome::Outputs(vec![StreamOutput::one(Value::Number(x))]);
@@ -338,11 +376,12 @@ mod tests {
                 TupleOutcome::Status(abi::STATUS_FAILED, message.into()),
                 TupleOutcome::Malformed("gave more than the 1 outputs asked for".into()),
                 one(4.0),
-                TupleOutcome::Malformed(
-                    "wrote output values without closing the output (end_output)".into()
-                ),
+                TupleOutcome::Malformed("2 values where the stream has 1 outputs".into()),
                 TupleOutcome::Malformed("output value 0: a pose needs 7 numbers, got 3".into()),
-                one(7.0),
+                TupleOutcome::Outputs(vec![StreamOutput {
+                    values: vec![Value::Number(7.0)],
+                    cost: Some(0.5),
+                }]),
             ]
         );
         // Taking the tuples empties the collector.

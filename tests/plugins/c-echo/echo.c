@@ -52,7 +52,7 @@ static ImtStatus next(void *plugin, void *handle, const ImtOutputSink *sink) {
     Instance *instance = handle;
     if (instance->done) return IMT_STATUS_EXHAUSTED;
     instance->done = 1;
-    return sink->push_value(sink->host, &instance->value);
+    return sink->push_output(sink->host, &instance->value, 1, NULL);
 }
 
 static void destroy_instance(void *plugin, void *instance) {
@@ -88,4 +88,4 @@ static const ImtPluginDescriptor descriptor = {
     NULL, /* static descriptor, nothing to free */
 };
 
-const ImtPluginDescriptor *imagine_tamp_plugin_v1(void) { return &descriptor; }
+const ImtPluginDescriptor *imagine_tamp_plugin_v2(void) { return &descriptor; }

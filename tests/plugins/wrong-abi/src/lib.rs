@@ -1,5 +1,5 @@
-//! A library exporting the version-1 entry symbol with a descriptor the host must refuse:
-//! abi_version 2 (struct_size as in version 1).
+//! A library exporting the version-2 entry symbol with a descriptor the host must refuse:
+//! abi_version 3 (struct_size as in version 2).
 
 use imagine_tamp_plugin_sdk::abi::{ImtPluginDescriptor, ImtStr};
 
@@ -11,7 +11,7 @@ unsafe impl Sync for Shared {}
 const NAME: &[u8] = b"wrong-abi";
 
 static DESCRIPTOR: Shared = Shared(ImtPluginDescriptor {
-    abi_version: 2,
+    abi_version: 3,
     struct_size: std::mem::size_of::<ImtPluginDescriptor>() as u32,
     plugin_name: ImtStr {
         ptr: NAME.as_ptr(),
@@ -34,6 +34,6 @@ static DESCRIPTOR: Shared = Shared(ImtPluginDescriptor {
 
 /// The entry point, with the wrong descriptor.
 #[unsafe(no_mangle)]
-pub extern "C" fn imagine_tamp_plugin_v1() -> *const ImtPluginDescriptor {
+pub extern "C" fn imagine_tamp_plugin_v2() -> *const ImtPluginDescriptor {
     &DESCRIPTOR.0
 }
