@@ -353,6 +353,12 @@ impl Value {
     pub fn with_all_encoded<R>(values: &[Value], f: impl FnOnce(&[ImtValue]) -> R) -> R {
         /// Most views kept on the stack; longer outputs put theirs in a vector.
         const STACK: usize = 8;
+        // One value, the usual output, needs no array to gather views in.
+        match values {
+            [] => return f(&[]),
+            [value] => return value.with_encoded(|raw| f(std::slice::from_ref(raw))),
+            _ => {}
+        }
         let blank = ImtValue::view(0, &[], ImtStr::EMPTY);
         if values.len() <= STACK {
             let mut views = [blank; STACK];

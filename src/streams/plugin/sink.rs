@@ -160,24 +160,25 @@ impl OutputCollector {
         if let Some(c) = cost.filter(|c| !c.is_finite() || *c < 0.0) {
             return self.refuse(format!("cost {c} is not a finite non-negative number"));
         }
-        let mut values = Vec::with_capacity(raw.len());
-        for (index, raw) in raw.iter().enumerate() {
-            // SAFETY: the plugin's values are valid for the duration of this callback.
-            match unsafe { codec::decode(raw) } {
-                Ok(value) => values.push(value),
-                Err(reason) => return self.refuse(format!("output value {index}: {reason}")),
-            }
-        }
+        let values = match decode_all(raw) {
+            Ok(values) => values,
+            Err(reason) => return self.refuse(reason),
+        };
         let output = StreamOutput { values, cost };
         if !self.batch {
             self.single = Some(output);
-            return abi::STATUS_OK;
-        }
-        if self.outputs.capacity() == 0 {
+        } else if self.outputs.capacity() == 0 {
             // A function, test or cost gives one output; a sampler grows as it goes.
-            self.outputs = Vec::with_capacity(self.max_outputs.clamp(1, 8));
+            self.outputs = if self.max_outputs == 1 {
+                vec![output]
+            } else {
+                let mut outputs = Vec::with_capacity(self.max_outputs.clamp(1, 8));
+                outputs.push(output);
+                outputs
+            };
+        } else {
+            self.outputs.push(output);
         }
-        self.outputs.push(output);
         abi::STATUS_OK
     }
 
@@ -203,6 +204,19 @@ impl OutputCollector {
         }
         abi::STATUS_OK
     }
+}
+
+/// The host values of an output's wire values, or why one is refused.
+fn decode_all(raw: &[ImtValue]) -> Result<Vec<Value>, String> {
+    let decode = |(index, raw): (usize, &ImtValue)| {
+        // SAFETY: the plugin's values are valid for the duration of the callback.
+        unsafe { codec::decode(raw) }.map_err(|reason| format!("output value {index}: {reason}"))
+    };
+    if let [one] = raw {
+        // A one-value output, the usual case, allocated at its fixed size directly.
+        return decode((0, one)).map(|value| vec![value]);
+    }
+    raw.iter().enumerate().map(decode).collect()
 }
 
 /// Runs a callback body, never letting a host panic unwind into the plugin.
