@@ -99,6 +99,9 @@ impl<'a> BatchOutputs<'a> {
     }
 
     /// Adds `output` to the current tuple.
+    // Inlined into the plugin's own crate, where the default `Stream::evaluate_batch` is
+    // compiled: it runs once per output of a batch.
+    #[inline]
     pub fn output(&mut self, output: StreamOutput) -> Result<(), StreamError> {
         match &mut self.target {
             Target::Memory { open, .. } => {
@@ -110,6 +113,7 @@ impl<'a> BatchOutputs<'a> {
     }
 
     /// Closes the current tuple: `Ok` keeps its outputs, an error replaces them.
+    #[inline]
     pub fn end_tuple(&mut self, result: Result<(), StreamError>) -> Result<(), StreamError> {
         self.ended += 1;
         match &mut self.target {
@@ -160,6 +164,7 @@ impl<'a> BatchOutputs<'a> {
 
 /// Closes the current input tuple on `sink` with the status of `result` and, unless OK, its
 /// message.
+#[inline]
 pub(crate) fn end_tuple(
     sink: &ImtOutputSink,
     result: Result<(), StreamError>,

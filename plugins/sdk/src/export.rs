@@ -294,6 +294,7 @@ fn decode_into(raw: &[ImtValue], expected: usize, out: &mut Vec<Value>) -> Resul
 }
 
 /// Hands `output` (its values and cost) to the host in one `push_output` call.
+#[inline]
 pub(crate) fn write_output(sink: &ImtOutputSink, output: &StreamOutput) -> Result<(), StreamError> {
     let cost = output
         .cost

@@ -213,7 +213,15 @@ fn decode_all(raw: &[ImtValue]) -> Result<Vec<Value>, String> {
         unsafe { codec::decode(raw) }.map_err(|reason| format!("output value {index}: {reason}"))
     };
     if let [one] = raw {
-        // A one-value output, the usual case, allocated at its fixed size directly.
+        // A one-value output, the usual case, allocated at its fixed size directly; a finite
+        // number without the general decoder's call.
+        if one.kind == abi::VALUE_NUMBER && one.len == 1 && !one.data.is_null() {
+            // SAFETY: the plugin's value points to one readable number for the callback.
+            let x = unsafe { *one.data };
+            if x.is_finite() {
+                return Ok(vec![Value::Number(x)]);
+            }
+        }
         return decode((0, one)).map(|value| vec![value]);
     }
     raw.iter().enumerate().map(decode).collect()
