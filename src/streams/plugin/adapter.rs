@@ -16,7 +16,7 @@ use super::codec::{self, WireValues};
 use super::context_view::WireContext;
 use super::error::PluginLoadError;
 use super::library::{PluginLibrary, PluginStreamInfo};
-use super::sink::{OutputCollector, TupleOutcome};
+use super::sink::{NO_COST, OutputCollector, TupleOutcome};
 use super::timeout::CallLimiter;
 
 /// One stream of a loaded plugin, bound to a declared name.
@@ -134,9 +134,7 @@ impl PluginStream {
             )));
         }
         if self.info.kind == StreamKind::Cost && output.cost.is_none() {
-            return Err(CallFailure::Malformed(
-                "a cost stream's output has no cost (push_output was given none)".into(),
-            ));
+            return Err(CallFailure::Malformed(NO_COST.into()));
         }
         Ok(())
     }
@@ -202,7 +200,8 @@ impl PluginStream {
     ) -> Result<R, CallFailure> {
         let index = self.info.index;
         let mut collector =
-            OutputCollector::for_batch(tuples, max_outputs, self.info.arity.outputs);
+            OutputCollector::for_batch(tuples, max_outputs, self.info.arity.outputs)
+                .of_kind(self.info.kind);
         let ended = |collector: &OutputCollector| {
             let ended = collector.tuples_ended();
             if ended == tuples {
@@ -279,27 +278,16 @@ impl PluginStream {
         }
     }
 
+    /// A tuple's result; its outputs were checked against the declaration as they arrived
+    /// (width, count, cost: [`OutputCollector::of_kind`]).
     fn tuple_result(&self, outcome: TupleOutcome) -> Result<Vec<StreamOutput>, StreamError> {
-        let outputs = match outcome {
-            TupleOutcome::Outputs(outputs) => outputs,
+        match outcome {
+            TupleOutcome::Outputs(outputs) => Ok(outputs),
             TupleOutcome::Status(status, message) => {
-                return Err(self.error(CallFailure::Status(status, message)));
+                Err(self.error(CallFailure::Status(status, message)))
             }
-            TupleOutcome::Malformed(reason) => {
-                return Err(self.error(CallFailure::Malformed(reason)));
-            }
-        };
-        if self.single_output() && outputs.len() > 1 {
-            return Err(self.error(CallFailure::Malformed(format!(
-                "a {} gave {} outputs for one input tuple",
-                self.info.kind.name(),
-                outputs.len()
-            ))));
+            TupleOutcome::Malformed(reason) => Err(self.error(CallFailure::Malformed(reason))),
         }
-        for output in &outputs {
-            self.check_shape(output).map_err(|f| self.error(f))?;
-        }
-        Ok(outputs)
     }
 }
 
@@ -383,7 +371,8 @@ impl StreamInstance for PluginInstance<'_> {
         let stream = self.stream;
         let index = (stream.info.index, stream.info.arity.outputs);
         let single = stream.single_output();
-        let collector = OutputCollector::for_next(stream.info.arity.outputs);
+        let collector =
+            OutputCollector::for_next(stream.info.arity.outputs).of_kind(stream.info.kind);
         let Step {
             handle,
             result,

@@ -12,11 +12,13 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use imagine_tamp_plugin_sdk::abi::{self, ImtOutputSink, ImtStr, ImtValue, Status};
 
+use super::super::kind::StreamKind;
 use super::super::output::StreamOutput;
 use super::super::value::Value;
 use super::codec;
 
-/// How one input tuple of a batch ended, as the plugin reported it.
+/// How one input tuple of a batch ended, as the plugin reported it. Outputs are checked
+/// against the stream's declaration as they arrive (see [`OutputCollector::of_kind`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum TupleOutcome {
     /// The outputs.
@@ -48,6 +50,13 @@ pub struct OutputCollector {
     /// Values per output, as the stream declares.
     width: usize,
     batch: bool,
+    /// The stream's kind when it gives one output per tuple (not a sampler): a batch tuple
+    /// with more is refused.
+    one_per_tuple: Option<StreamKind>,
+    /// Outputs of the open tuple past the first of a single-output stream (batch).
+    surplus: usize,
+    /// Whether each output must carry a cost (a cost stream).
+    needs_cost: bool,
 }
 
 impl OutputCollector {
@@ -70,6 +79,15 @@ impl OutputCollector {
             rest: Vec::with_capacity(if tuples > 1 { tuples } else { 0 }),
             ..OutputCollector::default()
         }
+    }
+
+    /// Checks each output against what a stream of `kind` gives as it arrives, so the
+    /// outcomes need no second pass: one output per tuple unless a sampler, a cost with each
+    /// output of a cost stream.
+    pub fn of_kind(mut self, kind: StreamKind) -> OutputCollector {
+        self.one_per_tuple = (kind != StreamKind::Sampler).then_some(kind);
+        self.needs_cost = kind == StreamKind::Cost;
+        self
     }
 
     /// How many input tuples the plugin has closed.
@@ -164,7 +182,15 @@ impl OutputCollector {
             Ok(values) => values,
             Err(reason) => return self.refuse(reason),
         };
+        if self.needs_cost && cost.is_none() {
+            return self.refuse(NO_COST.into());
+        }
         let output = StreamOutput { values, cost };
+        if self.batch && self.one_per_tuple.is_some() && !self.outputs.is_empty() {
+            // Counted for the message at the tuple's end; the tuple is refused then.
+            self.surplus += 1;
+            return abi::STATUS_OK;
+        }
         if !self.batch {
             self.single = Some(output);
         } else if self.outputs.capacity() == 0 {
@@ -186,14 +212,20 @@ impl OutputCollector {
         if !self.batch {
             return abi::STATUS_OK;
         }
-        let end = match self.error.take() {
-            Some(e) => TupleOutcome::Malformed(e),
-            None if status != abi::STATUS_OK => {
+        let surplus = std::mem::take(&mut self.surplus);
+        let end = match (self.error.take(), self.one_per_tuple) {
+            (Some(e), _) => TupleOutcome::Malformed(e),
+            (None, _) if status != abi::STATUS_OK => {
                 // SAFETY: the plugin's message is valid for the duration of this callback.
                 let bytes = unsafe { message.as_bytes() };
                 TupleOutcome::Status(status, String::from_utf8_lossy(bytes).into_owned())
             }
-            None => TupleOutcome::Outputs(std::mem::take(&mut self.outputs)),
+            (None, Some(kind)) if surplus > 0 => TupleOutcome::Malformed(format!(
+                "a {} gave {} outputs for one input tuple",
+                kind.name(),
+                self.outputs.len() + surplus
+            )),
+            (None, _) => TupleOutcome::Outputs(std::mem::take(&mut self.outputs)),
         };
         // A refused tuple's outputs are not kept.
         self.outputs.clear();
@@ -205,6 +237,9 @@ impl OutputCollector {
         abi::STATUS_OK
     }
 }
+
+/// Why a cost stream's output without a cost is refused.
+pub const NO_COST: &str = "a cost stream's output has no cost (push_output was given none)";
 
 /// The host values of an output's wire values, or why one is refused.
 fn decode_all(raw: &[ImtValue]) -> Result<Vec<Value>, String> {
@@ -408,5 +443,63 @@ mod tests {
         );
         // Taking the tuples empties the collector.
         assert_eq!(c.take_tuples(), vec![]);
+    }
+
+    #[test]
+    fn a_batch_checks_outputs_against_the_kind() {
+        // A function asked for up to 4 outputs still gives one per tuple.
+        let mut c = OutputCollector::for_batch(2, 4, 1).of_kind(StreamKind::Function);
+        let sink = c.sink();
+        // SAFETY: `c` outlives the calls and is not moved meanwhile.
+        unsafe {
+            push(&sink, &[number(&1.0)], None);
+            push(&sink, &[number(&2.0)], None);
+            push(&sink, &[number(&3.0)], None);
+            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+            push(&sink, &[number(&4.0)], None);
+            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+        }
+        assert_eq!(
+            c.take_tuples(),
+            vec![
+                TupleOutcome::Malformed("a function gave 3 outputs for one input tuple".into()),
+                TupleOutcome::Outputs(vec![StreamOutput::one(Value::Number(4.0))]),
+            ]
+        );
+
+        // A cost stream's output needs its cost.
+        let mut c = OutputCollector::for_batch(2, 1, 0).of_kind(StreamKind::Cost);
+        let sink = c.sink();
+        // SAFETY: as above.
+        unsafe {
+            push(&sink, &[], None);
+            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+            push(&sink, &[], Some(2.0));
+            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+        }
+        assert_eq!(
+            c.take_tuples(),
+            vec![
+                TupleOutcome::Malformed(NO_COST.into()),
+                TupleOutcome::Outputs(vec![StreamOutput::cost(2.0)]),
+            ]
+        );
+
+        // A sampler may give several.
+        let mut c = OutputCollector::for_batch(1, 4, 1).of_kind(StreamKind::Sampler);
+        let sink = c.sink();
+        // SAFETY: as above.
+        unsafe {
+            push(&sink, &[number(&1.0)], None);
+            push(&sink, &[number(&2.0)], None);
+            (sink.end_tuple)(sink.host, abi::STATUS_OK, ImtStr::EMPTY);
+        }
+        assert_eq!(
+            c.take_first(),
+            Some(TupleOutcome::Outputs(vec![
+                StreamOutput::one(Value::Number(1.0)),
+                StreamOutput::one(Value::Number(2.0)),
+            ]))
+        );
     }
 }
