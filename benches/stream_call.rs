@@ -7,6 +7,8 @@
 //!   tuple), which crosses the ABI once.
 //! - `direct` runs plugin calls on the caller's thread (no time limit); `time-limited` is the
 //!   default, which hands each call to a worker thread so a hang can be abandoned.
+//! - `plugin-direct-call` is `direct` on `echo-call`, the same stream answering in
+//!   `Stream::call` instead of through a boxed instance (what the SDK suggests for functions).
 //!
 //! The plugin is built in release mode with cargo into `target/plugin-bench` on first run.
 
@@ -83,23 +85,24 @@ fn sets() -> Vec<(&'static str, StreamSet)> {
         Arc::new(builtin_echo()),
     );
     out.push(("builtin", builtin));
-    for (label, timeout) in [
-        ("plugin-direct", None),
-        ("plugin-time-limited", Some(Duration::from_secs(10))),
+    for (label, name, timeout) in [
+        ("plugin-direct", "echo", None),
+        ("plugin-direct-call", "echo-call", None),
+        ("plugin-time-limited", "echo", Some(Duration::from_secs(10))),
     ] {
         let resolver = PluginResolver::new(PluginOptions {
             timeout,
             ..PluginOptions::default()
         });
         let stream = resolver
-            .plugin_stream("echo", &library, "echo")
+            .plugin_stream("echo", &library, name)
             .unwrap_or_else(|e| panic!("{e}"));
         let mut set = StreamSet::default();
         set.push(
             declaration.clone(),
             Binding::Plugin {
                 library: library.clone(),
-                stream: "echo".into(),
+                stream: name.into(),
             },
             Arc::new(stream),
         );

@@ -330,7 +330,7 @@ fn libraries_that_are_not_plugins_are_refused_naming_the_file() {
         refusal(&library("trivial"), "x").to_string(),
         expect(
             &library("trivial"),
-            "exports no stream `x` (it exports: echo)"
+            "exports no stream `x` (it exports: echo, echo-call)"
         )
     );
 }
@@ -407,6 +407,8 @@ fn misbehaving_set(resolver: &PluginResolver) -> StreamSet {
         .collect();
     bindings.push(("negative-cost", plugin(&broken, "negative-cost")));
     bindings.push(("echo", plugin(&library("trivial"), "echo")));
+    decls.push_str(&function_decl("echo-call"));
+    bindings.push(("echo-call", plugin(&library("trivial"), "echo-call")));
     bind(&decls, &bindings, resolver).unwrap()
 }
 
@@ -630,6 +632,13 @@ fn without_a_time_limit_calls_run_on_the_callers_thread_with_the_same_errors() {
             Ok(vec![StreamOutput::one(Value::Conf(vec![0.5, 0.25]))]),
         ]
     );
+    // A stream that answers in `Stream::call` gives the same, one call or a batch.
+    let id = set.id("echo-call").unwrap();
+    assert_eq!(
+        set.call(id, &input, &ctx, 3),
+        Ok(vec![StreamOutput::one(Value::Number(1.5))])
+    );
+    assert_eq!(set.call_batch(id, &tuples, &ctx, 2), echoed);
     // A tuple of the wrong width is answered alone; the others still cross together.
     let mixed = vec![vec![Value::Number(1.0)], vec![], vec![Value::Number(2.0)]];
     assert_eq!(
