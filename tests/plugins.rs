@@ -38,6 +38,7 @@ const CRATES: &[&str] = &[
     "wrong-abi",
     "short-descriptor",
     "future-abi",
+    "old-abi",
     "no-entry",
 ];
 
@@ -280,7 +281,7 @@ fn libraries_that_are_not_plugins_are_refused_naming_the_file() {
         refusal(&library("no-entry"), "x").to_string(),
         expect(
             &library("no-entry"),
-            "the library exports no `imagine_tamp_plugin_v1`; it is not an imagine-tamp \
+            "the library exports no `imagine_tamp_plugin_v2`; it is not an imagine-tamp \
              plugin (plugins define it with `imagine_tamp_plugin_sdk::export_plugin!`)"
         )
     );
@@ -288,17 +289,28 @@ fn libraries_that_are_not_plugins_are_refused_naming_the_file() {
         refusal(&library("future-abi"), "x").to_string(),
         expect(
             &library("future-abi"),
-            "the library exports no `imagine_tamp_plugin_v1`; it exports \
-             `imagine_tamp_plugin_v2`, so it was built for plugin ABI version 2 while this \
-             imagine-tamp speaks version 1"
+            "the library exports no `imagine_tamp_plugin_v2`; it exports \
+             `imagine_tamp_plugin_v3`, so it was built for plugin ABI version 3 while this \
+             imagine-tamp speaks version 2"
+        )
+    );
+    // A library built with the SDK of ABI version 1 is told to rebuild.
+    assert_eq!(
+        refusal(&library("old-abi"), "x").to_string(),
+        expect(
+            &library("old-abi"),
+            "the library exports no `imagine_tamp_plugin_v2`; it exports \
+             `imagine_tamp_plugin_v1`, so it was built for plugin ABI version 1, older than \
+             the version 2 this imagine-tamp speaks: rebuild it against the current \
+             imagine-tamp-plugin-sdk (or imagine_tamp_plugin.h)"
         )
     );
     assert_eq!(
         refusal(&library("wrong-abi"), "x").to_string(),
         expect(
             &library("wrong-abi"),
-            "ABI version mismatch: the library was built for plugin ABI version 2, this \
-             imagine-tamp speaks version 1; rebuild it against the matching \
+            "ABI version mismatch: the library was built for plugin ABI version 3, this \
+             imagine-tamp speaks version 2; rebuild it against the matching \
              imagine-tamp-plugin-sdk or header"
         )
     );
@@ -308,7 +320,7 @@ fn libraries_that_are_not_plugins_are_refused_naming_the_file() {
             &library("short-descriptor"),
             &format!(
                 "struct_size mismatch: the descriptor says it is 16 bytes but plugin ABI \
-                 version 1 needs at least {}; the library was built with a broken or foreign \
+                 version 2 needs at least {}; the library was built with a broken or foreign \
                  header",
                 std::mem::size_of::<ImtPluginDescriptor>()
             )
@@ -318,7 +330,7 @@ fn libraries_that_are_not_plugins_are_refused_naming_the_file() {
         refusal(&library("trivial"), "x").to_string(),
         expect(
             &library("trivial"),
-            "exports no stream `x` (it exports: echo)"
+            "exports no stream `x` (it exports: echo, echo-call)"
         )
     );
 }
@@ -395,6 +407,8 @@ fn misbehaving_set(resolver: &PluginResolver) -> StreamSet {
         .collect();
     bindings.push(("negative-cost", plugin(&broken, "negative-cost")));
     bindings.push(("echo", plugin(&library("trivial"), "echo")));
+    decls.push_str(&function_decl("echo-call"));
+    bindings.push(("echo-call", plugin(&library("trivial"), "echo-call")));
     bind(&decls, &bindings, resolver).unwrap()
 }
 
@@ -618,6 +632,13 @@ fn without_a_time_limit_calls_run_on_the_callers_thread_with_the_same_errors() {
             Ok(vec![StreamOutput::one(Value::Conf(vec![0.5, 0.25]))]),
         ]
     );
+    // A stream that answers in `Stream::call` gives the same, one call or a batch.
+    let id = set.id("echo-call").unwrap();
+    assert_eq!(
+        set.call(id, &input, &ctx, 3),
+        Ok(vec![StreamOutput::one(Value::Number(1.5))])
+    );
+    assert_eq!(set.call_batch(id, &tuples, &ctx, 2), echoed);
     // A tuple of the wrong width is answered alone; the others still cross together.
     let mixed = vec![vec![Value::Number(1.0)], vec![], vec![Value::Number(2.0)]];
     assert_eq!(
