@@ -12,6 +12,10 @@
 
 use std::hint::black_box;
 
+// The allocator the `imagine-tamp` binary runs with, so the bench times what `solve` does.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use imagine_tamp::config::{Method, RunConfig};
 use imagine_tamp::exec::Executor;
