@@ -445,9 +445,15 @@ fn damped_step(
     let columns = jacobian.as_slice().chunks_exact(6);
     let mut l = [[0.0_f64; 6]; 6];
     for c in columns.clone() {
-        for i in 0..6 {
-            for j in 0..=i {
-                l[i][j] += c[i] * c[j];
+        // A fixed-size view lets the loops run without bounds checks; every entry still
+        // sums its products column by column, so the result is the same to the bit.
+        let Ok(c) = <&[f64; 6]>::try_from(c) else {
+            continue;
+        };
+        for (i, row) in l.iter_mut().enumerate() {
+            let ci = c[i];
+            for (entry, cj) in row.iter_mut().zip(c).take(i + 1) {
+                *entry += ci * cj;
             }
         }
     }
