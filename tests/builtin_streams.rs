@@ -443,6 +443,38 @@ fn view_cost_of(f: &Fixture, pose: &Pose, v: &ViewpointValue) -> f64 {
 }
 
 #[test]
+fn a_viewpoint_call_gives_what_an_instance_gives_first() {
+    // `call` solves IK for several candidates at once; the viewpoints, their configurations
+    // and their order must still be the instance's.
+    let f = Fixture::new();
+    let mut saw_unreachable = false;
+    for (object, seed) in [
+        ("soup_can", 0),
+        ("soup_can", 3),
+        ("tea_box", 1),
+        ("cereal_box", 2),
+    ] {
+        let inputs = [sym(object), Value::Pose(f.pose_of(object))];
+        let ctx = f.ctx(seed);
+        let all = draw(&SampleViewpoint, &inputs, &ctx, usize::MAX).unwrap();
+        let (_, ranked) = SampleViewpoint.ranked(&inputs, &ctx).unwrap();
+        saw_unreachable |= all.len() < ranked.len();
+        for n in [1, 2, 5, 8, all.len(), all.len() + 3] {
+            let called = SampleViewpoint.call(&inputs, &ctx, n).unwrap();
+            assert_eq!(
+                called,
+                all[..n.min(all.len())],
+                "{object} seed {seed} n {n}"
+            );
+        }
+    }
+    assert!(
+        saw_unreachable,
+        "every candidate viewpoint was reachable: rounds untested"
+    );
+}
+
+#[test]
 fn viewpoints_are_reachable_and_sorted_by_view_cost() {
     let f = Fixture::new();
     let pose = f.pose_of("soup_can");

@@ -18,6 +18,7 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use super::inputs;
 use super::seeding::call_seed;
@@ -28,7 +29,7 @@ use crate::evaluate::ViewCostTerms;
 use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
 use crate::render::viewpoints::{Viewpoint, ViewpointLayout, scene_viewpoints};
 use crate::robot::derive_seed;
-use crate::streams::context::StreamContext;
+use crate::streams::context::{RobotContext, StreamContext};
 use crate::streams::error::StreamError;
 use crate::streams::kind::{StreamArity, StreamKind};
 use crate::streams::output::StreamOutput;
@@ -132,34 +133,46 @@ impl StreamInstance for ViewpointInstance {
     fn next(&mut self, ctx: &StreamContext<'_>) -> Result<Option<StreamOutput>, StreamError> {
         let robot = inputs::robot(NAME, ctx)?;
         let checker = RobotCollisionChecker::new(&robot.model, &self.world, robot.world_from_base);
-        let free = |q: &[f64]| robot.model.within_limits(q, 1e-9) && checker.is_free(q);
         for candidate in self.candidates.by_ref() {
-            let target = tool_target(robot, &candidate.viewpoint);
-            let mut rng =
-                ChaCha8Rng::seed_from_u64(derive_seed(self.seed, candidate.layout_index as u64));
-            if let Ok(solution) =
-                robot
-                    .ik
-                    .solve_with(&target, Some(robot.conf.as_slice()), &free, &mut rng)
-            {
+            if let Some(output) = reach(robot, &checker, self.seed, &candidate) {
                 self.produced += 1;
-                return Ok(Some(StreamOutput::one(Value::Viewpoint(ViewpointValue {
-                    viewpoint: candidate.viewpoint,
-                    conf: solution.q,
-                }))));
+                return Ok(Some(output));
             }
         }
         if self.produced > 0 {
             return Ok(None);
         }
-        Err(StreamError::failed(
-            NAME,
-            format!(
-                "none of the {} candidate viewpoints is reachable without collision",
-                self.total
-            ),
-        ))
+        Err(unreachable(self.total))
     }
+}
+
+/// The candidate as an output, with the arm configuration IK finds for it from the current
+/// one (seeded by the candidate's place in the layout), or `None` when the arm cannot reach
+/// it within its limits and without collision.
+fn reach(
+    robot: &RobotContext,
+    checker: &RobotCollisionChecker<'_>,
+    seed: u64,
+    candidate: &ScoredViewpoint,
+) -> Option<StreamOutput> {
+    let free = |q: &[f64]| robot.model.within_limits(q, 1e-9) && checker.is_free(q);
+    let target = tool_target(robot, &candidate.viewpoint);
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, candidate.layout_index as u64));
+    let solution = robot
+        .ik
+        .solve_with(&target, Some(robot.conf.as_slice()), &free, &mut rng)
+        .ok()?;
+    Some(StreamOutput::one(Value::Viewpoint(ViewpointValue {
+        viewpoint: candidate.viewpoint.clone(),
+        conf: solution.q,
+    })))
+}
+
+fn unreachable(total: usize) -> StreamError {
+    StreamError::failed(
+        NAME,
+        format!("none of the {total} candidate viewpoints is reachable without collision"),
+    )
 }
 
 impl Stream for SampleViewpoint {
@@ -184,6 +197,70 @@ impl Stream for SampleViewpoint {
         inputs: &[Value],
         ctx: &StreamContext<'_>,
     ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
+        let (ranked, world) = self.candidates_and_world(inputs, ctx)?;
+        Ok(Box::new(ViewpointInstance {
+            total: ranked.len(),
+            candidates: ranked.into_iter(),
+            produced: 0,
+            seed: call_seed(ctx.seed, NAME, inputs),
+            world,
+        }))
+    }
+
+    /// What an instance gives first, with IK solved for as many candidates at once, in
+    /// parallel, as outputs are still wanted: the same candidates are solved as one by one
+    /// (a round never tries more than the outputs it may still give), and they are kept in
+    /// ranked order.
+    fn call(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Result<Vec<StreamOutput>, StreamError> {
+        if max_outputs == 0 {
+            return Ok(Vec::new());
+        }
+        let (ranked, world) = self.candidates_and_world(inputs, ctx)?;
+        let robot = inputs::robot(NAME, ctx)?;
+        let checker = RobotCollisionChecker::new(&robot.model, &world, robot.world_from_base);
+        let seed = call_seed(ctx.seed, NAME, inputs);
+        let mut outputs = Vec::new();
+        let mut next = 0;
+        while outputs.len() < max_outputs && next < ranked.len() {
+            let round = &ranked[next..ranked.len().min(next + max_outputs - outputs.len())];
+            let reached: Vec<Option<StreamOutput>> = round
+                .par_iter()
+                .map(|candidate| reach(robot, &checker, seed, candidate))
+                .collect();
+            outputs.extend(reached.into_iter().flatten());
+            next += round.len();
+        }
+        if outputs.is_empty() {
+            return Err(unreachable(ranked.len()));
+        }
+        Ok(outputs)
+    }
+
+    fn evaluate_batch(
+        &self,
+        inputs: &[Vec<Value>],
+        ctx: &StreamContext<'_>,
+        max_outputs: usize,
+    ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
+        inputs
+            .iter()
+            .map(|tuple| self.call(tuple, ctx, max_outputs))
+            .collect()
+    }
+}
+
+impl SampleViewpoint {
+    /// The ranked candidates and the scene's bodies with the object at the queried pose.
+    fn candidates_and_world(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+    ) -> Result<(Vec<ScoredViewpoint>, CollisionWorld), StreamError> {
         let (_, ranked) = self.ranked(inputs, ctx)?;
         let scene = inputs::scene(NAME, ctx)?;
         let object = inputs::scene_object(NAME, scene, inputs, 0)?;
@@ -195,12 +272,6 @@ impl Stream for SampleViewpoint {
             world = CollisionWorld::new(&with_target_at(NAME, scene, object, pose)?);
             world.set_margin(margin);
         }
-        Ok(Box::new(ViewpointInstance {
-            total: ranked.len(),
-            candidates: ranked.into_iter(),
-            produced: 0,
-            seed: call_seed(ctx.seed, NAME, inputs),
-            world,
-        }))
+        Ok((ranked, world))
     }
 }
