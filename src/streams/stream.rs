@@ -56,8 +56,10 @@ pub trait Stream: Send + Sync {
 
     /// Evaluates many input tuples at once, at most `max_outputs` outputs each.
     ///
-    /// The default draws from one instance per tuple in order; batched implementations (IK,
-    /// visibility, motion) override it to share work, and plugins to cross the ABI once.
+    /// The default answers each tuple in order with [`Stream::call`] (so a stream that
+    /// answers calls without an instance answers batches the same way); batched
+    /// implementations (IK, visibility, motion) override it to share work, and plugins to
+    /// cross the ABI once.
     fn evaluate_batch(
         &self,
         inputs: &[Vec<Value>],
@@ -66,7 +68,7 @@ pub trait Stream: Send + Sync {
     ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
         inputs
             .iter()
-            .map(|tuple| draw(self.instantiate(tuple, ctx)?, ctx, max_outputs))
+            .map(|tuple| self.call(tuple, ctx, max_outputs))
             .collect()
     }
 }

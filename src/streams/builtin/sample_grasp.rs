@@ -578,18 +578,6 @@ impl Stream for SampleGrasp {
             .map(|g| StreamOutput::one(Value::Grasp(g)))
             .collect())
     }
-
-    fn evaluate_batch(
-        &self,
-        inputs: &[Vec<Value>],
-        ctx: &StreamContext<'_>,
-        max_outputs: usize,
-    ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
-        inputs
-            .iter()
-            .map(|tuple| self.call(tuple, ctx, max_outputs))
-            .collect()
-    }
 }
 
 impl SampleGrasp {

@@ -240,18 +240,6 @@ impl Stream for SampleViewpoint {
         }
         Ok(outputs)
     }
-
-    fn evaluate_batch(
-        &self,
-        inputs: &[Vec<Value>],
-        ctx: &StreamContext<'_>,
-        max_outputs: usize,
-    ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
-        inputs
-            .iter()
-            .map(|tuple| self.call(tuple, ctx, max_outputs))
-            .collect()
-    }
 }
 
 impl SampleViewpoint {
