@@ -308,12 +308,21 @@ impl PreparedScene {
 
     /// Per-camera set-up of every object that can appear in the image, front to back.
     pub(crate) fn view(&self, camera: &Camera) -> CameraView<'_> {
-        let mut objects: Vec<ObjectView> = self
+        let objects: Vec<ObjectView> = self
             .objects
             .iter()
             .enumerate()
             .filter_map(|(slot, object)| ObjectView::new(slot as u32, object, camera))
             .collect();
+        self.front_to_back(camera, objects)
+    }
+
+    /// The view of `objects` (set up for `camera`), sorted front to back.
+    fn front_to_back<'s>(
+        &'s self,
+        camera: &Camera,
+        mut objects: Vec<ObjectView>,
+    ) -> CameraView<'s> {
         objects.sort_by(|a, b| a.z_min.total_cmp(&b.z_min).then(a.slot.cmp(&b.slot)));
         CameraView {
             scene: self,
@@ -377,14 +386,7 @@ impl PreparedScene {
                 objects.push(view);
             }
         }
-        objects.sort_by(|a, b| a.z_min.total_cmp(&b.z_min).then(a.slot.cmp(&b.slot)));
-        Some(CameraView {
-            scene: self,
-            width: camera.width(),
-            near: camera.near() as f32,
-            far: camera.far() as f32,
-            objects,
-        })
+        Some(self.front_to_back(camera, objects))
     }
 }
 

@@ -273,20 +273,9 @@ impl CollisionWorld {
 
     /// Whether any sphere collides with any body not in `ignore`.
     pub fn any_collision(&self, spheres: &[WorldSphere], ignore: &[ObjectId]) -> bool {
-        // A box around the whole robot first: most bodies are far from the arm.
-        let Some(reach) = self.robot_box(spheres) else {
+        let Some(near) = self.near_robot(spheres, ignore) else {
             return false;
         };
-        let near: smallvec_like::Slots = self
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.aabb.intersects(&reach) && !ignore.contains(&b.id))
-            .map(|(i, _)| i)
-            .collect();
-        if near.is_empty() {
-            return false;
-        }
         spheres.iter().any(|s| {
             near.iter()
                 .any(|&slot| self.bodies.get(slot).is_some_and(|b| self.touches(b, s)))
@@ -303,19 +292,9 @@ impl CollisionWorld {
         groups: &[SphereGroup<'_>],
         ignore: &[ObjectId],
     ) -> bool {
-        let Some(reach) = self.robot_box(spheres) else {
+        let Some(near) = self.near_robot(spheres, ignore) else {
             return false;
         };
-        let near: smallvec_like::Slots = self
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, b)| b.aabb.intersects(&reach) && !ignore.contains(&b.id))
-            .map(|(i, _)| i)
-            .collect();
-        if near.is_empty() {
-            return false;
-        }
         let grow = self.margin.max(0.0);
         groups.iter().any(|g| {
             let limit = g.radius + grow;
@@ -328,6 +307,25 @@ impl CollisionWorld {
                 })
             })
         })
+    }
+
+    /// The slots of the bodies not in `ignore` whose boxes meet a box around all `spheres`
+    /// grown by the margin; `None` when there is none. Most bodies are far from the arm, so
+    /// this box comes first.
+    fn near_robot(
+        &self,
+        spheres: &[WorldSphere],
+        ignore: &[ObjectId],
+    ) -> Option<smallvec_like::Slots> {
+        let reach = self.robot_box(spheres)?;
+        let near: smallvec_like::Slots = self
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, b)| b.aabb.intersects(&reach) && !ignore.contains(&b.id))
+            .map(|(i, _)| i)
+            .collect();
+        (!near.is_empty()).then_some(near)
     }
 
     /// Whether `sphere` is within the margin of `body` (its box first, then the exact distance).
