@@ -44,15 +44,14 @@ fn benches(c: &mut Criterion) {
     let pose_of = |name: &str| Value::Pose(*scene.find(name).unwrap().pose());
     let target = [sym("soup_can"), pose_of("soup_can")];
 
+    let viewpoints = SampleViewpoint::default();
     let mut group = c.benchmark_group("sample_viewpoint");
     group.bench_function("rank_25_views", |b| {
-        b.iter(|| SampleViewpoint.ranked(black_box(&target), &ctx).unwrap())
+        b.iter(|| viewpoints.ranked(black_box(&target), &ctx).unwrap())
     });
     group.bench_function("first_reachable", |b| {
         b.iter(|| {
-            let mut instance = SampleViewpoint
-                .instantiate(black_box(&target), &ctx)
-                .unwrap();
+            let mut instance = viewpoints.instantiate(black_box(&target), &ctx).unwrap();
             instance.next(&ctx).unwrap()
         })
     });
@@ -84,7 +83,7 @@ fn benches(c: &mut Criterion) {
     });
     group.finish();
 
-    let (_, ranked) = SampleViewpoint.ranked(&target, &ctx).unwrap();
+    let (_, ranked) = viewpoints.ranked(&target, &ctx).unwrap();
     let views: Vec<Vec<Value>> = ranked
         .iter()
         .map(|r| {

@@ -15,6 +15,7 @@ use imagine_tamp::pddl::stream_file::lower_stream;
 use imagine_tamp::render::PreparedScene;
 use imagine_tamp::robot::panda::{PANDA_READY_ARM, PANDA_TCP_LINK};
 use imagine_tamp::robot::{JointTrajectory, RobotModel};
+use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
 use imagine_tamp::streams::builtin::{
     InverseKinematics, ParallelGripper, SampleGrasp, SamplePlacement, SampleViewpoint,
     VisibilityCost,
@@ -38,7 +39,16 @@ struct Fixture {
 
 impl Fixture {
     fn new() -> Self {
-        let scene = Scene::load(Path::new(SCENE)).unwrap();
+        Fixture::of(Scene::load(Path::new(SCENE)).unwrap())
+    }
+
+    /// The generated shelf the decision bench uses (seed 0, 15 occluders).
+    fn generated_shelf() -> Self {
+        let spec = ScenarioSpec::new(ScenarioKind::Shelf, 15, 0).unwrap();
+        Fixture::of(generate(&spec).unwrap().scene)
+    }
+
+    fn of(scene: Scene) -> Self {
         let world = CollisionWorld::new(&scene);
         let model = RobotModel::panda();
         let tcp = model.require_link(PANDA_TCP_LINK).unwrap();
@@ -422,7 +432,7 @@ fn ik_of_an_unreachable_pose_fails() {
 
 fn viewpoints(f: &Fixture, seed: u64, n: usize) -> Vec<ViewpointValue> {
     let inputs = [sym("soup_can"), Value::Pose(f.pose_of("soup_can"))];
-    draw(&SampleViewpoint, &inputs, &f.ctx(seed), n)
+    draw(&SampleViewpoint::default(), &inputs, &f.ctx(seed), n)
         .unwrap()
         .into_iter()
         .map(|o| o.values[0].as_viewpoint().unwrap().clone())
@@ -456,11 +466,11 @@ fn a_viewpoint_call_gives_what_an_instance_gives_first() {
     ] {
         let inputs = [sym(object), Value::Pose(f.pose_of(object))];
         let ctx = f.ctx(seed);
-        let all = draw(&SampleViewpoint, &inputs, &ctx, usize::MAX).unwrap();
-        let (_, ranked) = SampleViewpoint.ranked(&inputs, &ctx).unwrap();
+        let all = draw(&SampleViewpoint::default(), &inputs, &ctx, usize::MAX).unwrap();
+        let (_, ranked) = SampleViewpoint::default().ranked(&inputs, &ctx).unwrap();
         saw_unreachable |= all.len() < ranked.len();
         for n in [1, 2, 5, 8, all.len(), all.len() + 3] {
-            let called = SampleViewpoint.call(&inputs, &ctx, n).unwrap();
+            let called = SampleViewpoint::default().call(&inputs, &ctx, n).unwrap();
             assert_eq!(
                 called,
                 all[..n.min(all.len())],
@@ -472,6 +482,51 @@ fn a_viewpoint_call_gives_what_an_instance_gives_first() {
         saw_unreachable,
         "every candidate viewpoint was reachable: rounds untested"
     );
+}
+
+#[test]
+fn the_hand_check_before_viewpoint_ik_changes_no_outcome() {
+    // Every viewpoint on objects of the shipped and of a generated shelf, drawn with and
+    // without the check that skips a candidate at once when the hand collides wherever IK
+    // could put the arm: the same viewpoints and configurations; and the check does fire.
+    let checked = SampleViewpoint::default();
+    let unchecked = SampleViewpoint::default().without_hand_check();
+    let mut fired = 0;
+    let shipped = Fixture::new();
+    let generated = Fixture::generated_shelf();
+    let cases = [
+        (&shipped, "soup_can", 0),
+        (&shipped, "tea_box", 1),
+        (&shipped, "cereal_box", 2),
+        (&generated, "soup_can", 0),
+        (&generated, "soup_can", 5),
+    ];
+    for (f, object, seed) in cases {
+        let inputs = [sym(object), Value::Pose(f.pose_of(object))];
+        let ctx = f.ctx(seed);
+        let fast = draw(&checked, &inputs, &ctx, usize::MAX);
+        let full = draw(&unchecked, &inputs, &ctx, usize::MAX);
+        assert_eq!(fast, full, "{object}");
+        assert_eq!(
+            checked.call(&inputs, &ctx, 8),
+            unchecked.call(&inputs, &ctx, 8),
+            "{object}"
+        );
+        let blocked = checked.hand_blocked(&inputs, &ctx).unwrap();
+        fired += blocked.len();
+        // A blocked candidate is never among the reachable ones.
+        let (_, ranked) = checked.ranked(&inputs, &ctx).unwrap();
+        for output in fast.unwrap_or_default() {
+            let v = output.values[0].as_viewpoint().unwrap();
+            let index = ranked
+                .iter()
+                .find(|c| c.viewpoint == v.viewpoint)
+                .unwrap()
+                .layout_index;
+            assert!(!blocked.contains(&index), "{object}: {index}");
+        }
+    }
+    assert!(fired > 0, "the hand check never fired");
 }
 
 #[test]
@@ -498,7 +553,7 @@ fn viewpoints_are_reachable_and_sorted_by_view_cost() {
         );
     }
     // The full ranking is sorted, and the outputs follow it, skipping unreachable views.
-    let (_, ranked) = SampleViewpoint
+    let (_, ranked) = SampleViewpoint::default()
         .ranked(&[sym("soup_can"), Value::Pose(pose)], &f.ctx(2))
         .unwrap();
     assert_eq!(ranked.len(), 25, "a 5 x 5 frontal grid on the shelf");
@@ -523,7 +578,7 @@ fn exposure_lowers_the_visibility_cost() {
     // An open spot at the front of the tier, clear of the other objects.
     let exposed = Pose::translation(0.565, -0.18, 0.55);
     let sum = |pose: &Pose| -> (usize, f64) {
-        let (_, ranked) = SampleViewpoint
+        let (_, ranked) = SampleViewpoint::default()
             .ranked(&[sym("soup_can"), Value::Pose(*pose)], &f.ctx(0))
             .unwrap();
         (
@@ -542,7 +597,7 @@ fn visibility_cost_follows_the_paper_formula() {
     let f = Fixture::new();
     let object = f.scene.find("soup_can").unwrap();
     let pose = Pose::translation(0.565, -0.18, 0.55);
-    let (_, ranked) = SampleViewpoint
+    let (_, ranked) = SampleViewpoint::default()
         .ranked(&[sym("soup_can"), Value::Pose(pose)], &f.ctx(0))
         .unwrap();
     // An independent count: a full segmentation of the scene with the can moved.
@@ -597,7 +652,7 @@ fn visibility_cost_batches_equal_single_calls() {
     let f = Fixture::new();
     let hidden = f.pose_of("soup_can");
     let exposed = Pose::translation(0.565, -0.18, 0.55);
-    let (_, ranked) = SampleViewpoint
+    let (_, ranked) = SampleViewpoint::default()
         .ranked(&[sym("soup_can"), Value::Pose(hidden)], &f.ctx(0))
         .unwrap();
     let mut tuples = Vec::new();
@@ -889,7 +944,7 @@ fn viewpoints_the_scene_was_already_captured_from_are_skipped() {
     )
     .unwrap();
     f.params.exhausted_views = layout.iter().map(|v| v.pose).collect();
-    let err = draw(&SampleViewpoint, &inputs, &f.ctx(2), 1).unwrap_err();
+    let err = draw(&SampleViewpoint::default(), &inputs, &f.ctx(2), 1).unwrap_err();
     assert!(
         err.to_string().contains("repeat views already captured"),
         "{err}"

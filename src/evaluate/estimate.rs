@@ -29,7 +29,9 @@ pub struct ActionEstimate {
     pub term: CostTerm,
     /// Its cost.
     pub cost: f64,
-    /// Candidate parameter tuples tried.
+    /// Candidate parameter tuples tried: |Θ| (`samples_per_action`), or one when the
+    /// action's sampler hands out its outputs best first by the action's own cost (a detect's
+    /// viewpoints by c_view), since the first is then the cheapest of any number drawn.
     pub candidates: usize,
     /// False when no candidate was feasible (the cost is then the infeasibility penalty).
     pub feasible: bool,

@@ -50,6 +50,16 @@ impl Hypothesis {
     }
 }
 
+/// How many candidates an action's sampler is asked for.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Draw {
+    /// |Θ| (`samples_per_action`), as refinement walks them.
+    All,
+    /// Enough to find the cheapest: one when the sampler hands out its outputs best first by
+    /// the action's cost, |Θ| otherwise (evaluation keeps only the cheapest).
+    Cheapest,
+}
+
 /// The priced candidate bindings of one action's free parameters.
 #[derive(Clone, Debug)]
 pub(crate) struct RankedCandidates {
@@ -121,13 +131,14 @@ impl<'p, 'a> Stepper<'p, 'a> {
         order
     }
 
-    /// Candidate bindings of `free`: the first sampler draws |Θ| values, later streams one
-    /// per candidate; outputs of one instance bind all its placeholders together.
+    /// Candidate bindings of `free`: the first sampler draws `samples` values (|Θ|), later
+    /// streams one per candidate; outputs of one instance bind all its placeholders together.
     fn candidates(
         &self,
         free: &[&'a Placeholder],
         h: &Hypothesis,
         ctx: &StreamContext<'_>,
+        samples: usize,
     ) -> Vec<ValueTable> {
         let mut current = vec![ValueTable::new()];
         let mut sampled = false;
@@ -143,7 +154,7 @@ impl<'p, 'a> Stepper<'p, 'a> {
             {
                 Some(StreamKind::Sampler) if !sampled => {
                     sampled = true;
-                    self.problem.samples_per_action.max(1)
+                    samples.max(1)
                 }
                 _ => 1,
             };
@@ -201,6 +212,53 @@ impl<'p, 'a> Stepper<'p, 'a> {
         current
     }
 
+    /// Whether the one free placeholder of `action` comes from a sampler whose outputs come
+    /// best first by the action's own cost function applied to the sampler's inputs and one
+    /// output ([`Stream::ranks_outputs_by`]): the first output is then the cheapest candidate
+    /// of any number drawn, so pricing needs no other.
+    ///
+    /// [`Stream::ranks_outputs_by`]: crate::streams::Stream::ranks_outputs_by
+    fn sampled_best_first(
+        &self,
+        free: &[&'a Placeholder],
+        action: &SkeletonAction,
+        cost_stream: Option<StreamId>,
+        args: &[CostArg],
+    ) -> bool {
+        let ([ph], Some(cost)) = (
+            free,
+            cost_stream.and_then(|id| self.problem.streams.get(id)),
+        ) else {
+            return false;
+        };
+        let Some(sampler) = self
+            .problem
+            .streams
+            .id(&ph.stream)
+            .and_then(|id| self.problem.streams.get(id))
+        else {
+            return false;
+        };
+        if sampler.implementation.kind() != StreamKind::Sampler
+            || sampler.implementation.ranks_outputs_by() != Some(cost.implementation.name())
+        {
+            return false;
+        }
+        let mut outputs: Vec<&Placeholder> = self.siblings(ph).collect();
+        outputs.sort_by_key(|p| p.output_index);
+        let expected = ph
+            .inputs
+            .iter()
+            .map(String::as_str)
+            .chain(outputs.iter().map(|p| p.name.as_str()));
+        let given = args.iter().map(|a| match a {
+            CostArg::Param(i) => action.args.get(*i).map(String::as_str),
+            CostArg::Object(o) => Some(o.as_str()),
+        });
+        args.len() == ph.inputs.len() + outputs.len()
+            && expected.zip(given).all(|(e, g)| g == Some(e))
+    }
+
     fn siblings(&self, ph: &'a Placeholder) -> impl Iterator<Item = &'a Placeholder> + '_ {
         self.problem
             .placeholders
@@ -210,7 +268,7 @@ impl<'p, 'a> Stepper<'p, 'a> {
 
     /// Prices `action` in `h` and returns the hypothesis after it.
     pub(crate) fn step(&self, h: &Hypothesis, action: &SkeletonAction, salt: u64) -> Hypothesis {
-        let ranked = self.ranked_candidates(h, action, salt);
+        let ranked = self.ranked_with(h, action, salt, Draw::Cheapest);
         let best = ranked.candidates.first().cloned();
         self.advance(h, action, &ranked, best)
     }
@@ -223,18 +281,33 @@ impl<'p, 'a> Stepper<'p, 'a> {
         action: &SkeletonAction,
         salt: u64,
     ) -> RankedCandidates {
+        self.ranked_with(h, action, salt, Draw::All)
+    }
+
+    fn ranked_with(
+        &self,
+        h: &Hypothesis,
+        action: &SkeletonAction,
+        salt: u64,
+        draw: Draw,
+    ) -> RankedCandidates {
         let seed = derive_seed(self.problem.seed, salt);
         let ctx = StreamContext::symbolic(self.params, seed)
             .with_scene(&h.scene, &h.world)
             .with_robot(&h.robot);
         let free = self.free_placeholders(&action.args, h);
-        let candidates = if free.is_empty() {
-            vec![ValueTable::new()]
-        } else {
-            self.candidates(&free, h, &ctx)
-        };
         let term = self.cost_terms.get(&action.schema);
         let cost_stream: Option<StreamId> = term.and_then(|(f, _)| self.problem.streams.id(f));
+        let first_is_cheapest = draw == Draw::Cheapest
+            && term
+                .is_some_and(|(_, args)| self.sampled_best_first(&free, action, cost_stream, args));
+        let candidates = if free.is_empty() {
+            vec![ValueTable::new()]
+        } else if first_is_cheapest {
+            self.candidates(&free, h, &ctx, 1)
+        } else {
+            self.candidates(&free, h, &ctx, self.problem.samples_per_action)
+        };
         let kind = cost_stream
             .and_then(|id| self.problem.streams.get(id))
             .map_or(CostTerm::Constant, |b| match b.implementation.name() {
@@ -287,6 +360,10 @@ impl<'p, 'a> Stepper<'p, 'a> {
                 }
             }
             _ => priced.extend(candidates.into_iter().map(|c| (constant, c))),
+        }
+        // The first output alone stands for the sampler's best only when it is priced.
+        if first_is_cheapest && priced.is_empty() && sampled > 0 {
+            return self.ranked_with(h, action, salt, Draw::All);
         }
         // A stable sort keeps the streams' own best-first order among equal costs.
         priced.sort_by(|a, b| a.0.total_cmp(&b.0));

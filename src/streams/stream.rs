@@ -33,6 +33,15 @@ pub trait Stream: Send + Sync {
         ""
     }
 
+    /// The name of a cost-function implementation by which this sampler hands out its
+    /// outputs best first: applied to the sampler's inputs followed by an output's values, it
+    /// never decreases from one output to the next (`sample-viewpoint` and `visibility-cost`,
+    /// say). When that function prices an action, evaluation, which keeps only the cheapest
+    /// candidate, draws the first output alone. `None` (the default) promises nothing.
+    fn ranks_outputs_by(&self) -> Option<&str> {
+        None
+    }
+
     /// An instance for `inputs` (checked against [`Stream::arity`] by the runtime first).
     fn instantiate<'s>(
         &'s self,

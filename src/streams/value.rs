@@ -165,7 +165,7 @@ impl Value {
 /// Real objects get their values when the problem is built from a scene (a body's name maps
 /// to [`Value::Symbol`], its initial pose object to [`Value::Pose`]); placeholders get theirs
 /// during refinement, when the stream instance that makes them runs.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct ValueTable {
     values: HashMap<String, Value>,
 }

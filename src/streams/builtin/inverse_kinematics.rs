@@ -32,11 +32,12 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use super::gripper::ParallelGripper;
+use super::hand_check::HandModel;
 use super::inputs;
 use super::seeding::call_seed;
-use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker, WorldSphere};
-use crate::geometry::{ObjectId, Pose};
-use crate::robot::{IkConfig, IkError, LinkId, RobotModel};
+use crate::geometry::Pose;
+use crate::geometry::collision::RobotCollisionChecker;
+use crate::robot::{IkConfig, IkError};
 use crate::streams::context::{RobotContext, StreamContext};
 use crate::streams::error::StreamError;
 use crate::streams::kind::{StreamArity, StreamKind};
@@ -149,17 +150,13 @@ impl InverseKinematics {
         let opened = self
             .gripper
             .with_opening(&robot.model, &robot.conf, opening);
-        let hand_blocked = self.hand_check && {
-            let rigid = links_rigid_with_tool(robot);
-            [robot.conf.as_slice(), opened.as_slice()]
-                .into_iter()
-                .any(|q| {
-                    let hand = hand_spheres(robot, &rigid, q);
-                    [&target, &approach_target]
-                        .into_iter()
-                        .any(|tool| hand_collides(robot, &world, object.id(), tool, &hand))
-                })
-        };
+        let hand_blocked = self.hand_check
+            && [robot.conf.as_slice(), opened.as_slice()].iter().any(|q| {
+                let hand = HandModel::new(robot, q);
+                [&target, &approach_target]
+                    .iter()
+                    .any(|tool| hand.blocked_at(robot, &world, &[object.id()], tool))
+            });
         if hand_blocked {
             return Err(StreamError::failed(
                 NAME,
@@ -241,99 +238,6 @@ impl InverseKinematics {
         let solved = self.solve(inputs, ctx)?;
         Ok(vec![StreamOutput::one(Value::Conf(solved.q))])
     }
-}
-
-/// The links whose pose relative to the tool link is fixed once the values outside the IK
-/// chain are: the descendants of the child link of the chain's last moving joint, reached
-/// through joints that are not chain variables.
-fn links_rigid_with_tool(robot: &RobotContext) -> Vec<LinkId> {
-    let model: &RobotModel = &robot.model;
-    let chain = robot.ik.chain();
-    let parent_joint = |link: LinkId| {
-        model
-            .link(link)
-            .and_then(|l| l.parent_joint)
-            .and_then(|j| model.joint(j))
-    };
-    let is_chain_joint = |link: LinkId| {
-        parent_joint(link)
-            .and_then(|j| j.variable)
-            .is_some_and(|v| chain.variables().contains(&v))
-    };
-    // A link and its ancestors, walking up to the root.
-    let up_from =
-        |link: LinkId| std::iter::successors(Some(link), |&l| parent_joint(l).map(|j| j.parent));
-    // The carrier: the nearest link at or above the tool moved by a chain joint.
-    let Some(carrier) = up_from(robot.tool_link).find(|&l| is_chain_joint(l)) else {
-        return Vec::new();
-    };
-    // A link is rigid with the tool when walking up from it meets the carrier before any
-    // other chain joint.
-    (0..model.links().len())
-        .map(LinkId)
-        .filter(|&link| up_from(link).find(|&l| l == carrier || is_chain_joint(l)) == Some(carrier))
-        .collect()
-}
-
-/// A collision sphere of the hand in the tool frame, shrunk by the IK tolerances' worst
-/// displacement of its centre (the position tolerance plus the angle tolerance times its
-/// distance from the tool point); spheres that shrink to nothing are left out.
-struct HandSphere {
-    center: nalgebra::Point3<f64>,
-    radius: f64,
-    link: LinkId,
-}
-
-/// The spheres of the links in `rigid` in the tool frame, the values outside the chain as
-/// in `q`; empty when IK does not solve for the full pose (the hand may then turn freely).
-fn hand_spheres(robot: &RobotContext, rigid: &[LinkId], q: &[f64]) -> Vec<HandSphere> {
-    let config = robot.ik.config();
-    if config.mode != crate::robot::IkMode::Pose {
-        return Vec::new();
-    }
-    let Ok(poses) = robot.model.link_poses(q) else {
-        return Vec::new();
-    };
-    let Some(tool_now) = poses.get(robot.tool_link.0) else {
-        return Vec::new();
-    };
-    let tool_from_base = tool_now.inverse();
-    robot
-        .model
-        .collision_spheres()
-        .iter()
-        .filter(|s| rigid.contains(&s.link))
-        .filter_map(|s| {
-            let link_pose = poses.get(s.link.0)?;
-            let center = tool_from_base * (link_pose * s.center);
-            let slack =
-                config.position_tolerance + config.angle_tolerance * center.coords.norm() + 1e-9;
-            let radius = s.radius - slack;
-            (radius > 0.0).then_some(HandSphere {
-                center,
-                radius,
-                link: s.link,
-            })
-        })
-        .collect()
-}
-
-/// Whether any of the `hand` spheres collides with `world` (ignoring `object`) wherever IK
-/// puts the tool link within its tolerances of `tool` (base frame). The spheres go to the
-/// world together, so the bodies far from the hand are set aside once for all of them.
-fn hand_collides(
-    robot: &RobotContext,
-    world: &CollisionWorld,
-    object: ObjectId,
-    tool: &Pose,
-    hand: &[HandSphere],
-) -> bool {
-    let world_from_tool = robot.world_from_base * tool;
-    let spheres: Vec<WorldSphere> = hand
-        .iter()
-        .map(|s| WorldSphere::new(world_from_tool * s.center, s.radius, s.link))
-        .collect();
-    world.any_collision(&spheres, &[object])
 }
 
 struct IkInstance<'s> {

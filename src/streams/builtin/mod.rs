@@ -12,6 +12,7 @@ use super::stream::Stream;
 
 pub mod effort_cost;
 pub mod gripper;
+mod hand_check;
 mod inputs;
 pub mod inverse_kinematics;
 pub mod plan_motion;
@@ -72,7 +73,7 @@ pub const CATALOG: &[BuiltinEntry] = &[
         name: sample_viewpoint::NAME,
         summary: "reachable viewpoints on a hypothesised target (frontal grid or hemisphere), \
                   best c_view first",
-        create: || Arc::new(SampleViewpoint),
+        create: || Arc::new(SampleViewpoint::default()),
     },
     BuiltinEntry {
         name: visibility_cost::NAME,

@@ -11,7 +11,10 @@
 //! link (the tool link carrying [`RobotContext::camera_mount`]) of the next candidate,
 //! starting from the current configuration, and skips candidates the arm cannot reach
 //! without colliding with the scene (with `o` at `p`) or itself. Every output carries its
-//! IK configuration.
+//! IK configuration. Before IK is run for a candidate, the hand (with the camera it carries)
+//! is checked where the viewpoint puts it ([`hand_check`](super::hand_check)): a viewpoint
+//! whose hand collides at every configuration IK could return is skipped at once, exactly
+//! as all its rejected restarts would have skipped it.
 //!
 //! [`StreamParams::viewpoints`]: crate::streams::StreamParams::viewpoints
 //! [`RobotContext::camera_mount`]: crate::streams::RobotContext::camera_mount
@@ -20,11 +23,13 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use super::hand_check::HandModel;
 use super::inputs;
 use super::seeding::call_seed;
 use super::view_scoring::{
     camera_position, score_viewpoints, tool_target, view_params, with_target_at,
 };
+use super::visibility_cost;
 use crate::evaluate::ViewCostTerms;
 use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
 use crate::render::viewpoints::{Viewpoint, ViewpointLayout, scene_viewpoints};
@@ -40,8 +45,17 @@ use crate::streams::value::{Value, ViewpointValue};
 pub const NAME: &str = "sample-viewpoint";
 
 /// Candidate viewpoints sorted by c_view, filtered lazily by reachability.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct SampleViewpoint;
+#[derive(Debug, Clone, Copy)]
+pub struct SampleViewpoint {
+    hand_check: bool,
+}
+
+impl Default for SampleViewpoint {
+    /// With the hand check before IK.
+    fn default() -> Self {
+        SampleViewpoint { hand_check: true }
+    }
+}
 
 /// One scored candidate.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,6 +69,32 @@ pub struct ScoredViewpoint {
 }
 
 impl SampleViewpoint {
+    /// The same stream without the hand check before IK (see the module docs): every
+    /// candidate runs the full solve. Outputs are the same; unreachable candidates only take
+    /// longer to skip.
+    pub fn without_hand_check(mut self) -> Self {
+        self.hand_check = false;
+        self
+    }
+
+    /// The layout indices of the ranked candidates whose hand (with the camera it carries)
+    /// collides wherever IK could put the arm: those the check before IK skips, in ranked
+    /// order.
+    pub fn hand_blocked(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+    ) -> Result<Vec<usize>, StreamError> {
+        let (ranked, world) = self.candidates_and_world(inputs, ctx)?;
+        let robot = inputs::robot(NAME, ctx)?;
+        let hand = HandModel::new(robot, &robot.conf);
+        Ok(ranked
+            .iter()
+            .filter(|c| hand.blocked_at(robot, &world, &[], &tool_target(robot, &c.viewpoint)))
+            .map(|c| c.layout_index)
+            .collect())
+    }
+
     /// Every candidate viewpoint on `(object, pose)` with its cost terms, best c_view first,
     /// and the layout used. Nothing is checked for reachability.
     pub fn ranked(
@@ -121,6 +161,7 @@ impl SampleViewpoint {
 }
 
 struct ViewpointInstance {
+    hand_check: bool,
     candidates: std::vec::IntoIter<ScoredViewpoint>,
     total: usize,
     produced: usize,
@@ -133,8 +174,11 @@ impl StreamInstance for ViewpointInstance {
     fn next(&mut self, ctx: &StreamContext<'_>) -> Result<Option<StreamOutput>, StreamError> {
         let robot = inputs::robot(NAME, ctx)?;
         let checker = RobotCollisionChecker::new(&robot.model, &self.world, robot.world_from_base);
+        let hand = self
+            .hand_check
+            .then(|| (HandModel::new(robot, &robot.conf), &self.world));
         for candidate in self.candidates.by_ref() {
-            if let Some(output) = reach(robot, &checker, self.seed, &candidate) {
+            if let Some(output) = reach(robot, &checker, hand.as_ref(), self.seed, &candidate) {
                 self.produced += 1;
                 return Ok(Some(output));
             }
@@ -148,15 +192,22 @@ impl StreamInstance for ViewpointInstance {
 
 /// The candidate as an output, with the arm configuration IK finds for it from the current
 /// one (seeded by the candidate's place in the layout), or `None` when the arm cannot reach
-/// it within its limits and without collision.
+/// it within its limits and without collision. With `hand` (the hand at the current finger
+/// setting and the checker's world), the hand is checked there before IK.
 fn reach(
     robot: &RobotContext,
     checker: &RobotCollisionChecker<'_>,
+    hand: Option<&(HandModel, &CollisionWorld)>,
     seed: u64,
     candidate: &ScoredViewpoint,
 ) -> Option<StreamOutput> {
     let free = |q: &[f64]| robot.model.within_limits(q, 1e-9) && checker.is_free(q);
     let target = tool_target(robot, &candidate.viewpoint);
+    if let Some((hand, world)) = hand
+        && hand.blocked_at(robot, world, &[], &target)
+    {
+        return None;
+    }
     let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, candidate.layout_index as u64));
     let solution = robot
         .ik
@@ -192,6 +243,11 @@ impl Stream for SampleViewpoint {
         "reachable camera viewpoints on a hypothesised target, best c_view first"
     }
 
+    /// c_view, as `visibility-cost` computes it for the same object, pose and viewpoint.
+    fn ranks_outputs_by(&self) -> Option<&str> {
+        Some(visibility_cost::NAME)
+    }
+
     fn instantiate<'s>(
         &'s self,
         inputs: &[Value],
@@ -199,6 +255,7 @@ impl Stream for SampleViewpoint {
     ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
         let (ranked, world) = self.candidates_and_world(inputs, ctx)?;
         Ok(Box::new(ViewpointInstance {
+            hand_check: self.hand_check,
             total: ranked.len(),
             candidates: ranked.into_iter(),
             produced: 0,
@@ -224,13 +281,16 @@ impl Stream for SampleViewpoint {
         let robot = inputs::robot(NAME, ctx)?;
         let checker = RobotCollisionChecker::new(&robot.model, &world, robot.world_from_base);
         let seed = call_seed(ctx.seed, NAME, inputs);
+        let hand = self
+            .hand_check
+            .then(|| (HandModel::new(robot, &robot.conf), &world));
         let mut outputs = Vec::new();
         let mut next = 0;
         while outputs.len() < max_outputs && next < ranked.len() {
             let round = &ranked[next..ranked.len().min(next + max_outputs - outputs.len())];
             let reached: Vec<Option<StreamOutput>> = round
                 .par_iter()
-                .map(|candidate| reach(robot, &checker, seed, candidate))
+                .map(|candidate| reach(robot, &checker, hand.as_ref(), seed, candidate))
                 .collect();
             outputs.extend(reached.into_iter().flatten());
             next += round.len();
