@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use imagine_tamp::config::{ConfigOverride, ExecutorConfig, Method, RunConfig, SemanticConfig};
+use imagine_tamp::search::HeuristicChoice;
 use imagine_tamp::streams::Binding;
 
 fn example() -> PathBuf {
@@ -38,12 +39,14 @@ fn overrides_replace_file_values_and_are_validated() {
     let overrides = [
         ConfigOverride::parse("planner.method=uc").unwrap(),
         ConfigOverride::parse("planner.seed=7").unwrap(),
+        ConfigOverride::parse("planner.search_heuristic=auto").unwrap(),
         ConfigOverride::parse("semantic.scorer=simulated").unwrap(),
         ConfigOverride::parse("semantic.accuracy=0.8").unwrap(),
     ];
     let config = RunConfig::load(&example(), &overrides).unwrap();
     assert_eq!(config.planner.method, Method::Uc);
     assert_eq!(config.planner.seed, 7);
+    assert_eq!(config.planner.search_heuristic, HeuristicChoice::Auto);
     assert_eq!(config.semantic, SemanticConfig::Simulated { accuracy: 0.8 });
 
     let err =
@@ -90,6 +93,10 @@ const BAD: &[(&str, &str)] = &[
     (
         "[task]\ndomain = \"d\"\n[planner]\nmethod = \"best\"\n",
         "run.toml:4:10: `planner.method`: unknown method `best`; expected uc, effort or mc",
+    ),
+    (
+        "[task]\ndomain = \"d\"\n[planner]\nsearch_heuristic = \"greedy\"\n",
+        "run.toml:4:20: `planner.search_heuristic`: unknown heuristic `greedy`; expected auto, lmcut, hmax, blind",
     ),
     (
         "[task]\ndomain = \"d\"\n[planner]\nk = -2\n",

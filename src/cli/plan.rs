@@ -16,7 +16,7 @@ use imagine_tamp::pddl::{
     read_source,
 };
 use imagine_tamp::search::{
-    HeuristicChoice, HeuristicKind, SearchConfig, SearchLimits, SearchResult, SearchStatus, search,
+    HeuristicChoice, SearchConfig, SearchLimits, SearchResult, SearchStatus, search,
 };
 use imagine_tamp::task::optimistic::{OptimisticOptions, idle_streams, instantiate};
 use imagine_tamp::task::validate::format_cost;
@@ -49,7 +49,7 @@ pub struct PlanArgs {
     #[arg(long, value_name = "S")]
     time_limit: Option<f64>,
     /// Heuristic: auto (A* under LM-cut raced against blind A*; the first to finish wins), lmcut, hmax, blind.
-    #[arg(long, default_value = "auto", value_parser = ["auto", "lmcut", "hmax", "blind"])]
+    #[arg(long, default_value = "auto", value_parser = HeuristicChoice::NAMES)]
     heuristic: String,
 }
 
@@ -82,12 +82,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(EXIT_BAD_INPUT));
         }
     };
-    let heuristic = match args.heuristic.as_str() {
-        "lmcut" => HeuristicChoice::Fixed(HeuristicKind::LmCut),
-        "hmax" => HeuristicChoice::Fixed(HeuristicKind::HMax),
-        "blind" => HeuristicChoice::Fixed(HeuristicKind::Blind),
-        _ => HeuristicChoice::Auto,
-    };
+    let heuristic = HeuristicChoice::parse(&args.heuristic).unwrap_or_default();
     let config = SearchConfig {
         k: usize::try_from(args.k).unwrap_or(usize::MAX),
         limits: SearchLimits {

@@ -2,6 +2,8 @@
 
 use serde::Serialize;
 
+use crate::search::{HeuristicChoice, HeuristicKind};
+
 /// How candidate skeletons are ranked (the paper's evaluators).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -42,6 +44,11 @@ pub struct PlannerParams {
     pub method: Method,
     /// K: skeletons generated per decision.
     pub k: usize,
+    /// The heuristic of the skeleton search. Blind A* by default: the loop offers at most
+    /// six movable objects, where it finds the K skeletons with a quarter fewer instructions
+    /// than A* under LM-cut (whose per-state cost the small state space does not repay);
+    /// `auto` races the two, for larger domains.
+    pub search_heuristic: HeuristicChoice,
     /// λ_vis: weight of visibility in c_view (the `effort` method forces 0).
     pub lambda_vis: f64,
     /// λ_effort: weight of reach effort in c_view.
@@ -74,6 +81,7 @@ impl Default for PlannerParams {
         PlannerParams {
             method: Method::Mc,
             k: 10,
+            search_heuristic: HeuristicChoice::Fixed(HeuristicKind::Blind),
             lambda_vis: 2.5,
             lambda_effort: 1.0,
             sigma_pix: 50.0,

@@ -13,6 +13,7 @@ use super::error::ConfigError;
 use super::executor_config::{ExecutorConfig, HardwareConfig, SimConfig};
 use super::planner_params::{Method, PlannerParams};
 use super::semantic_config::{ImaginationKind, SemanticConfig};
+use crate::search::HeuristicChoice;
 
 /// A validated run config. Paths are resolved against the config file's folder.
 #[derive(Debug, Clone, PartialEq)]
@@ -157,6 +158,8 @@ struct RawPlanner {
     method: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     k: Option<i64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    search_heuristic: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     lambda_vis: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -455,6 +458,17 @@ fn planner(path: &KeyPath, raw: &RawPlanner) -> Check<PlannerParams> {
     }
     if let Some(k) = raw.k {
         p.k = count(&path.key("k"), k, 1)?;
+    }
+    if let Some(h) = &raw.search_heuristic {
+        p.search_heuristic = HeuristicChoice::parse(h).ok_or_else(|| {
+            invalid(
+                &path.key("search_heuristic"),
+                format!(
+                    "unknown heuristic `{h}`; expected {}",
+                    HeuristicChoice::NAMES.join(", ")
+                ),
+            )
+        })?;
     }
     let weights = [
         ("lambda_vis", raw.lambda_vis, &mut p.lambda_vis),

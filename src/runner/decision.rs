@@ -21,6 +21,14 @@ use super::error::RunError;
 use super::occluders::occluders_of_target;
 use super::planning_problem::{PlanningProblem, ProblemState};
 
+/// The search for a decision's K skeletons.
+fn skeleton_search(params: &PlannerParams) -> SearchConfig {
+    SearchConfig {
+        heuristic: params.search_heuristic,
+        ..SearchConfig::top_k(params.k.max(1))
+    }
+}
+
 /// The fluent of the object-search domain naming where objects rest.
 pub const POSE_FLUENT: &str = "at-pose";
 
@@ -133,8 +141,7 @@ pub fn decide(input: &DecisionInput<'_>) -> Result<Decision, RunError> {
     .map_err(|e| RunError::Problem(e.to_string()))?;
     let task =
         ground(input.domain, &optimistic.problem).map_err(|e| RunError::Problem(e.to_string()))?;
-    let skeletons: Vec<Skeleton> = match search(&task, &SearchConfig::top_k(input.params.k.max(1)))
-    {
+    let skeletons: Vec<Skeleton> = match search(&task, &skeleton_search(input.params)) {
         Ok(result) => result
             .plans
             .iter()

@@ -62,6 +62,8 @@ image_size = {image_size}
 method = "{method}"
 # K skeletons per decision.
 k = {k}
+# Heuristic of the skeleton search: blind, lmcut, hmax, or auto (races lmcut against blind).
+search_heuristic = "{search_heuristic}"
 # c_view = (lambda_vis * c_vis + lambda_effort * c_effort) / (lambda_vis + lambda_effort)
 lambda_vis = {lambda_vis:?}
 lambda_effort = {lambda_effort:?}
@@ -95,6 +97,7 @@ kind = "known-geometry"
         image_size = sim.image_size,
         method = p.method.name(),
         k = p.k,
+        search_heuristic = p.search_heuristic.name(),
         lambda_vis = p.lambda_vis,
         lambda_effort = p.lambda_effort,
         sigma_pix = p.sigma_pix,

@@ -30,6 +30,36 @@ pub enum HeuristicChoice {
     Fixed(HeuristicKind),
 }
 
+impl HeuristicChoice {
+    /// The choices by name, as configs and the CLI spell them.
+    pub const NAMES: [&'static str; 4] = ["auto", "lmcut", "hmax", "blind"];
+
+    /// Parses `auto`, `lmcut`, `hmax` or `blind`.
+    pub fn parse(text: &str) -> Option<HeuristicChoice> {
+        match text.to_ascii_lowercase().as_str() {
+            "auto" => Some(HeuristicChoice::Auto),
+            "lmcut" => Some(HeuristicChoice::Fixed(HeuristicKind::LmCut)),
+            "hmax" => Some(HeuristicChoice::Fixed(HeuristicKind::HMax)),
+            "blind" => Some(HeuristicChoice::Fixed(HeuristicKind::Blind)),
+            _ => None,
+        }
+    }
+
+    /// The choice's name (the inverse of [`HeuristicChoice::parse`]).
+    pub fn name(self) -> &'static str {
+        match self {
+            HeuristicChoice::Auto => "auto",
+            HeuristicChoice::Fixed(kind) => kind.name(),
+        }
+    }
+}
+
+impl serde::Serialize for HeuristicChoice {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.serialize_str(self.name())
+    }
+}
+
 /// What to search for.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SearchConfig {
