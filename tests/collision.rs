@@ -510,6 +510,13 @@ fn the_grouped_check_agrees_with_the_full_contact_report() {
             .collect();
         let report = checker.report(&q).unwrap();
         assert_eq!(checker.is_free(&q), report.is_free(), "{q:?}: {report:?}");
+        // The bodies hit, found through the same balls, are those of the contact pairs.
+        let mut expected: Vec<ObjectId> = report.scene.iter().map(|c| c.object).collect();
+        expected.sort();
+        expected.dedup();
+        let mut hit = checker.scene_bodies_hit(&q).unwrap();
+        hit.sort();
+        assert_eq!(hit, expected, "{q:?}");
         scene_hits += usize::from(!report.scene.is_empty());
         self_hits += usize::from(!report.self_contacts.is_empty());
         free += usize::from(report.is_free());

@@ -4,6 +4,8 @@
 
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use crate::geometry::{ObjectId, Scene};
 use crate::render::{Camera, PreparedScene};
 
@@ -16,11 +18,15 @@ pub fn occluders_of_target(scene: &Scene, cameras: &[Camera], max: usize) -> Vec
     let Ok(prepared) = PreparedScene::new(scene) else {
         return Vec::new();
     };
+    // The views are independent; their counts are summed, so the order they come in
+    // does not matter.
+    let views: Vec<_> = cameras
+        .par_iter()
+        .map(|camera| prepared.covering_pixels(target.id(), camera))
+        .collect();
     let mut covered: HashMap<ObjectId, usize> = HashMap::new();
-    for camera in cameras {
-        for (id, n) in prepared.covering_pixels(target.id(), camera) {
-            *covered.entry(id).or_default() += n;
-        }
+    for (id, n) in views.into_iter().flatten() {
+        *covered.entry(id).or_default() += n;
     }
     let mut ranked: Vec<(usize, String)> = covered
         .into_iter()

@@ -350,6 +350,35 @@ impl CollisionWorld {
             .collect()
     }
 
+    /// [`CollisionWorld::bodies_hit`] with `spheres` also gathered in `groups` (every sphere
+    /// in some group, as [`CollisionWorld::any_collision_grouped`] takes them): a body is
+    /// tested only against the members of groups whose balls come within the margin of its
+    /// box. The same bodies, in the same order.
+    pub fn bodies_hit_grouped(
+        &self,
+        spheres: &[WorldSphere],
+        groups: &[SphereGroup<'_>],
+        ignore: &[ObjectId],
+    ) -> Vec<ObjectId> {
+        let Some(near) = self.near_robot(spheres, ignore) else {
+            return Vec::new();
+        };
+        let grow = self.margin.max(0.0);
+        near.iter()
+            .filter_map(|&slot| self.bodies.get(slot))
+            .filter(|b| {
+                groups.iter().any(|g| {
+                    let limit = g.radius + grow;
+                    b.aabb.distance_squared_to_point(&g.center) <= limit * limit
+                        && g.members
+                            .iter()
+                            .any(|&i| spheres.get(i as usize).is_some_and(|s| self.touches(b, s)))
+                })
+            })
+            .map(|b| b.id)
+            .collect()
+    }
+
     fn robot_box(&self, spheres: &[WorldSphere]) -> Option<Aabb> {
         let grow = self.margin.max(0.0);
         spheres
