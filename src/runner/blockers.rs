@@ -7,10 +7,13 @@
 //! with a pick that refines, and replanning clears the way one object at a time.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
+use crate::geometry::collision::{
+    CollisionWorld, RobotCollisionChecker, WorldSphere, spheres_in_world,
+};
 use crate::geometry::{ObjectId, Pose, Scene, Shape};
 use crate::scenario::reach::{GraspReach, ReachChecker, object_seed};
 
@@ -28,10 +31,17 @@ const APPROACH_OFFSETS: [f64; 2] = [0.05, 0.1];
 const HAND_HALF_EXTENTS: [f64; 3] = [0.035, 0.11, 0.05];
 const HAND_CENTRE_Z: f64 = -0.07;
 
+/// A reachable grasp with the arm's collision spheres placed at its configuration: they stay
+/// where they are while the object does, since the robot's base never moves.
+struct PlacedGrasp {
+    reach: GraspReach,
+    spheres: Vec<WorldSphere>,
+}
+
 /// Finds grasp blockers, remembering each object's reachable grasps while it stays put.
 pub struct GraspBlockers {
     reach: ReachChecker,
-    grasps: HashMap<(String, [i64; 3]), Vec<GraspReach>>,
+    grasps: HashMap<(String, [i64; 3]), Arc<[PlacedGrasp]>>,
 }
 
 impl GraspBlockers {
@@ -43,7 +53,7 @@ impl GraspBlockers {
         })
     }
 
-    fn reachable(&mut self, name: &str, shape: &Shape, pose: &Pose) -> &[GraspReach] {
+    fn reachable(&mut self, name: &str, shape: &Shape, pose: &Pose) -> Arc<[PlacedGrasp]> {
         let t = pose.translation.vector;
         // Millimetre keys: a settled object that did not move keeps its grasps.
         let key = (
@@ -51,9 +61,29 @@ impl GraspBlockers {
             [t.x, t.y, t.z].map(|c| (c * 1e3).round() as i64),
         );
         let reach = &self.reach;
-        self.grasps.entry(key).or_insert_with(|| {
-            reach.reachable_grasps(shape, pose, object_seed(name, pose), GRASPS_PER_OBJECT)
-        })
+        let placed = self.grasps.entry(key).or_insert_with(|| {
+            let model = reach.model();
+            reach
+                .reachable_grasps(shape, pose, object_seed(name, pose), GRASPS_PER_OBJECT)
+                .into_iter()
+                .map(|grasp| {
+                    let mut spheres = Vec::new();
+                    if let Ok(poses) = model.link_poses(&grasp.configuration) {
+                        spheres_in_world(
+                            reach.base(),
+                            &poses,
+                            model.collision_spheres(),
+                            &mut spheres,
+                        );
+                    }
+                    PlacedGrasp {
+                        reach: grasp,
+                        spheres,
+                    }
+                })
+                .collect()
+        });
+        Arc::clone(placed)
     }
 
     /// The movable objects of `scene` that the arm or hand hits at the least obstructed
@@ -70,10 +100,10 @@ impl GraspBlockers {
     }
 
     /// The reachable grasps of `object` where it stands (remembered while it stays put).
-    fn grasps_of(&mut self, scene: &Scene, object: &str) -> Option<Vec<GraspReach>> {
+    fn grasps_of(&mut self, scene: &Scene, object: &str) -> Option<Arc<[PlacedGrasp]>> {
         let o = scene.find(object)?;
         let (shape, pose) = (o.shape().clone(), *o.pose());
-        Some(self.reachable(object, &shape, &pose).to_vec())
+        Some(self.reachable(object, &shape, &pose))
     }
 
     /// [`GraspBlockers::blockers_of`] given the object's reachable grasps.
@@ -82,7 +112,7 @@ impl GraspBlockers {
         scene: &Scene,
         world: &CollisionWorld,
         object: &str,
-        grasps: &[GraspReach],
+        grasps: &[PlacedGrasp],
     ) -> Option<Vec<String>> {
         let id = scene.find(object)?.id();
         let base = *self.reach.base();
@@ -93,13 +123,10 @@ impl GraspBlockers {
         };
         let mut best: Option<Vec<ObjectId>> = None;
         for grasp in grasps {
-            let mut hit: Vec<ObjectId> = Vec::new();
-            if let Ok(bodies) = checker.scene_bodies_hit(&grasp.configuration) {
-                hit.extend(bodies);
-            }
+            let mut hit: Vec<ObjectId> = checker.scene_bodies_hit_by(&grasp.spheres);
             for back in APPROACH_OFFSETS {
-                let palm =
-                    grasp.tcp_pose * nalgebra::Translation3::new(0.0, 0.0, HAND_CENTRE_Z - back);
+                let palm = grasp.reach.tcp_pose
+                    * nalgebra::Translation3::new(0.0, 0.0, HAND_CENTRE_Z - back);
                 hit.extend(world.shape_contacts(&hand, &palm, &[id]));
             }
             hit.sort();
@@ -143,7 +170,7 @@ impl GraspBlockers {
         // The roots' blockers do not depend on one another: their grasps come from the cache
         // (filled here, in order) and their collision checks run in parallel. Deeper
         // blockers are found as the walk meets them.
-        let grasps: Vec<(&str, Option<Vec<GraspReach>>)> = roots
+        let grasps: Vec<(&str, Option<Arc<[PlacedGrasp]>>)> = roots
             .iter()
             .map(|&root| (root, self.grasps_of(scene, root)))
             .collect();

@@ -166,13 +166,20 @@ impl<'a> RobotCollisionChecker<'a> {
     /// objects and self-contact are not looked at), or the model's error for a bad `q`.
     pub fn scene_bodies_hit(&self, q: &[f64]) -> Result<Vec<ObjectId>, KinematicsError> {
         let (spheres, _) = self.spheres_at(q)?;
+        Ok(self.scene_bodies_hit_by(&spheres))
+    }
+
+    /// [`RobotCollisionChecker::scene_bodies_hit`] given the robot's spheres at the
+    /// configuration (as [`RobotCollisionChecker::spheres_at`] places them), for a caller
+    /// that keeps them while the robot stands still.
+    pub fn scene_bodies_hit_by(&self, spheres: &[WorldSphere]) -> Vec<ObjectId> {
         let mut groups = Vec::with_capacity(self.self_pairs.links());
-        Ok(if self.self_pairs.link_groups(&spheres, &mut groups) {
+        if self.self_pairs.link_groups(spheres, &mut groups) {
             self.world
-                .bodies_hit_grouped(&spheres, &groups, &self.ignore_objects)
+                .bodies_hit_grouped(spheres, &groups, &self.ignore_objects)
         } else {
-            self.world.bodies_hit(&spheres, &self.ignore_objects)
-        })
+            self.world.bodies_hit(spheres, &self.ignore_objects)
+        }
     }
 
     /// Everything in collision at `q`.
