@@ -49,6 +49,32 @@ impl HandModel {
     }
 }
 
+/// The hands of one robot context by setting of the values outside the chain, built once
+/// each: the tuples of a batch share the context, and most of them its current finger
+/// setting (or the few openings their grasps ask for).
+#[derive(Default)]
+pub(crate) struct HandModels {
+    built: std::sync::Mutex<Vec<(Vec<u64>, std::sync::Arc<HandModel>)>>,
+}
+
+impl HandModels {
+    /// [`HandModel::new`] of `robot` at `q`, built on first use. Every context passed to
+    /// one set must be the same (the cache knows the setting only).
+    pub(crate) fn at(&self, robot: &RobotContext, q: &[f64]) -> std::sync::Arc<HandModel> {
+        let key: Vec<u64> = q.iter().map(|v| v.to_bits()).collect();
+        if let Ok(built) = self.built.lock()
+            && let Some((_, hand)) = built.iter().find(|(k, _)| *k == key)
+        {
+            return std::sync::Arc::clone(hand);
+        }
+        let hand = std::sync::Arc::new(HandModel::new(robot, q));
+        if let Ok(mut built) = self.built.lock() {
+            built.push((key, std::sync::Arc::clone(&hand)));
+        }
+        hand
+    }
+}
+
 /// For each link, whether its pose relative to the tool link is fixed once the values
 /// outside the IK chain are: the descendants of the child link of the chain's last moving
 /// joint, reached through joints that are not chain variables.

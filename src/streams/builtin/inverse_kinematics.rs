@@ -32,7 +32,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use super::gripper::ParallelGripper;
-use super::hand_check::HandModel;
+use super::hand_check::HandModels;
 use super::inputs;
 use super::seeding::call_seed;
 use crate::geometry::Pose;
@@ -93,6 +93,17 @@ impl InverseKinematics {
         inputs: &[Value],
         ctx: &StreamContext<'_>,
     ) -> Result<GraspConfiguration, StreamError> {
+        self.solve_with_hands(inputs, ctx, &HandModels::default())
+    }
+
+    /// [`InverseKinematics::solve`] with the hand models of `ctx`'s robot taken from (and
+    /// added to) `hands`.
+    fn solve_with_hands(
+        &self,
+        inputs: &[Value],
+        ctx: &StreamContext<'_>,
+        hands: &HandModels,
+    ) -> Result<GraspConfiguration, StreamError> {
         let scene = inputs::scene(NAME, ctx)?;
         let robot = inputs::robot(NAME, ctx)?;
         let object = inputs::scene_object(NAME, scene, inputs, 0)?;
@@ -152,7 +163,7 @@ impl InverseKinematics {
             .with_opening(&robot.model, &robot.conf, opening);
         let hand_blocked = self.hand_check
             && [robot.conf.as_slice(), opened.as_slice()].iter().any(|q| {
-                let hand = HandModel::new(robot, q);
+                let hand = hands.at(robot, q);
                 [&target, &approach_target]
                     .iter()
                     .any(|tool| hand.blocked_at(robot, &world, &[object.id()], tool))
@@ -231,11 +242,12 @@ impl InverseKinematics {
         inputs: &[Value],
         ctx: &StreamContext<'_>,
         max_outputs: usize,
+        hands: &HandModels,
     ) -> Result<Vec<StreamOutput>, StreamError> {
         if max_outputs == 0 {
             return Ok(Vec::new());
         }
-        let solved = self.solve(inputs, ctx)?;
+        let solved = self.solve_with_hands(inputs, ctx, hands)?;
         Ok(vec![StreamOutput::one(Value::Conf(solved.q))])
     }
 }
@@ -248,7 +260,10 @@ struct IkInstance<'s> {
 impl StreamInstance for IkInstance<'_> {
     fn next(&mut self, ctx: &StreamContext<'_>) -> Result<Option<StreamOutput>, StreamError> {
         match self.inputs.take() {
-            Some(inputs) => Ok(self.stream.outputs(&inputs, ctx, 1)?.pop()),
+            Some(inputs) => Ok(self
+                .stream
+                .outputs(&inputs, ctx, 1, &HandModels::default())?
+                .pop()),
             None => Ok(None),
         }
     }
@@ -282,16 +297,18 @@ impl Stream for InverseKinematics {
         }))
     }
 
-    /// Solves the tuples in parallel; each tuple's result equals a single call's.
+    /// Solves the tuples in parallel, building each hand model once for all of them; each
+    /// tuple's result equals a single call's.
     fn evaluate_batch(
         &self,
         inputs: &[Vec<Value>],
         ctx: &StreamContext<'_>,
         max_outputs: usize,
     ) -> Vec<Result<Vec<StreamOutput>, StreamError>> {
+        let hands = HandModels::default();
         inputs
             .par_iter()
-            .map(|tuple| self.outputs(tuple, ctx, max_outputs))
+            .map(|tuple| self.outputs(tuple, ctx, max_outputs, &hands))
             .collect()
     }
 }
