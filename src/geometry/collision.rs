@@ -21,5 +21,5 @@ pub use attached::AttachedObject;
 pub use point_distance::signed_distance_local;
 pub use robot_checker::{CollisionReport, RobotCollisionChecker};
 pub use self_collision::{SelfCollisionPairs, SelfContact};
-pub use sphere::{WorldSphere, spheres_in_world};
+pub use sphere::{WorldSphere, robot_spheres_at, spheres_in_world};
 pub use world::{BroadPhase, CollisionWorld, SphereContact, SphereDistance, SphereGroup};

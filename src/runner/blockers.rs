@@ -12,7 +12,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use crate::geometry::collision::{
-    CollisionWorld, RobotCollisionChecker, WorldSphere, spheres_in_world,
+    CollisionWorld, RobotCollisionChecker, WorldSphere, robot_spheres_at,
 };
 use crate::geometry::{ObjectId, Pose, Scene, Shape};
 use crate::scenario::reach::{GraspReach, ReachChecker, object_seed};
@@ -66,20 +66,11 @@ impl GraspBlockers {
             reach
                 .reachable_grasps(shape, pose, object_seed(name, pose), GRASPS_PER_OBJECT)
                 .into_iter()
-                .map(|grasp| {
-                    let mut spheres = Vec::new();
-                    if let Ok(poses) = model.link_poses(&grasp.configuration) {
-                        spheres_in_world(
-                            reach.base(),
-                            &poses,
-                            model.collision_spheres(),
-                            &mut spheres,
-                        );
-                    }
-                    PlacedGrasp {
-                        reach: grasp,
-                        spheres,
-                    }
+                .map(|grasp| PlacedGrasp {
+                    spheres: robot_spheres_at(model, reach.base(), &grasp.configuration)
+                        .map(|(spheres, _)| spheres)
+                        .unwrap_or_default(),
+                    reach: grasp,
                 })
                 .collect()
         });

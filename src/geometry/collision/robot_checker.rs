@@ -3,7 +3,7 @@
 
 use super::attached::AttachedObject;
 use super::self_collision::{SelfCollisionPairs, SelfContact};
-use super::sphere::{WorldSphere, spheres_in_world};
+use super::sphere::{WorldSphere, robot_spheres_at};
 use super::world::{CollisionWorld, SphereContact};
 use crate::geometry::object::ObjectId;
 use crate::geometry::pose::Pose;
@@ -83,15 +83,7 @@ impl<'a> RobotCollisionChecker<'a> {
 
     /// World spheres and link poses at `q`.
     pub fn spheres_at(&self, q: &[f64]) -> Result<(Vec<WorldSphere>, Vec<Pose>), KinematicsError> {
-        let poses = self.model.link_poses(q)?;
-        let mut spheres = Vec::new();
-        spheres_in_world(
-            &self.base,
-            &poses,
-            self.model.collision_spheres(),
-            &mut spheres,
-        );
-        Ok((spheres, poses))
+        robot_spheres_at(self.model, &self.base, q)
     }
 
     /// Whether `q` is free of scene, self and held-object collisions (`false` for a

@@ -3,7 +3,7 @@
 use nalgebra::Point3;
 
 use crate::geometry::pose::Pose;
-use crate::robot::{LinkId, LinkSphere};
+use crate::robot::{KinematicsError, LinkId, LinkSphere, RobotModel};
 
 /// A collision sphere in world coordinates, tagged with the link carrying it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,4 +49,17 @@ pub fn spheres_in_world(
             ));
         }
     }
+}
+
+/// The collision spheres of `model` at configuration `q` with its root at `base`, and the
+/// link poses (root frame) they were placed from; the model's error for a bad `q`.
+pub fn robot_spheres_at(
+    model: &RobotModel,
+    base: &Pose,
+    q: &[f64],
+) -> Result<(Vec<WorldSphere>, Vec<Pose>), KinematicsError> {
+    let poses = model.link_poses(q)?;
+    let mut spheres = Vec::new();
+    spheres_in_world(base, &poses, model.collision_spheres(), &mut spheres);
+    Ok((spheres, poses))
 }

@@ -295,18 +295,24 @@ impl CollisionWorld {
         let Some(near) = self.near_robot(spheres, ignore) else {
             return false;
         };
-        let grow = self.margin.max(0.0);
         groups.iter().any(|g| {
-            let limit = g.radius + grow;
             near.iter().any(|&slot| {
-                self.bodies.get(slot).is_some_and(|b| {
-                    b.aabb.distance_squared_to_point(&g.center) <= limit * limit
-                        && g.members
-                            .iter()
-                            .any(|&i| spheres.get(i as usize).is_some_and(|s| self.touches(b, s)))
-                })
+                self.bodies
+                    .get(slot)
+                    .is_some_and(|b| self.group_touches(b, g, spheres))
             })
         })
+    }
+
+    /// Whether a member of `group` is within the margin of `body`, its ball first.
+    fn group_touches(&self, body: &Body, group: &SphereGroup<'_>, spheres: &[WorldSphere]) -> bool {
+        let limit = group.radius + self.margin.max(0.0);
+        body.aabb.distance_squared_to_point(&group.center) <= limit * limit
+            && group.members.iter().any(|&i| {
+                spheres
+                    .get(i as usize)
+                    .is_some_and(|s| self.touches(body, s))
+            })
     }
 
     /// The slots of the bodies not in `ignore` whose boxes meet a box around all `spheres`
@@ -363,18 +369,9 @@ impl CollisionWorld {
         let Some(near) = self.near_robot(spheres, ignore) else {
             return Vec::new();
         };
-        let grow = self.margin.max(0.0);
         near.iter()
             .filter_map(|&slot| self.bodies.get(slot))
-            .filter(|b| {
-                groups.iter().any(|g| {
-                    let limit = g.radius + grow;
-                    b.aabb.distance_squared_to_point(&g.center) <= limit * limit
-                        && g.members
-                            .iter()
-                            .any(|&i| spheres.get(i as usize).is_some_and(|s| self.touches(b, s)))
-                })
-            })
+            .filter(|b| groups.iter().any(|g| self.group_touches(b, g, spheres)))
             .map(|b| b.id)
             .collect()
     }

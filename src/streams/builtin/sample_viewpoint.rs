@@ -161,7 +161,8 @@ impl SampleViewpoint {
 }
 
 struct ViewpointInstance {
-    hand_check: bool,
+    /// The hand at the instance's finger setting, when it is checked before IK.
+    hand: Option<HandModel>,
     candidates: std::vec::IntoIter<ScoredViewpoint>,
     total: usize,
     produced: usize,
@@ -174,11 +175,9 @@ impl StreamInstance for ViewpointInstance {
     fn next(&mut self, ctx: &StreamContext<'_>) -> Result<Option<StreamOutput>, StreamError> {
         let robot = inputs::robot(NAME, ctx)?;
         let checker = RobotCollisionChecker::new(&robot.model, &self.world, robot.world_from_base);
-        let hand = self
-            .hand_check
-            .then(|| (HandModel::new(robot, &robot.conf), &self.world));
+        let hand = self.hand.as_ref().map(|h| (h, &self.world));
         for candidate in self.candidates.by_ref() {
-            if let Some(output) = reach(robot, &checker, hand.as_ref(), self.seed, &candidate) {
+            if let Some(output) = reach(robot, &checker, hand, self.seed, &candidate) {
                 self.produced += 1;
                 return Ok(Some(output));
             }
@@ -197,7 +196,7 @@ impl StreamInstance for ViewpointInstance {
 fn reach(
     robot: &RobotContext,
     checker: &RobotCollisionChecker<'_>,
-    hand: Option<&(HandModel, &CollisionWorld)>,
+    hand: Option<(&HandModel, &CollisionWorld)>,
     seed: u64,
     candidate: &ScoredViewpoint,
 ) -> Option<StreamOutput> {
@@ -254,8 +253,9 @@ impl Stream for SampleViewpoint {
         ctx: &StreamContext<'_>,
     ) -> Result<Box<dyn StreamInstance + 's>, StreamError> {
         let (ranked, world) = self.candidates_and_world(inputs, ctx)?;
+        let robot = inputs::robot(NAME, ctx)?;
         Ok(Box::new(ViewpointInstance {
-            hand_check: self.hand_check,
+            hand: self.hand_check.then(|| HandModel::new(robot, &robot.conf)),
             total: ranked.len(),
             candidates: ranked.into_iter(),
             produced: 0,
@@ -281,16 +281,15 @@ impl Stream for SampleViewpoint {
         let robot = inputs::robot(NAME, ctx)?;
         let checker = RobotCollisionChecker::new(&robot.model, &world, robot.world_from_base);
         let seed = call_seed(ctx.seed, NAME, inputs);
-        let hand = self
-            .hand_check
-            .then(|| (HandModel::new(robot, &robot.conf), &world));
+        let hand_model = self.hand_check.then(|| HandModel::new(robot, &robot.conf));
+        let hand = hand_model.as_ref().map(|h| (h, &world));
         let mut outputs = Vec::new();
         let mut next = 0;
         while outputs.len() < max_outputs && next < ranked.len() {
             let round = &ranked[next..ranked.len().min(next + max_outputs - outputs.len())];
             let reached: Vec<Option<StreamOutput>> = round
                 .par_iter()
-                .map(|candidate| reach(robot, &checker, hand.as_ref(), seed, candidate))
+                .map(|candidate| reach(robot, &checker, hand, seed, candidate))
                 .collect();
             outputs.extend(reached.into_iter().flatten());
             next += round.len();
