@@ -217,3 +217,64 @@ fn batch_multi_returns_distinct_solutions() {
         assert!(spread > 1e-3);
     }
 }
+
+#[test]
+fn restarts_begin_at_the_library_seeds_in_their_ranked_order_before_any_uniform_draw() {
+    let model = RobotModel::panda();
+    let tcp = model.link_id("panda_hand_tcp").expect("tcp");
+    let solver = IkSolver::new(&model, tcp).expect("solver");
+    let library = solver.seed_library();
+    let chain = solver.chain();
+    // A target only one seed reaches exactly, and a start far from it; with a single
+    // iteration per attempt, an attempt converges only when it starts at that seed.
+    let seed_index = 123;
+    let target = chain
+        .pose(library.configuration(seed_index).expect("seed"))
+        .expect("fk");
+    let start = model.neutral_configuration();
+    let all = library.len();
+    let restarts = library.restarts(
+        &target,
+        &chain.extract(&start).expect("chain values"),
+        chain.limits(),
+        all,
+    );
+    let rank = restarts
+        .iter()
+        .position(|&i| i == seed_index)
+        .expect("every seed is ranked when all are asked for");
+    let one_step = IkConfig {
+        max_iterations: 1,
+        max_attempts: all + 1,
+        library_restarts: all,
+        ..IkConfig::default()
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let solution = solver
+        .clone()
+        .with_config(one_step)
+        .solve_with(&target, Some(&start), &AcceptAll, &mut rng)
+        .expect("the seed that reaches the target is among the restarts");
+    assert_eq!(
+        solution.attempts,
+        rank + 2,
+        "first attempt, then the ranked seeds"
+    );
+    let reached = chain.extract(&solution.q).expect("chain values");
+    assert_eq!(reached, library.configuration(seed_index).expect("seed"));
+
+    // Without library restarts the same budget of uniform draws never lands on it.
+    let uniform = IkConfig {
+        library_restarts: 0,
+        max_attempts: 64,
+        ..one_step
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    assert!(
+        solver
+            .clone()
+            .with_config(uniform)
+            .solve_with(&target, Some(&start), &AcceptAll, &mut rng)
+            .is_err()
+    );
+}

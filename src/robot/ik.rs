@@ -7,8 +7,9 @@
 //! an active-set projection: joints that sit on a limit and whose step would push them
 //! outward are frozen for that iteration and the step is recomputed without them, so the
 //! remaining joints absorb the motion instead of the step being cut. An attempt that stops
-//! improving is abandoned and the solver restarts from a configuration drawn uniformly
-//! within the limits, from a seeded ChaCha8 generator.
+//! improving is abandoned and the solver restarts: first from the [`IkSeedLibrary`] seeds
+//! whose tips stand nearest the target ([`IkConfig::library_restarts`] of them), then from
+//! configurations drawn uniformly within the limits, from a seeded ChaCha8 generator.
 
 use nalgebra::{Isometry3, Matrix6xX, Vector3, Vector6};
 use rand::SeedableRng;
@@ -18,6 +19,7 @@ use std::sync::Arc;
 
 use super::chain::KinematicChain;
 use super::error::KinematicsError;
+use super::ik_seeds::IkSeedLibrary;
 use super::model::{LinkId, RobotModel, sample_in};
 use super::reach_bound::ReachBound;
 
@@ -77,6 +79,10 @@ pub struct IkConfig {
     pub max_step: f64,
     /// An attempt is abandoned after this many iterations without a 1 % error decrease.
     pub stall_iterations: usize,
+    /// Restarts (after the first attempt) taken from the chain's [`IkSeedLibrary`], nearest
+    /// tip first, before uniform draws; 0 restarts from uniform draws only. Pose mode only:
+    /// the library ranks seeds by position and orientation together.
+    pub library_restarts: usize,
 }
 
 impl Default for IkConfig {
@@ -91,6 +97,7 @@ impl Default for IkConfig {
             min_damping: 1e-5,
             max_step: 0.5,
             stall_iterations: 12,
+            library_restarts: 4,
         }
     }
 }
@@ -155,6 +162,7 @@ pub struct IkSolver {
     rest: Vec<f64>,
     config: IkConfig,
     reach: Option<Arc<ReachBound>>,
+    seeds: Arc<IkSeedLibrary>,
 }
 
 /// Scratch space of one solve (allocated once, reused across iterations and attempts).
@@ -172,6 +180,7 @@ impl IkSolver {
         let chain = model.chain_to(tip)?;
         Ok(IkSolver {
             reach: ReachBound::of_chain(&chain).map(Arc::new),
+            seeds: IkSeedLibrary::shared(&chain),
             chain,
             rest: model.neutral_configuration(),
             config: IkConfig::default(),
@@ -209,6 +218,11 @@ impl IkSolver {
     /// The chain's shoulder-to-wrist bound, when it has one: poses outside it fail at once.
     pub fn reach_bound(&self) -> Option<&ReachBound> {
         self.reach.as_deref()
+    }
+
+    /// The restart seeds of the solver's chain.
+    pub fn seed_library(&self) -> &IkSeedLibrary {
+        &self.seeds
     }
 
     /// Solves from random starts drawn from `seed`.
@@ -266,6 +280,7 @@ impl IkSolver {
             }
             None => self.random_chain_configuration(rng),
         };
+        let start = q.clone();
         let n = self.chain.dof();
         let mut work = Workspace {
             jacobian: Matrix6xX::zeros(n),
@@ -276,9 +291,18 @@ impl IkSolver {
         let mut iterations = 0;
         let mut rejected = 0;
         let mut best = (f64::INFINITY, f64::INFINITY);
+        // Ranked when the first restart needs them: most solves converge at once.
+        let mut library: Option<Vec<usize>> = None;
         for attempt in 1..=self.config.max_attempts.max(1) {
             if attempt > 1 {
-                q = self.random_chain_configuration(rng);
+                let seeds = library.get_or_insert_with(|| self.library_seeds(target, &start));
+                match seeds
+                    .get(attempt - 2)
+                    .and_then(|&i| self.seeds.configuration(i))
+                {
+                    Some(seed) => q.copy_from_slice(seed),
+                    None => q = self.random_chain_configuration(rng),
+                }
             }
             let outcome = self.descend(target, &mut q, &mut work);
             iterations += outcome.iterations;
@@ -306,6 +330,19 @@ impl IkSolver {
             best_angle_error_deg: best.1.to_degrees(),
             rejected,
         })
+    }
+
+    /// The library seeds the restarts after the first attempt start from, in order.
+    fn library_seeds(&self, target: &Isometry3<f64>, start: &[f64]) -> Vec<usize> {
+        if self.config.mode != IkMode::Pose {
+            return Vec::new();
+        }
+        self.seeds.restarts(
+            target,
+            start,
+            self.chain.limits(),
+            self.config.library_restarts,
+        )
     }
 
     fn random_chain_configuration(&self, rng: &mut ChaCha8Rng) -> Vec<f64> {

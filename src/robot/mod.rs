@@ -7,7 +7,8 @@
 //!   geometric Jacobians.
 //! - [`ik`], [`ik_batch`]: damped-least-squares inverse kinematics with limits, seeded
 //!   restarts and a parallel, thread-count-independent batch API; [`reach_bound`] refuses
-//!   poses no configuration reaches before any restart is spent.
+//!   poses no configuration reaches before any restart is spent; [`ik_seeds`] holds the
+//!   restart seeds nearest a target's pose.
 //! - [`collision_model`]: the sphere model and self-collision ignore list;
 //!   [`self_collision_table`]: the sphere pairs a self-collision check tests, by link pair.
 //! - [`panda`]: the shipped Franka Emika Panda.
@@ -20,6 +21,7 @@ pub mod error;
 pub mod fk;
 pub mod ik;
 pub mod ik_batch;
+pub mod ik_seeds;
 pub mod jacobian;
 pub mod link_geometry;
 pub mod mesh;
@@ -35,6 +37,7 @@ pub use collision_model::LinkSphere;
 pub use error::{KinematicsError, RobotError};
 pub use ik::{AcceptAll, IkConfig, IkError, IkFilter, IkMode, IkSolution, IkSolver};
 pub use ik_batch::{IkBatchStats, derive_seed};
+pub use ik_seeds::IkSeedLibrary;
 pub use link_geometry::{GeometrySource, LinkGeometry, Shape};
 pub use model::{Joint, JointId, JointKind, JointLimits, Link, LinkId, RobotModel};
 pub use reach_bound::{ReachBound, ReachCheck};

@@ -90,6 +90,9 @@ impl ReachChecker {
             .map_err(|e| ScenarioError::Robot(e.to_string()))?
             .with_config(IkConfig {
                 max_attempts: 12,
+                // Uniform restarts only: this test's verdicts decide which scenes a seed
+                // generates, and those stay what they were before the seed library.
+                library_restarts: 0,
                 ..IkConfig::default()
             });
         let mut furniture = Scene::new("fixtures");

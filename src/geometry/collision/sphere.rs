@@ -1,6 +1,6 @@
 //! Robot collision spheres placed in the world.
 
-use nalgebra::Point3;
+use nalgebra::{Matrix3, Point3, Vector3};
 
 use crate::geometry::pose::Pose;
 use crate::robot::{KinematicsError, LinkId, LinkSphere, RobotModel};
@@ -32,6 +32,10 @@ impl WorldSphere {
 /// `link_poses` are in the robot's root frame (as `RobotModel::link_poses` returns them) and
 /// `base` is where the root stands (`Scene::robot_base`). Spheres on links without a pose are
 /// skipped. `out` is cleared and reused, so a caller in a loop does not allocate.
+///
+/// Each link's world pose is turned into a rotation matrix once, when its first sphere comes
+/// (a link's spheres are listed together): a matrix product per sphere costs a third of the
+/// two quaternion rotations it replaces, and this runs for every configuration checked.
 pub fn spheres_in_world(
     base: &Pose,
     link_poses: &[Pose],
@@ -40,14 +44,26 @@ pub fn spheres_in_world(
 ) {
     out.clear();
     out.reserve(spheres.len());
+    let mut frame: Option<(LinkId, Matrix3<f64>, Vector3<f64>)> = None;
     for s in spheres {
-        if let Some(link_pose) = link_poses.get(s.link.0) {
-            out.push(WorldSphere::new(
-                base * (link_pose * s.center),
-                s.radius,
-                s.link,
-            ));
-        }
+        let (rotation, translation) = match frame {
+            Some((link, r, t)) if link == s.link => (r, t),
+            _ => {
+                let Some(link_pose) = link_poses.get(s.link.0) else {
+                    continue;
+                };
+                let world = base * link_pose;
+                let r = world.rotation.to_rotation_matrix().into_inner();
+                let t = world.translation.vector;
+                frame = Some((s.link, r, t));
+                (r, t)
+            }
+        };
+        out.push(WorldSphere::new(
+            Point3::from(rotation * s.center.coords + translation),
+            s.radius,
+            s.link,
+        ));
     }
 }
 

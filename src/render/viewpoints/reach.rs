@@ -12,7 +12,7 @@ use crate::render::RenderError;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::robot::{IkFilter, IkSolution, IkSolver, RobotModel, derive_seed};
+use crate::robot::{IkConfig, IkFilter, IkSolution, IkSolver, RobotModel, derive_seed};
 
 /// Decides whether the robot can realise a viewpoint.
 pub trait ReachFilter: Sync {
@@ -101,6 +101,13 @@ impl IkReach {
             .require_link(PANDA_CAMERA_LINK)
             .map_err(RenderError::Kinematics)?;
         let solver = IkSolver::new(&model, hand).map_err(RenderError::Kinematics)?;
+        // Uniform restarts only: these verdicts decide which viewpoints a scene offers,
+        // and those stay what they were before the seed library.
+        let uniform = IkConfig {
+            library_restarts: 0,
+            ..*solver.config()
+        };
+        let solver = solver.with_config(uniform);
         Ok(Self::new(solver, mount, world_from_base, seed))
     }
 
