@@ -11,6 +11,7 @@
 //! objects go through parry.
 
 pub mod attached;
+pub mod box_core;
 pub mod point_distance;
 pub mod robot_checker;
 pub mod self_collision;

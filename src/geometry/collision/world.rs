@@ -3,6 +3,7 @@
 use nalgebra::{Matrix3, Point3, Vector3};
 use parry3d::partitioning::{Bvh, BvhBuildStrategy};
 
+use super::box_core::{BoxCore, has_exact_distance};
 use super::point_distance::signed_distance_local;
 use super::sphere::WorldSphere;
 use crate::geometry::aabb::Aabb;
@@ -546,12 +547,21 @@ impl CollisionWorld {
         let aabb = shape.aabb(pose).loosened(self.margin.max(0.0));
         let parry_pose = parry.world_pose(pose);
         let margin = self.margin as f32;
+        // Set up when a first body passes its box test: most queries have none.
+        let mut core: Option<Option<BoxCore>> = None;
         for body in &self.bodies {
             if ignore.contains(&body.id) || !body.aabb.intersects(&aabb) {
                 continue;
             }
+            let quick = core
+                .get_or_insert_with(|| BoxCore::of(shape, pose))
+                .as_ref()
+                .filter(|_| has_exact_distance(&body.shape))
+                .and_then(|core| core.verdict(self.margin, |p| body.point_distance(p).0));
             let body_pose = body.parry.world_pose(&body.pose);
-            let touching = if margin > 0.0 {
+            let touching = if let Some(verdict) = quick {
+                verdict
+            } else if margin > 0.0 {
                 parry3d::query::distance(&parry_pose, &*parry.shape, &body_pose, &*body.parry.shape)
                     .is_ok_and(|d| d.distance < margin)
             } else {
