@@ -111,6 +111,17 @@ fn target_and_occluders<'v>(
 
 fn count_visible(view: &CameraView<'_>, target: &ObjectView, occluders: &[&ObjectView]) -> usize {
     let rect = target.rect;
+    let hides = |o: &ObjectView, u: u32, v: u32, t: f32| {
+        o.z_min <= t && o.rect.contains(u, v) && {
+            let d = o.direction(u, v);
+            let t_o = view.clip(intersect(&o.primitive, view.scene, &o.origin, &d));
+            closer(t_o, o.slot, t, target.slot)
+        }
+    };
+    // Neighbouring pixels are mostly hidden by the same object, so the one that hid the
+    // last hidden pixel is asked first; whether any occluder hides a pixel does not depend
+    // on the order they are asked in.
+    let mut last: Option<usize> = None;
     let mut count = 0;
     for v in rect.v0..rect.v1 {
         for u in rect.u0..rect.u1 {
@@ -118,17 +129,19 @@ fn count_visible(view: &CameraView<'_>, target: &ObjectView, occluders: &[&Objec
             if !t.is_finite() {
                 continue;
             }
-            let hidden = occluders
+            if last.is_some_and(|i| hides(occluders[i], u, v, t)) {
+                continue;
+            }
+            let hider = occluders
                 .iter()
-                .take_while(|o| o.z_min <= t)
-                .filter(|o| o.rect.contains(u, v))
-                .any(|o| {
-                    let d = o.direction(u, v);
-                    let t_o = view.clip(intersect(&o.primitive, view.scene, &o.origin, &d));
-                    closer(t_o, o.slot, t, target.slot)
-                });
-            if !hidden {
-                count += 1;
+                .enumerate()
+                .take_while(|(_, o)| o.z_min <= t)
+                .filter(|(i, _)| Some(*i) != last)
+                .find(|(_, o)| hides(o, u, v, t))
+                .map(|(i, _)| i);
+            match hider {
+                Some(i) => last = Some(i),
+                None => count += 1,
             }
         }
     }

@@ -441,14 +441,18 @@ impl ObjectView {
         let mut crosses_near = false;
         let f = camera.focal_length_pixels();
         let (cx, cy) = camera.principal_point();
+        // The corners as the centre plus signed, rotated half extents: one rotation matrix
+        // instead of a quaternion rotation per corner.
+        let rotation = camera_from_local.rotation.to_rotation_matrix().into_inner();
+        let centre = camera_from_local * Point3::from(object.bounds_center);
+        let axes = [
+            rotation.column(0) * object.bounds_half.x,
+            rotation.column(1) * object.bounds_half.y,
+            rotation.column(2) * object.bounds_half.z,
+        ];
         for corner in 0..8u8 {
             let sign = |bit: u8| if corner & bit == 0 { -1.0 } else { 1.0 };
-            let offset = Vector3::new(
-                sign(1) * object.bounds_half.x,
-                sign(2) * object.bounds_half.y,
-                sign(4) * object.bounds_half.z,
-            );
-            let p = camera_from_local * Point3::from(object.bounds_center + offset);
+            let p = centre + axes[0] * sign(1) + axes[1] * sign(2) + axes[2] * sign(4);
             z_min = z_min.min(p.z);
             z_max = z_max.max(p.z);
             if p.z <= near.max(f64::MIN_POSITIVE) {
