@@ -109,12 +109,27 @@ impl<'a> RobotCollisionChecker<'a> {
         let Ok((variant_spheres, variant_poses)) = self.spheres_at(variant) else {
             return false;
         };
+        let moved_links: Vec<bool> = (0..variant_poses.len().max(poses.len()))
+            .map(|l| poses.get(l) != variant_poses.get(l))
+            .collect();
         let moved: Vec<WorldSphere> = variant_spheres
             .iter()
-            .filter(|s| poses.get(s.link.0) != variant_poses.get(s.link.0))
+            .filter(|s| moved_links.get(s.link.0).copied().unwrap_or(true))
             .copied()
             .collect();
-        self.free(&moved, &variant_spheres, &variant_poses)
+        let mut groups = Vec::with_capacity(self.self_pairs.links());
+        if !self.self_pairs.link_groups(&variant_spheres, &mut groups) {
+            return self.free(&moved, &variant_spheres, &variant_poses);
+        }
+        // Pairs of links that both stayed put were found free at `q`.
+        !self.world.any_collision(&moved, &self.ignore_objects)
+            && !self.self_pairs.collides_grouped_moved(
+                &variant_spheres,
+                &groups,
+                &moved_links,
+                self.self_margin,
+            )
+            && self.attached_free(&variant_spheres, &variant_poses)
     }
 
     /// Whether `against_scene` clear the scene and the configuration that has `spheres` and

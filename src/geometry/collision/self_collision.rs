@@ -119,6 +119,38 @@ impl SelfCollisionPairs {
         })
     }
 
+    /// [`SelfCollisionPairs::collides_grouped`] over the link pairs of which at least one
+    /// link is `moved` (indexed by `LinkId`): the others cannot have changed since a test
+    /// that found them free.
+    pub fn collides_grouped_moved(
+        &self,
+        spheres: &[WorldSphere],
+        groups: &[SphereGroup<'_>],
+        moved: &[bool],
+        margin: f64,
+    ) -> bool {
+        let links = self.table.links();
+        let has_moved = |bound: u32| {
+            links
+                .get(bound as usize)
+                .is_none_or(|b| moved.get(b.link.0).copied().unwrap_or(true))
+        };
+        let pairs = self.table.grouped_pairs();
+        self.table.groups().iter().any(|g| {
+            if !has_moved(g.a) && !has_moved(g.b) {
+                return false;
+            }
+            let (Some(a), Some(b)) = (groups.get(g.a as usize), groups.get(g.b as usize)) else {
+                return false;
+            };
+            let reach = a.radius + b.radius + margin;
+            (a.center - b.center).norm_squared() < reach * reach
+                && pairs[g.start as usize..g.end as usize]
+                    .iter()
+                    .any(|&(i, j)| pair_within(spheres, i, j, margin))
+        })
+    }
+
     /// [`SelfCollisionPairs::collides`] by testing every pair.
     fn collides_flat(&self, spheres: &[WorldSphere], margin: f64) -> bool {
         self.table

@@ -117,19 +117,44 @@ impl InverseKinematics {
             ));
         }
         let world = inputs::collision_world(NAME, ctx)?;
-        let checker = RobotCollisionChecker::new(&robot.model, &world, robot.world_from_base)
-            .ignoring_objects([object.id()]);
-        let opening = grasp.width + 2.0 * self.gripper.clearance;
-        let usable = |q: &[f64]| {
-            robot.model.within_limits(q, 1e-9)
-                && checker.is_free_both(q, &self.gripper.with_opening(&robot.model, q, opening))
-        };
-
         let base_from_world = robot.world_from_base.inverse();
         let tcp = pose * grasp.object_from_tcp;
         let target = base_from_world * tcp;
         let approach_target =
             base_from_world * (tcp * Translation3::new(0.0, 0.0, -grasp.approach_distance));
+        let opening = grasp.width + 2.0 * self.gripper.clearance;
+        // Checked first: most tuples it refuses never need the checker or the solvers.
+        let opened = self
+            .gripper
+            .with_opening(&robot.model, &robot.conf, opening);
+        let hand_blocked = self.hand_check
+            && [robot.conf.as_slice(), opened.as_slice()].iter().any(|q| {
+                let hand = hands.at(robot, q);
+                [&target, &approach_target]
+                    .iter()
+                    .any(|tool| hand.blocked_at(robot, &world, &[object.id()], tool))
+            });
+        if hand_blocked {
+            return Err(StreamError::failed(
+                NAME,
+                format!(
+                    "the hand collides grasping `{}` with the tool at ({:.3}, {:.3}, {:.3}) or \
+                     at its approach, whatever the arm configuration",
+                    object.name(),
+                    tcp.translation.vector.x,
+                    tcp.translation.vector.y,
+                    tcp.translation.vector.z
+                ),
+            ));
+        }
+
+        let checker = RobotCollisionChecker::new(&robot.model, &world, robot.world_from_base)
+            .ignoring_objects([object.id()]);
+        let usable = |q: &[f64]| {
+            robot.model.within_limits(q, 1e-9)
+                && checker.is_free_both(q, &self.gripper.with_opening(&robot.model, q, opening))
+        };
+
         // The approach is solved from the grasp configuration only: a nearby posture of the
         // same arm branch, so the straight retreat between them stays short.
         let approach_solver = robot.ik.clone().with_config(IkConfig {
@@ -157,30 +182,6 @@ impl InverseKinematics {
             }
             found
         };
-
-        let opened = self
-            .gripper
-            .with_opening(&robot.model, &robot.conf, opening);
-        let hand_blocked = self.hand_check
-            && [robot.conf.as_slice(), opened.as_slice()].iter().any(|q| {
-                let hand = hands.at(robot, q);
-                [&target, &approach_target]
-                    .iter()
-                    .any(|tool| hand.blocked_at(robot, &world, &[object.id()], tool))
-            });
-        if hand_blocked {
-            return Err(StreamError::failed(
-                NAME,
-                format!(
-                    "the hand collides grasping `{}` with the tool at ({:.3}, {:.3}, {:.3}) or \
-                     at its approach, whatever the arm configuration",
-                    object.name(),
-                    tcp.translation.vector.x,
-                    tcp.translation.vector.y,
-                    tcp.translation.vector.z
-                ),
-            ));
-        }
 
         let mut rng = ChaCha8Rng::seed_from_u64(call_seed(ctx.seed, NAME, inputs));
         match robot
