@@ -4,6 +4,8 @@
 //! the same stream can price a hypothetical scene (an occluder already moved) and refine the
 //! real one, and tests can hand it any scene they like.
 
+use std::sync::Arc;
+
 use crate::geometry::collision::CollisionWorld;
 use crate::geometry::{Pose, Scene};
 use crate::render::viewpoints::{CameraMount, ViewpointOptions};
@@ -12,10 +14,13 @@ use crate::robot::{IkSolver, LinkId, RobotModel};
 use super::value::Value;
 
 /// The robot as streams see it.
+///
+/// Evaluation clones a context for every hypothetical state it steps into, so the model is
+/// shared rather than copied.
 #[derive(Debug, Clone)]
 pub struct RobotContext {
     /// The kinematic model.
-    pub model: RobotModel,
+    pub model: Arc<RobotModel>,
     /// An IK solver for the tool link.
     pub ik: IkSolver,
     /// The tool (TCP) link the solver targets.
@@ -38,7 +43,7 @@ impl RobotContext {
     ) -> Result<Self, crate::robot::KinematicsError> {
         let ik = IkSolver::new(&model, tool_link)?;
         Ok(RobotContext {
-            model,
+            model: Arc::new(model),
             ik,
             tool_link,
             world_from_base,
