@@ -1,7 +1,7 @@
 //! Everything skeleton evaluation reads: the grounded task, its placeholders, the bound
 //! streams, the determinized scene and the robot.
 
-use std::collections::HashMap;
+use hashbrown::HashMap;
 
 use crate::geometry::Scene;
 use crate::pddl::ast::{CostExpr, Domain, EffectKind, Term};

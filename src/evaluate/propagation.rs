@@ -2,7 +2,7 @@
 //! the actions before it leave behind (the paper's Sec. IV-H), so a detect after an occluder
 //! is moved sees the target the move exposed.
 
-use std::collections::HashMap;
+use hashbrown::HashMap;
 
 use crate::geometry::collision::CollisionWorld;
 use crate::geometry::{Pose, Scene};

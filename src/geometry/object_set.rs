@@ -1,6 +1,6 @@
 //! The container of a scene's objects, addressed by [`ObjectId`] or by name.
 
-use std::collections::HashMap;
+use hashbrown::HashMap;
 
 use super::error::SceneError;
 use super::object::{ObjectId, SceneObject};

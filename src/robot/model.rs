@@ -164,8 +164,9 @@ pub struct RobotModel {
     velocity_limits: Vec<f64>,
     spheres: Vec<LinkSphere>,
     ignore: Vec<(LinkId, LinkId)>,
-    link_index: HashMap<String, LinkId>,
-    joint_index: HashMap<String, JointId>,
+    // Looked up by name on every finger opening the planner checks: a fast hasher.
+    link_index: hashbrown::HashMap<String, LinkId>,
+    joint_index: hashbrown::HashMap<String, JointId>,
     pub(crate) fk: FkPlan,
     /// [`RobotModel::self_collision_table`], computed on first use (every collision checker
     /// asks for it) and forgotten when the ignore list changes.

@@ -4,7 +4,7 @@
 //! names; a [`ValueTable`] maps each name to the [`Value`] it stands for once known. Values
 //! are plain data so they can cross the plugin C ABI as `(kind, f64 buffer)` pairs.
 
-use std::collections::HashMap;
+use hashbrown::HashMap;
 
 use crate::geometry::Pose;
 use crate::render::viewpoints::Viewpoint;
