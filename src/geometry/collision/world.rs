@@ -13,6 +13,7 @@ use crate::geometry::object::ObjectId;
 use crate::geometry::pose::Pose;
 use crate::geometry::scene::Scene;
 use crate::geometry::shape::Shape;
+use parry3d::math::Pose as ParryPose;
 
 /// Above this many bodies the broad phase walks parry's BVH instead of scanning boxes.
 pub const BVH_THRESHOLD: usize = 48;
@@ -480,9 +481,8 @@ impl CollisionWorld {
     /// Bodies (not in `ignore`) that a shape placed at `pose` intersects (or comes within the
     /// margin of). Exact for all shapes, through parry in single precision.
     pub fn shape_contacts(&self, shape: &Shape, pose: &Pose, ignore: &[ObjectId]) -> Vec<ObjectId> {
-        let parry = convert::shape_to_parry(shape);
         let mut hits = Vec::new();
-        self.shape_query(&parry, shape, pose, ignore, |id| {
+        self.shape_query(None, shape, pose, ignore, |id| {
             hits.push(id);
             false
         });
@@ -491,8 +491,7 @@ impl CollisionWorld {
 
     /// Whether a shape placed at `pose` collides with a body not in `ignore`.
     pub fn shape_collides(&self, shape: &Shape, pose: &Pose, ignore: &[ObjectId]) -> bool {
-        let parry = convert::shape_to_parry(shape);
-        self.shape_collides_prepared(&parry, shape, pose, ignore)
+        self.shape_query(None, shape, pose, ignore, |_| true)
     }
 
     pub(crate) fn shape_collides_prepared(
@@ -502,7 +501,7 @@ impl CollisionWorld {
         pose: &Pose,
         ignore: &[ObjectId],
     ) -> bool {
-        self.shape_query(parry, shape, pose, ignore, |_| true)
+        self.shape_query(Some(parry), shape, pose, ignore, |_| true)
     }
 
     /// Whether a shape placed at `pose` penetrates one of the bodies `only` deeper than
@@ -536,19 +535,22 @@ impl CollisionWorld {
         })
     }
 
+    /// The bodies a shape at `pose` touches, reported to `hit` until it returns true. The
+    /// shape's parry form is built (when not `prepared`) only for a body the quick box
+    /// verdicts leave open.
     fn shape_query(
         &self,
-        parry: &ParryShape,
+        prepared: Option<&ParryShape>,
         shape: &Shape,
         pose: &Pose,
         ignore: &[ObjectId],
         mut hit: impl FnMut(ObjectId) -> bool,
     ) -> bool {
         let aabb = shape.aabb(pose).loosened(self.margin.max(0.0));
-        let parry_pose = parry.world_pose(pose);
         let margin = self.margin as f32;
         // Set up when a first body passes its box test: most queries have none.
         let mut core: Option<Option<BoxCore>> = None;
+        let mut built: Option<(ParryShape, ParryPose)> = None;
         for body in &self.bodies {
             if ignore.contains(&body.id) || !body.aabb.intersects(&aabb) {
                 continue;
@@ -558,20 +560,39 @@ impl CollisionWorld {
                 .as_ref()
                 .filter(|_| has_exact_distance(&body.shape))
                 .and_then(|core| core.verdict(self.margin, |p| body.point_distance(p).0));
-            let body_pose = body.parry.world_pose(&body.pose);
-            let touching = if let Some(verdict) = quick {
-                verdict
-            } else if margin > 0.0 {
-                parry3d::query::distance(&parry_pose, &*parry.shape, &body_pose, &*body.parry.shape)
-                    .is_ok_and(|d| d.distance < margin)
-            } else {
-                parry3d::query::intersection_test(
-                    &parry_pose,
-                    &*parry.shape,
-                    &body_pose,
-                    &*body.parry.shape,
-                )
-                .is_ok_and(|i| i.intersecting)
+            let touching = match quick {
+                Some(verdict) => verdict,
+                None => {
+                    let (parry, parry_pose) = match prepared {
+                        Some(parry) => (parry, parry.world_pose(pose)),
+                        None => {
+                            let (parry, parry_pose) = built.get_or_insert_with(|| {
+                                let parry = convert::shape_to_parry(shape);
+                                let parry_pose = parry.world_pose(pose);
+                                (parry, parry_pose)
+                            });
+                            (&*parry, *parry_pose)
+                        }
+                    };
+                    let body_pose = body.parry.world_pose(&body.pose);
+                    if margin > 0.0 {
+                        parry3d::query::distance(
+                            &parry_pose,
+                            &*parry.shape,
+                            &body_pose,
+                            &*body.parry.shape,
+                        )
+                        .is_ok_and(|d| d.distance < margin)
+                    } else {
+                        parry3d::query::intersection_test(
+                            &parry_pose,
+                            &*parry.shape,
+                            &body_pose,
+                            &*body.parry.shape,
+                        )
+                        .is_ok_and(|i| i.intersecting)
+                    }
+                }
             };
             if touching && hit(body.id) {
                 return true;
