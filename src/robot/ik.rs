@@ -7,9 +7,10 @@
 //! an active-set projection: joints that sit on a limit and whose step would push them
 //! outward are frozen for that iteration and the step is recomputed without them, so the
 //! remaining joints absorb the motion instead of the step being cut. An attempt that stops
-//! improving is abandoned and the solver restarts: first from the [`IkSeedLibrary`] seeds
-//! whose tips stand nearest the target ([`IkConfig::library_restarts`] of them), then from
-//! configurations drawn uniformly within the limits, from a seeded ChaCha8 generator.
+//! improving is abandoned and the solver restarts: first from [`IkSeedLibrary`] seeds whose
+//! tips stand near the target, those nearest the start first ([`IkConfig::library_restarts`]
+//! of them), then from configurations drawn uniformly within the limits, from a seeded
+//! ChaCha8 generator.
 
 use nalgebra::{Isometry3, Matrix6xX, Vector3, Vector6};
 use rand::SeedableRng;
@@ -79,9 +80,10 @@ pub struct IkConfig {
     pub max_step: f64,
     /// An attempt is abandoned after this many iterations without a 1 % error decrease.
     pub stall_iterations: usize,
-    /// Restarts (after the first attempt) taken from the chain's [`IkSeedLibrary`], nearest
-    /// tip first, before uniform draws; 0 restarts from uniform draws only. Pose mode only:
-    /// the library ranks seeds by position and orientation together.
+    /// Restarts (after the first attempt) that begin at seeds of the chain's
+    /// [`IkSeedLibrary`], in [`IkSeedLibrary::restarts`] order, before uniform draws; 0
+    /// restarts from uniform draws only. Pose mode only: the library ranks seeds by position
+    /// and orientation together.
     pub library_restarts: usize,
 }
 

@@ -98,7 +98,8 @@ impl<'a> RobotCollisionChecker<'a> {
     /// Whether both `q` and `variant` are free, as two [`RobotCollisionChecker::is_free`]
     /// calls would say. Meant for configurations that differ in a few joints (the fingers
     /// opened, say): at `variant` only the spheres of links that moved are tested against the
-    /// scene again, since the others sit exactly where they were found free.
+    /// scene again, and only link pairs with a moved link for self-collision, since the
+    /// others sit exactly where they were found free.
     pub fn is_free_both(&self, q: &[f64], variant: &[f64]) -> bool {
         let Ok((spheres, poses)) = self.spheres_at(q) else {
             return false;
