@@ -4,6 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)] // test helpers outside #[test] functions
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::io::{self, Cursor, Read, Write};
 use std::net::TcpListener;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -28,18 +29,38 @@ use proptest::prelude::*;
 /// The frame limit under test (small, so a breach is unmistakable).
 const LIMIT: usize = 64 * 1024;
 
-/// Records the largest single allocation while `WATCH` is on.
+/// Records the largest single allocation made by a watched thread while `WATCH` is on.
 struct Watching;
 
 static WATCH: AtomicBool = AtomicBool::new(false);
 static LARGEST: AtomicUsize = AtomicUsize::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations count: a test's thread while it runs
+    /// [`largest_allocation`], and the helper threads that test starts. Other test threads
+    /// keep allocating outside the serial lock (proptest draws each case's input before the
+    /// case body takes it): when the watch counted every thread, a refused 4-byte header once
+    /// "allocated" 5,888 bytes, made by another test's thread.
+    static WATCHED: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Makes the calling thread's allocations count while a watch is on (a helper thread's
+/// flag dies with it).
+fn watch_this_thread(watched: bool) {
+    WATCHED.with(|w| w.set(watched));
+}
+
+fn record(size: usize) {
+    // `try_with`: the allocator also runs while thread-locals are being torn down.
+    if WATCH.load(Ordering::Relaxed) && WATCHED.try_with(Cell::get).unwrap_or(false) {
+        LARGEST.fetch_max(size, Ordering::Relaxed);
+    }
+}
+
 // SAFETY: forwards every call to the system allocator unchanged; only records sizes.
 unsafe impl GlobalAlloc for Watching {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if WATCH.load(Ordering::Relaxed) {
-            LARGEST.fetch_max(layout.size(), Ordering::Relaxed);
-        }
+        record(layout.size());
         // SAFETY: same layout contract as the caller's.
         unsafe { System.alloc(layout) }
     }
@@ -48,9 +69,7 @@ unsafe impl GlobalAlloc for Watching {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if WATCH.load(Ordering::Relaxed) {
-            LARGEST.fetch_max(new_size, Ordering::Relaxed);
-        }
+        record(new_size);
         // SAFETY: forwarded unchanged.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -59,8 +78,8 @@ unsafe impl GlobalAlloc for Watching {
 #[global_allocator]
 static ALLOCATOR: Watching = Watching;
 
-/// Held by every test case for its whole run: the allocation watch is global, so no other
-/// test may allocate while one is watched.
+/// Held by every test case for its whole run: the watch (`WATCH`, `LARGEST`) is shared, so
+/// one case watches at a time.
 static SERIAL: Mutex<()> = Mutex::new(());
 
 fn serial() -> MutexGuard<'static, ()> {
@@ -68,12 +87,15 @@ fn serial() -> MutexGuard<'static, ()> {
 }
 
 /// Runs `f` and returns the largest single allocation made meanwhile (by `f` or by a
-/// helper thread of the same test).
+/// helper thread of the same test that called [`watch_this_thread`]); only the calling
+/// thread and those helpers count.
 fn largest_allocation(f: impl FnOnce()) -> usize {
+    watch_this_thread(true);
     LARGEST.store(0, Ordering::Relaxed);
     WATCH.store(true, Ordering::Relaxed);
     f();
     WATCH.store(false, Ordering::Relaxed);
+    watch_this_thread(false);
     LARGEST.load(Ordering::Relaxed)
 }
 
@@ -139,6 +161,41 @@ fn hello_request() -> Vec<u8> {
         )
         .as_bytes(),
     )
+}
+
+#[test]
+fn the_watch_counts_the_watched_thread_and_its_opted_in_helpers_only() {
+    let _serial = serial();
+    let own = largest_allocation(|| {
+        std::hint::black_box(vec![0u8; 100_000]);
+    });
+    assert!(
+        own >= 100_000,
+        "the watched thread's allocation was missed: {own}"
+    );
+    let bystander = largest_allocation(|| {
+        thread::spawn(|| std::hint::black_box(vec![0u8; 300_000]).len())
+            .join()
+            .unwrap();
+    });
+    assert!(
+        bystander < 300_000,
+        "a thread that did not opt in was counted"
+    );
+    let helper = largest_allocation(|| {
+        thread::spawn(|| {
+            watch_this_thread(true);
+            std::hint::black_box(vec![0u8; 300_000]).len()
+        })
+        .join()
+        .unwrap();
+    });
+    assert!(helper >= 300_000, "an opted-in helper was missed: {helper}");
+    assert_eq!(
+        largest_allocation(|| {}),
+        0,
+        "nothing allocated, nothing counted"
+    );
 }
 
 /// Feeds `input` to a server; every reply it wrote must be a well-formed frame.
@@ -276,6 +333,7 @@ proptest! {
         let listener = TcpListener::bind("127.0.0.1:0").expect("bind");
         let address = listener.local_addr().expect("address").to_string();
         let server = thread::spawn(move || {
+            watch_this_thread(true);
             let Ok((mut s, _)) = listener.accept() else { return };
             let mut sim = sim();
             let state = sim.robot_state().expect("state");
