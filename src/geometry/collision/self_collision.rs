@@ -106,17 +106,7 @@ impl SelfCollisionPairs {
         groups: &[SphereGroup<'_>],
         margin: f64,
     ) -> bool {
-        let pairs = self.table.grouped_pairs();
-        self.table.groups().iter().any(|g| {
-            let (Some(a), Some(b)) = (groups.get(g.a as usize), groups.get(g.b as usize)) else {
-                return false;
-            };
-            let reach = a.radius + b.radius + margin;
-            (a.center - b.center).norm_squared() < reach * reach
-                && pairs[g.start as usize..g.end as usize]
-                    .iter()
-                    .any(|&(i, j)| pair_within(spheres, i, j, margin))
-        })
+        self.collides_in_groups(spheres, groups, margin, |_, _| true)
     }
 
     /// [`SelfCollisionPairs::collides_grouped`] over the link pairs of which at least one
@@ -135,9 +125,21 @@ impl SelfCollisionPairs {
                 .get(bound as usize)
                 .is_none_or(|b| moved.get(b.link.0).copied().unwrap_or(true))
         };
+        self.collides_in_groups(spheres, groups, margin, |a, b| has_moved(a) || has_moved(b))
+    }
+
+    /// Whether a pair of the link pairs `(a, b)` (indices into the table's links) that
+    /// `tested` keeps is closer than `margin`, the links' balls tested first.
+    fn collides_in_groups(
+        &self,
+        spheres: &[WorldSphere],
+        groups: &[SphereGroup<'_>],
+        margin: f64,
+        tested: impl Fn(u32, u32) -> bool,
+    ) -> bool {
         let pairs = self.table.grouped_pairs();
         self.table.groups().iter().any(|g| {
-            if !has_moved(g.a) && !has_moved(g.b) {
+            if !tested(g.a, g.b) {
                 return false;
             }
             let (Some(a), Some(b)) = (groups.get(g.a as usize), groups.get(g.b as usize)) else {
