@@ -117,10 +117,10 @@ impl IkSeedLibrary {
     /// quaternions' dot product, 4·(1 − |⟨a, b⟩|) ≈ θ²/2 for small θ, which keeps the scan
     /// free of trigonometry.
     pub fn nearest(&self, target: &Isometry3<f64>, count: usize) -> Vec<usize> {
-        let mut best: Vec<(f64, usize)> = Vec::with_capacity(count + 1);
         if count == 0 {
             return Vec::new();
         }
+        let mut best: Vec<(f64, usize)> = Vec::with_capacity(count + 1);
         let p = target.translation.vector;
         let r = target.rotation.coords;
         let weight = 4.0 * METRES_PER_RADIAN * METRES_PER_RADIAN;
@@ -147,21 +147,30 @@ impl IkSeedLibrary {
         limits: &[(f64, f64)],
         count: usize,
     ) -> Vec<usize> {
-        let mut near = self.nearest(target, 2 * count);
-        let distance = |i: usize| {
-            self.configuration(i).map_or(f64::INFINITY, |c| {
-                c.iter()
-                    .zip(start)
-                    .zip(limits)
-                    .map(|((a, b), (lo, hi))| ((a - b) / (hi - lo).max(f64::EPSILON)).powi(2))
-                    .sum::<f64>()
+        let mut keyed: Vec<(f64, usize)> = self
+            .nearest(target, 2 * count)
+            .into_iter()
+            .map(|i| {
+                let d = self
+                    .configuration(i)
+                    .map_or(f64::INFINITY, |c| range_distance_squared(c, start, limits));
+                (d, i)
             })
-        };
-        let mut keyed: Vec<(f64, usize)> = near.drain(..).map(|i| (distance(i), i)).collect();
+            .collect();
         keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         keyed.truncate(count);
         keyed.into_iter().map(|(_, i)| i).collect()
     }
+}
+
+/// The squared joint-space distance [`IkSeedLibrary::restarts`] ranks by: each joint's
+/// difference divided by its range (a degenerate range counts as `f64::EPSILON`).
+fn range_distance_squared(a: &[f64], b: &[f64], limits: &[(f64, f64)]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(limits)
+        .map(|((x, y), (lo, hi))| ((x - y) / (hi - lo).max(f64::EPSILON)).powi(2))
+        .sum()
 }
 
 #[cfg(test)]
@@ -235,20 +244,25 @@ mod tests {
         assert_eq!(restarts.len(), 3);
         assert_eq!(restarts[0], near[3]);
         assert!(restarts.iter().all(|i| near.contains(i)));
-        let distance = |i: usize| -> f64 {
-            library
-                .configuration(i)
-                .unwrap()
-                .iter()
-                .zip(&start)
-                .zip(chain.limits())
-                .map(|((a, b), (lo, hi))| ((a - b) / (hi - lo)).powi(2))
-                .sum()
+        let distance = |i: usize| {
+            range_distance_squared(library.configuration(i).unwrap(), &start, chain.limits())
         };
         assert!(distance(restarts[1]) <= distance(restarts[2]));
         for i in near.iter().filter(|i| !restarts.contains(i)) {
             assert!(distance(*i) >= distance(restarts[2]));
         }
+    }
+
+    #[test]
+    fn the_ranking_distance_divides_each_joint_by_its_range() {
+        let limits = [(-1.0, 1.0), (0.0, 4.0), (2.0, 2.0)];
+        // (0.5 / 2)² + (1 / 4)² + 0 (equal values on a degenerate range).
+        let d = range_distance_squared(&[0.5, 3.0, 2.0], &[0.0, 2.0, 2.0], &limits);
+        assert!((d - 0.125).abs() < 1e-15, "{d}");
+        assert_eq!(
+            range_distance_squared(&[0.3, 1.0], &[0.3, 1.0], &limits[..2]),
+            0.0
+        );
     }
 
     #[test]
