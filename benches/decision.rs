@@ -6,7 +6,8 @@
 //! target at the target's true pose and the robot at the configuration that takes the first
 //! look; occluders are judged, as in the loop, from the initial view and every fourth
 //! candidate viewpoint. The grasp-blocker finder keeps its per-object cache across
-//! iterations, as it does across a trial's decisions.
+//! iterations, as it does across a trial's decisions. Both parts run on the rayon pool, as
+//! the loop runs them.
 
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
@@ -26,7 +27,7 @@ use imagine_tamp::robot::panda::PANDA_TCP_LINK;
 use imagine_tamp::runner::blockers::GraspBlockers;
 use imagine_tamp::runner::occluders::occluders_of_target;
 use imagine_tamp::runner::trial::{MAX_OCCLUDERS, MAX_OFFERED};
-use imagine_tamp::runner::{DecisionInput, TrialSetup, decide, stream_params};
+use imagine_tamp::runner::{DecisionInput, TrialSetup, decide, on_pool, stream_params};
 use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
 use imagine_tamp::streams::{BuiltinResolver, RobotContext};
 use nalgebra::{Point3, Vector3};
@@ -76,7 +77,7 @@ fn decision(c: &mut Criterion) {
         let occluders = occluders_of_target(&setup.scene, &cameras, MAX_OCCLUDERS);
         blockers.obstructions(&setup.scene, &target_name, &occluders, MAX_OFFERED)
     };
-    let offered = offer(&mut blockers);
+    let offered = on_pool(|| offer(&mut blockers));
     let mut group = c.benchmark_group("decision/shelf-15");
     group.sample_size(20);
     for method in [Method::Uc, Method::Effort, Method::Mc] {
@@ -131,7 +132,7 @@ fn decision(c: &mut Criterion) {
         }
         group.bench_function(method.name(), |b| {
             b.iter(|| {
-                black_box(offer(&mut blockers));
+                black_box(on_pool(|| offer(&mut blockers)));
                 black_box(decide(black_box(&input)).unwrap().order.len())
             })
         });

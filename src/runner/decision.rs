@@ -110,9 +110,27 @@ pub fn evaluator(method: Method) -> Box<dyn SkeletonEvaluator> {
     }
 }
 
-/// Makes one decision.
+/// Runs `work` on a thread of the rayon pool, the caller waiting, and returns its result;
+/// on a pool thread already it simply runs `work`.
+///
+/// A decision alternates serial symbolic work with dozens of parallel stream calls (each
+/// node of the skeletons' prefix tree, each IK batch, each viewpoint ranking). Made from a
+/// thread outside the pool, every one of them queues a job, wakes a pool thread, puts the
+/// caller to sleep and wakes it again when the job is done; on the two-core machine those
+/// handovers cost the decision bench about a fifth of its time. Made from a pool thread, a
+/// parallel call starts at once on that thread and idle pool threads steal from it. The
+/// results are the same either way: parallel calls collect in order.
+pub fn on_pool<R: Send>(work: impl FnOnce() -> R + Send) -> R {
+    rayon::scope(|_| work())
+}
+
+/// Makes one decision (on the rayon pool, see [`on_pool`]).
 pub fn decide(input: &DecisionInput<'_>) -> Result<Decision, RunError> {
     let start = Instant::now();
+    on_pool(|| decide_from(input, start))
+}
+
+fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, RunError> {
     let target = input
         .scene
         .target()

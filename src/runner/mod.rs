@@ -11,7 +11,7 @@ pub mod setup;
 pub mod trial;
 pub mod trial_record;
 
-pub use decision::{Decision, DecisionInput, decide, evaluator};
+pub use decision::{Decision, DecisionInput, decide, evaluator, on_pool};
 pub use error::RunError;
 pub use planning_problem::{PlanningProblem, ProblemState};
 pub use trial::{Narrator, Silent, TrialSetup, run_trial, stream_params};

@@ -23,7 +23,7 @@ use crate::scenario::ScenarioTruth;
 use crate::streams::{RobotContext, StreamParams, StreamSet, Value};
 
 use super::blockers::GraspBlockers;
-use super::decision::{Decision, DecisionInput, decide};
+use super::decision::{Decision, DecisionInput, decide, on_pool};
 use super::error::RunError;
 use super::imagination::SceneMemory;
 use super::occluders::occluders_of_target;
@@ -486,12 +486,14 @@ impl Trial<'_> {
         let seed = crate::robot::derive_seed(params.seed, 1 + iteration as u64);
         // Part of the decision: what hides the ghost, and what stands in the way of grasping
         // it or those.
-        let choosing = std::time::Instant::now();
-        let occluders = occluders_of_target(&ghost_scene, &cameras, MAX_OCCLUDERS);
-        let offered =
-            self.blockers
-                .obstructions(&ghost_scene, self.target.name(), &occluders, MAX_OFFERED);
-        let choosing_s = choosing.elapsed().as_secs_f64();
+        let blockers = &mut self.blockers;
+        let target_name = self.target.name();
+        let (offered, choosing_s) = on_pool(|| {
+            let choosing = std::time::Instant::now();
+            let occluders = occluders_of_target(&ghost_scene, &cameras, MAX_OCCLUDERS);
+            let offered = blockers.obstructions(&ghost_scene, target_name, &occluders, MAX_OFFERED);
+            (offered, choosing.elapsed().as_secs_f64())
+        });
         let input = DecisionInput {
             domain: &setup.domain,
             stream_file: &setup.stream_file,
