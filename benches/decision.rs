@@ -17,7 +17,7 @@ use std::hint::black_box;
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{Criterion, criterion_group};
 use imagine_tamp::config::{Method, RunConfig};
 use imagine_tamp::exec::Executor;
 use imagine_tamp::render::Viewpoint;
@@ -142,4 +142,11 @@ fn decision(c: &mut Criterion) {
 }
 
 criterion_group!(benches, decision);
-criterion_main!(benches);
+
+// `criterion_main!` with the binary's first step before it, so the bench times what `solve`
+// does.
+fn main() {
+    imagine_tamp::runner::avoid_transparent_huge_pages();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -13,6 +13,8 @@ use clap::Parser;
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
 fn main() -> ExitCode {
+    // Before anything sizeable is allocated: see the function's docs for the stalls it ends.
+    imagine_tamp::runner::avoid_transparent_huge_pages();
     let args = cli::Cli::parse();
     match cli::run(args) {
         Ok(code) => code,

@@ -4,6 +4,7 @@
 pub mod blockers;
 pub mod decision;
 pub mod error;
+pub mod huge_pages;
 pub mod imagination;
 pub mod occluders;
 pub mod planning_problem;
@@ -13,6 +14,7 @@ pub mod trial_record;
 
 pub use decision::{Decision, DecisionInput, decide, evaluator, on_pool};
 pub use error::RunError;
+pub use huge_pages::avoid_transparent_huge_pages;
 pub use planning_problem::{PlanningProblem, ProblemState};
 pub use trial::{Narrator, Silent, TrialSetup, run_trial, stream_params};
 pub use trial_record::{IterationRecord, TrialRecord};
