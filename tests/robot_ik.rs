@@ -278,3 +278,57 @@ fn restarts_begin_at_the_library_seeds_in_their_ranked_order_before_any_uniform_
             .is_err()
     );
 }
+
+#[test]
+fn a_solve_gives_up_after_its_rejection_budget_and_reports_the_attempts_it_made() {
+    let model = RobotModel::panda();
+    let tcp = model.link_id("panda_hand_tcp").expect("tcp");
+    let target = reachable_targets(&model, 1, 11)[0];
+    let refusals = std::sync::atomic::AtomicUsize::new(0);
+    let reject_all = |_: &[f64]| {
+        refusals.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        false
+    };
+    let solve = |config: IkConfig| {
+        refusals.store(0, std::sync::atomic::Ordering::Relaxed);
+        let solver = IkSolver::new(&model, tcp)
+            .expect("solver")
+            .with_config(config);
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let error = solver
+            .solve_with(&target, None, &reject_all, &mut rng)
+            .expect_err("a filter refusing everything fails the solve");
+        (error, refusals.load(std::sync::atomic::Ordering::Relaxed))
+    };
+    let budget = IkConfig {
+        max_attempts: 20,
+        ..IkConfig::default()
+    };
+    // The target is reachable, so attempts converge; the default never stops early.
+    let (full, asked) = solve(budget);
+    let IkError::NoSolution {
+        attempts, rejected, ..
+    } = full
+    else {
+        panic!("expected NoSolution, got {full:?}");
+    };
+    assert_eq!(attempts, 20);
+    assert_eq!(rejected, asked);
+    assert!(rejected > 3, "only {rejected} attempts converged");
+
+    let (capped, asked) = solve(IkConfig {
+        max_rejections: 3,
+        ..budget
+    });
+    let IkError::NoSolution {
+        attempts, rejected, ..
+    } = capped
+    else {
+        panic!("expected NoSolution, got {capped:?}");
+    };
+    assert_eq!((rejected, asked), (3, 3), "stops at the third refusal");
+    assert!(
+        (3..20).contains(&attempts),
+        "gave up at attempt {attempts}, not after every attempt"
+    );
+}

@@ -82,6 +82,15 @@ pub const EVALUATION_IK_ITERATIONS: usize = 20;
 /// Iterations without a 1 % error decrease after which a pricing attempt is abandoned.
 pub const EVALUATION_IK_STALL: usize = 6;
 
+/// Filter refusals after which a pricing solve gives up ([`IkConfig::max_rejections`]).
+///
+/// On the cluttered shelf most of the pricing's IK time went into solves that converged
+/// again and again to postures that collide: over six solves of the 20-shelf acceptance
+/// (seeds 0–3, 7 and 19, `mc`), the 363 pricing solves that failed took 58 % of the pricing
+/// iterations, most after several refusals, each of which also costs a collision check and
+/// an approach solve. Of the 3,072 that succeeded, 5 did so after six or more refusals.
+pub const EVALUATION_IK_REJECTIONS: usize = 6;
+
 /// Non-unit geometric costs: ĉ_effort for manipulation, ĉ_view for detection, each priced in
 /// the state the skeleton's earlier actions leave. With `visibility` off this is the
 /// paper's `effort` evaluator (λ_vis = 0); with it on, `mc`.
@@ -138,6 +147,7 @@ impl SkeletonEvaluator for GeometricEvaluator {
             max_attempts: ik.max_attempts.min(self.ik_attempts),
             max_iterations: ik.max_iterations.min(EVALUATION_IK_ITERATIONS),
             stall_iterations: ik.stall_iterations.min(EVALUATION_IK_STALL),
+            max_rejections: ik.max_rejections.min(EVALUATION_IK_REJECTIONS),
             ..ik
         };
         if pricing != ik {

@@ -85,6 +85,11 @@ pub struct IkConfig {
     /// restarts from uniform draws only. Pose mode only: the library ranks seeds by position
     /// and orientation together.
     pub library_restarts: usize,
+    /// The solve gives up once this many converged configurations were refused by its filter
+    /// (`usize::MAX`, the default: never before its attempts run out). Where every posture
+    /// that reaches a target collides, each refusal costs an attempt and a filter check, and
+    /// the attempts left rarely find one that does not.
+    pub max_rejections: usize,
 }
 
 impl Default for IkConfig {
@@ -100,6 +105,7 @@ impl Default for IkConfig {
             max_step: 0.5,
             stall_iterations: 12,
             library_restarts: 4,
+            max_rejections: usize::MAX,
         }
     }
 }
@@ -295,7 +301,8 @@ impl IkSolver {
         let mut best = (f64::INFINITY, f64::INFINITY);
         // Ranked when the first restart needs them: most solves converge at once.
         let mut library: Option<Vec<usize>> = None;
-        for attempt in 1..=self.config.max_attempts.max(1) {
+        let mut attempts = self.config.max_attempts.max(1);
+        for attempt in 1..=attempts {
             if attempt > 1 {
                 let seeds = library.get_or_insert_with(|| self.library_seeds(target, &start));
                 match seeds
@@ -324,10 +331,14 @@ impl IkSolver {
                     });
                 }
                 rejected += 1;
+                if rejected >= self.config.max_rejections {
+                    attempts = attempt;
+                    break;
+                }
             }
         }
         Err(IkError::NoSolution {
-            attempts: self.config.max_attempts.max(1),
+            attempts,
             best_position_error: best.0,
             best_angle_error_deg: best.1.to_degrees(),
             rejected,
