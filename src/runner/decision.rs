@@ -117,7 +117,7 @@ pub fn evaluator(method: Method) -> Box<dyn SkeletonEvaluator> {
 /// node of the skeletons' prefix tree, each IK batch, each viewpoint ranking). Made from a
 /// thread outside the pool, every one of them queues a job, wakes a pool thread, puts the
 /// caller to sleep and wakes it again when the job is done; on the two-core machine those
-/// handovers cost the decision bench about a fifth of its time. Made from a pool thread, a
+/// handovers cost the decision bench a tenth to a fifth of its time. Made from a pool thread, a
 /// parallel call starts at once on that thread and idle pool threads steal from it. The
 /// results are the same either way: parallel calls collect in order.
 pub fn on_pool<R: Send>(work: impl FnOnce() -> R + Send) -> R {

@@ -4,9 +4,10 @@
 //! arenas). The first touch of a 2 MiB page then zeroes all of it, and when the kernel has
 //! no free huge page it compacts memory first, while the planner waits. On the two-core
 //! machine that was a stall of 5–6 ms in about one loop decision in twelve (9 of 112 in
-//! 16 solves of the 15-occluder shelf, none of 112 with huge pages off), and 2–20 ms more
-//! in the first decision of each process. Latency-bound servers turn huge pages off for the
-//! same reason; a decision's working set is a few MiB, so the TLB gains nothing from them.
+//! 16 solves of the 15-occluder shelf, none of 112 with huge pages off), and up to 20 ms
+//! more in the first decision of each process. Latency-bound servers turn huge pages off for
+//! the same reason. A decision's working set is a few MiB, and the decision bench's steady
+//! state did not get slower without them.
 
 /// Turns transparent huge pages off for the rest of this process's life (Linux; elsewhere
 /// nothing to do). Returns whether they are off: false only when the kernel refused.
