@@ -550,7 +550,9 @@ impl CollisionWorld {
         let margin = self.margin as f32;
         // Set up when a first body passes its box test: most queries have none.
         let mut core: Option<Option<BoxCore>> = None;
-        let mut built: Option<(ParryShape, ParryPose)> = None;
+        // Both set up when a first body is left open by the box verdicts.
+        let mut built: Option<ParryShape> = None;
+        let mut parry_pose: Option<ParryPose> = None;
         for body in &self.bodies {
             if ignore.contains(&body.id) || !body.aabb.intersects(&aabb) {
                 continue;
@@ -563,17 +565,11 @@ impl CollisionWorld {
             let touching = match quick {
                 Some(verdict) => verdict,
                 None => {
-                    let (parry, parry_pose) = match prepared {
-                        Some(parry) => (parry, parry.world_pose(pose)),
-                        None => {
-                            let (parry, parry_pose) = built.get_or_insert_with(|| {
-                                let parry = convert::shape_to_parry(shape);
-                                let parry_pose = parry.world_pose(pose);
-                                (parry, parry_pose)
-                            });
-                            (&*parry, *parry_pose)
-                        }
+                    let parry: &ParryShape = match prepared {
+                        Some(parry) => parry,
+                        None => built.get_or_insert_with(|| convert::shape_to_parry(shape)),
                     };
+                    let parry_pose = *parry_pose.get_or_insert_with(|| parry.world_pose(pose));
                     let body_pose = body.parry.world_pose(&body.pose);
                     if margin > 0.0 {
                         parry3d::query::distance(
