@@ -89,7 +89,13 @@ pub const EVALUATION_IK_STALL: usize = 6;
 /// (seeds 0–3, 7 and 19, `mc`), the 363 pricing solves that failed took 58 % of the pricing
 /// iterations, most after several refusals, each of which also costs a collision check and
 /// an approach solve. Of the 3,072 that succeeded, 5 did so after six or more refusals.
-pub const EVALUATION_IK_REJECTIONS: usize = 6;
+///
+/// With six, failing solves still took half of the pricing's IK iterations. Over the
+/// decisions of eight acceptance solves (seeds 0–3, 7, 11, 15, 19), giving up at the fourth
+/// refusal instead saves 15.5 % of the iterations (main and approach descents together), and
+/// 22 of the 3,401 successful pricing solves (0.65 %) needed a fourth or fifth refusal
+/// first; giving up at the third would save 22 % and lose 41.
+pub const EVALUATION_IK_REJECTIONS: usize = 4;
 
 /// Non-unit geometric costs: ĉ_effort for manipulation, ĉ_view for detection, each priced in
 /// the state the skeleton's earlier actions leave. With `visibility` off this is the
