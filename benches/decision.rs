@@ -7,7 +7,8 @@
 //! look; occluders are judged, as in the loop, from the initial view and every fourth
 //! candidate viewpoint. The grasp-blocker finder keeps its per-object cache across
 //! iterations, as it does across a trial's decisions. Both parts run on the rayon pool, as
-//! the loop runs them.
+//! the loop runs them. `mc-posed-again` is the `mc` decision of a replan that poses the same
+//! problem again, whose instantiation, grounding and skeletons come from the trial's memo.
 
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
@@ -27,7 +28,9 @@ use imagine_tamp::robot::panda::PANDA_TCP_LINK;
 use imagine_tamp::runner::blockers::GraspBlockers;
 use imagine_tamp::runner::occluders::occluders_of_target;
 use imagine_tamp::runner::trial::{MAX_OCCLUDERS, MAX_OFFERED};
-use imagine_tamp::runner::{DecisionInput, TrialSetup, decide, on_pool, stream_params};
+use imagine_tamp::runner::{
+    DecisionInput, SymbolicMemo, TrialSetup, decide, on_pool, stream_params,
+};
 use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
 use imagine_tamp::streams::{BuiltinResolver, RobotContext};
 use nalgebra::{Point3, Vector3};
@@ -97,6 +100,8 @@ fn decision(c: &mut Criterion) {
             max_occluders: MAX_OCCLUDERS,
             offered: Some(&offered),
             seed: 1,
+            // Every iteration decides afresh: the bench measures a decision that grounds.
+            memo: None,
         };
         setup.streams.reset_stats();
         let first = decide(&input).unwrap();
@@ -136,6 +141,24 @@ fn decision(c: &mut Criterion) {
                 black_box(decide(black_box(&input)).unwrap().order.len())
             })
         });
+        if method == Method::Mc {
+            // The loop's replans that pose the same problem again: the symbolic half comes
+            // from the trial's memo, and each decision is handed back to it, as `solve` does.
+            let memo = SymbolicMemo::new();
+            let again = DecisionInput {
+                memo: Some(&memo),
+                ..input
+            };
+            memo.keep(decide(&again).unwrap());
+            group.bench_function("mc-posed-again", |b| {
+                b.iter(|| {
+                    black_box(on_pool(|| offer(&mut blockers)));
+                    let decision = decide(black_box(&again)).unwrap();
+                    black_box(decision.order.len());
+                    memo.keep(decision);
+                })
+            });
+        }
     }
     group.finish();
     let _ = std::fs::remove_dir_all(&dir);

@@ -20,6 +20,7 @@ use crate::task::{GroundTask, ground};
 use super::error::RunError;
 use super::occluders::occluders_of_target;
 use super::planning_problem::{PlanningProblem, ProblemState};
+use super::symbolic_memo::{SymbolicMemo, SymbolicPlan};
 
 /// The search for a decision's K skeletons.
 fn skeleton_search(params: &PlannerParams) -> SearchConfig {
@@ -62,6 +63,10 @@ pub struct DecisionInput<'a> {
     pub offered: Option<&'a [String]>,
     /// Seed of this decision.
     pub seed: u64,
+    /// The trial's memo of recent symbolic plans, when the caller keeps one: a problem
+    /// whose text it holds is not instantiated, grounded and searched again. The caller
+    /// hands finished decisions to [`SymbolicMemo::keep`].
+    pub memo: Option<&'a SymbolicMemo>,
 }
 
 /// The outcome of one decision.
@@ -130,6 +135,35 @@ pub fn decide(input: &DecisionInput<'_>) -> Result<Decision, RunError> {
     on_pool(|| decide_from(input, start))
 }
 
+/// The optimistic instantiation, grounding and K skeletons of `problem`.
+fn symbolic_plan(
+    input: &DecisionInput<'_>,
+    problem: &PlanningProblem,
+) -> Result<SymbolicPlan, RunError> {
+    let optimistic = instantiate(
+        input.domain,
+        &problem.problem,
+        input.stream_file,
+        &OptimisticOptions::default(),
+    )
+    .map_err(|e| RunError::Problem(e.to_string()))?;
+    let task =
+        ground(input.domain, &optimistic.problem).map_err(|e| RunError::Problem(e.to_string()))?;
+    let skeletons: Vec<Skeleton> = match search(&task, &skeleton_search(input.params)) {
+        Ok(result) => result
+            .plans
+            .iter()
+            .map(|p| Skeleton::from_plan(p, &task))
+            .collect(),
+        Err(_) => Vec::new(),
+    };
+    Ok(SymbolicPlan {
+        optimistic,
+        task,
+        skeletons,
+    })
+}
+
 fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, RunError> {
     let target = input
         .scene
@@ -150,22 +184,14 @@ fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, Ru
             held: input.held.clone(),
         },
     )?;
-    let optimistic = instantiate(
-        input.domain,
-        &problem.problem,
-        input.stream_file,
-        &OptimisticOptions::default(),
-    )
-    .map_err(|e| RunError::Problem(e.to_string()))?;
-    let task =
-        ground(input.domain, &optimistic.problem).map_err(|e| RunError::Problem(e.to_string()))?;
-    let skeletons: Vec<Skeleton> = match search(&task, &skeleton_search(input.params)) {
-        Ok(result) => result
-            .plans
-            .iter()
-            .map(|p| Skeleton::from_plan(p, &task))
-            .collect(),
-        Err(_) => Vec::new(),
+    let text = problem.problem.file.text();
+    let SymbolicPlan {
+        optimistic,
+        task,
+        skeletons,
+    } = match input.memo.and_then(|memo| memo.get(text)) {
+        Some(plan) => SymbolicPlan::clone(&plan),
+        None => symbolic_plan(input, &problem)?,
     };
     let mut decision = Decision {
         problem,

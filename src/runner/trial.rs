@@ -27,6 +27,7 @@ use super::decision::{Decision, DecisionInput, decide, on_pool};
 use super::error::RunError;
 use super::imagination::SceneMemory;
 use super::occluders::occluders_of_target;
+use super::symbolic_memo::SymbolicMemo;
 use super::trial_record::{BeliefRecord, IterationRecord, NamedStreamStats, TrialRecord, median};
 use crate::record::Recorder;
 use crate::refine::refined_plan::RefinedActionRecord;
@@ -183,6 +184,7 @@ struct Trial<'s> {
     target: TargetModel,
     memory: SceneMemory,
     blockers: GraspBlockers,
+    symbolic: SymbolicMemo,
     belief: ParticleBelief,
     stream_params: StreamParams,
     located: Option<Pose>,
@@ -236,6 +238,7 @@ pub fn run_trial(
         model: RobotModel::panda(),
         target,
         blockers: GraspBlockers::new(&setup.scene)?,
+        symbolic: SymbolicMemo::new(),
         memory,
         belief,
         stream_params: stream_params(params),
@@ -494,6 +497,9 @@ impl Trial<'_> {
             let offered = blockers.obstructions(&ghost_scene, target_name, &occluders, MAX_OFFERED);
             (offered, choosing.elapsed().as_secs_f64())
         });
+        // Lent to the decision: the input stays borrowed through refinement, which needs
+        // the trial mutably.
+        let symbolic = std::mem::take(&mut self.symbolic);
         let input = DecisionInput {
             domain: &setup.domain,
             stream_file: &setup.stream_file,
@@ -508,6 +514,7 @@ impl Trial<'_> {
             max_occluders: MAX_OCCLUDERS,
             offered: Some(&offered),
             seed,
+            memo: Some(&symbolic),
         };
         let mut decision = decide(&input)?;
         decision.time_s += choosing_s;
@@ -549,8 +556,10 @@ impl Trial<'_> {
                 ));
             }
         }
-        let plan = self.refine(&decision, &input, &mut record)?;
-        let Some(plan) = plan else {
+        let refined = self.refine(&decision, &input, &mut record);
+        symbolic.keep(decision);
+        self.symbolic = symbolic;
+        let Some(plan) = refined? else {
             record.outcome = "refinement failed".into();
             self.narrator.say("  no skeleton could be refined");
             return Ok(record);
