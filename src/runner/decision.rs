@@ -1,6 +1,8 @@
 //! One task-level decision (the paper's Sec. IV-E…H): the iteration's problem, its optimistic
 //! instantiation, the K best skeletons, and their prices under the chosen evaluator. This is
-//! what the decision time measures; refinement and execution come after it.
+//! what the decision time measures; refinement and execution come after it. When the trial
+//! keeps a [`SymbolicMemo`] and the iteration's PDDL text is one it holds, instantiation,
+//! grounding and search are taken from it.
 
 use std::time::Instant;
 
