@@ -24,15 +24,14 @@ use imagine_tamp::exec::Executor;
 use imagine_tamp::render::Viewpoint;
 use imagine_tamp::render::viewpoints::scene_viewpoints;
 use imagine_tamp::robot::RobotModel;
-use imagine_tamp::robot::panda::PANDA_TCP_LINK;
 use imagine_tamp::runner::blockers::GraspBlockers;
 use imagine_tamp::runner::occluders::occluders_of_target;
 use imagine_tamp::runner::trial::{MAX_OCCLUDERS, MAX_OFFERED};
 use imagine_tamp::runner::{
-    DecisionInput, SymbolicMemo, TrialSetup, decide, on_pool, stream_params,
+    DecisionInput, SymbolicMemo, TrialSetup, decide, on_pool, panda_context, stream_params,
 };
 use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
-use imagine_tamp::streams::{BuiltinResolver, RobotContext};
+use imagine_tamp::streams::BuiltinResolver;
 use nalgebra::{Point3, Vector3};
 
 fn decision(c: &mut Criterion) {
@@ -46,10 +45,7 @@ fn decision(c: &mut Criterion) {
     let config = RunConfig::load(&dir.join("config.toml"), &[]).unwrap();
     let setup = TrialSetup::from_config(&config, &BuiltinResolver).unwrap();
     let mut exec = setup.simulator(&config.executor).unwrap();
-    let state = exec.robot_state().unwrap();
-    let model = RobotModel::panda();
-    let tcp = model.require_link(PANDA_TCP_LINK).unwrap();
-    let robot = RobotContext::new(model, tcp, state.base, state.joints).unwrap();
+    let robot = panda_context(&RobotModel::panda(), &exec.robot_state().unwrap()).unwrap();
     let view = scenario.truth.initial_view;
     let camera = Viewpoint::aimed(
         Point3::from(view.eye),

@@ -11,12 +11,11 @@ use imagine_tamp::evaluate::Skeleton;
 use imagine_tamp::exec::Executor;
 use imagine_tamp::render::Viewpoint;
 use imagine_tamp::robot::RobotModel;
-use imagine_tamp::robot::panda::PANDA_TCP_LINK;
 use imagine_tamp::runner::{
     Decision, DecisionInput, SYMBOLIC_MEMO_CAPACITY, SymbolicMemo, TrialSetup, decide,
-    stream_params,
+    panda_context, stream_params,
 };
-use imagine_tamp::streams::{BuiltinResolver, RobotContext};
+use imagine_tamp::streams::BuiltinResolver;
 use nalgebra::{Point3, Vector3};
 
 /// What a decision decided: each skeleton's actions and its price.
@@ -37,10 +36,7 @@ fn a_problem_posed_again_is_decided_from_the_memo_exactly_as_from_scratch() {
     let config = RunConfig::load(&root.join("problems/object-search/shelf.toml"), &[]).unwrap();
     let setup = TrialSetup::from_config(&config, &BuiltinResolver).unwrap();
     let mut exec = setup.simulator(&config.executor).unwrap();
-    let state = exec.robot_state().unwrap();
-    let model = RobotModel::panda();
-    let tcp = model.require_link(PANDA_TCP_LINK).unwrap();
-    let robot = RobotContext::new(model, tcp, state.base, state.joints).unwrap();
+    let robot = panda_context(&RobotModel::panda(), &exec.robot_state().unwrap()).unwrap();
     let target = setup.scene.target().unwrap();
     let centre = target.aabb().center();
     let camera = Viewpoint::aimed(

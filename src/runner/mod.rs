@@ -18,5 +18,5 @@ pub use error::RunError;
 pub use huge_pages::avoid_transparent_huge_pages;
 pub use planning_problem::{PlanningProblem, ProblemState};
 pub use symbolic_memo::{SYMBOLIC_MEMO_CAPACITY, SymbolicMemo, SymbolicPlan};
-pub use trial::{Narrator, Silent, TrialSetup, run_trial, stream_params};
+pub use trial::{Narrator, Silent, TrialSetup, panda_context, run_trial, stream_params};
 pub use trial_record::{IterationRecord, TrialRecord};

@@ -11,7 +11,7 @@ use crate::belief::{
     SimulatedTruth, SupportSelection, TargetModel, VisibilityModel,
 };
 use crate::config::{ImaginationKind, PlannerParams, SemanticConfig};
-use crate::exec::{CaptureSource, Executor, Observation};
+use crate::exec::{CaptureSource, Executor, Observation, RobotState};
 use crate::geometry::{ObjectId, Pose, Scene};
 use crate::pddl::ast::{Domain, StreamFile};
 use crate::refine::{ExecutionPrimitive, RefinedPlan, Refiner, RefinerConfig};
@@ -71,6 +71,16 @@ pub struct Silent;
 
 impl Narrator for Silent {
     fn say(&mut self, _line: &str) {}
+}
+
+/// The streams' view of the Panda `model` (its tool point as the tip) in the executor's
+/// `state`, without a camera mount.
+pub fn panda_context(model: &RobotModel, state: &RobotState) -> Result<RobotContext, RunError> {
+    let tcp = model
+        .require_link(PANDA_TCP_LINK)
+        .map_err(|e| RunError::Setup(e.to_string()))?;
+    RobotContext::new(model.clone(), tcp, state.base, state.joints.clone())
+        .map_err(|e| RunError::Setup(e.to_string()))
 }
 
 /// The stream parameters of `params`; the `effort` method prices viewpoints with λ_vis = 0
@@ -472,14 +482,8 @@ impl Trial<'_> {
         let params = &setup.params;
         let stream_params = self.stream_params.clone();
         let state = self.exec.robot_state()?;
-        let tcp = self
-            .model
-            .require_link(PANDA_TCP_LINK)
-            .map_err(|e| RunError::Setup(e.to_string()))?;
-        let mut robot =
-            RobotContext::new(self.model.clone(), tcp, state.base, state.joints.clone())
-                .map_err(|e| RunError::Setup(e.to_string()))?;
-        robot.camera_mount = camera_on_tool(&self.model, tcp, &state.joints)?;
+        let mut robot = panda_context(&self.model, &state)?;
+        robot.camera_mount = camera_on_tool(&self.model, robot.tool_link, &state.joints)?;
         let (ghost_scene, ghost_pose) = self.determinize()?;
         self.ghost = self.located.is_none().then_some(ghost_pose);
         self.log_state(Some(&ghost_pose))?;
