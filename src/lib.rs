@@ -21,5 +21,6 @@ pub mod scenario;
 pub mod search;
 pub mod streams;
 pub mod study;
+pub mod tamp;
 pub mod task;
 pub(crate) mod toml_source;

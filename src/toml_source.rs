@@ -206,6 +206,11 @@ impl<'t> TomlDocument<'t> {
         }
     }
 
+    /// `file:line:col` of the key at `path` (of its deepest existing prefix).
+    pub(crate) fn location_of(&self, path: &KeyPath) -> String {
+        self.located(Some(span_of(&self.table, path).start))
+    }
+
     fn located(&self, offset: Option<usize>) -> String {
         locate(self.text, &self.origin, offset)
     }

@@ -1,6 +1,8 @@
 //! `imagine-tamp solve [CONFIG | DIR] [--method uc|effort|mc] [--semantic none|simulated:ACC|openai]
 //! [--seed S] [--record run.mcap] [--json] [--executor sim|hardware] [--connect HOST:PORT]`:
-//! one object-search trial on the simulator or on a robot behind the protocol.
+//! a run config that names a problem file (`task.problem`) is solved by the TAMP engine and
+//! judged on the world; one without is an object-search trial. Either runs on the simulator
+//! or on a robot behind the protocol.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -8,6 +10,7 @@ use std::process::ExitCode;
 use imagine_tamp::config::{ConfigOverride, ExecutorConfig, RunConfig};
 use imagine_tamp::record::{McapRecorder, NullRecorder, Recorder};
 use imagine_tamp::runner::{Narrator, Silent, TrialRecord, TrialSetup, run_trial};
+use imagine_tamp::tamp::{TampError, TampRecord, TampSetup};
 
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, default_config, stream_resolver};
 
@@ -71,13 +74,13 @@ fn config_path(input: Option<PathBuf>) -> Result<PathBuf, String> {
             return Ok(config);
         }
         return Err(format!(
-            "{}: not a folder written by `generate` (no config.toml in it)",
+            "{}: no config.toml in this folder (a problem folder or one written by `generate` has one)",
             input.display()
         ));
     }
     if input.extension().is_some_and(|e| e == "pddl") {
         return Err(format!(
-            "{}: solve takes a run config (TOML) or a folder written by `generate`; the config names the domain, streams and scene (`plan` solves a PDDL problem symbolically)",
+            "{}: solve takes a run config (TOML) or a folder holding `config.toml`; the config names the domain, streams, scene and problem (`task.problem`, see docs/tamp.md); `plan` solves a PDDL problem symbolically",
             input.display()
         ));
     }
@@ -162,6 +165,9 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
             .clone()
             .or_else(|| std::env::var(TOKEN_ENV).ok().filter(|t| !t.is_empty()));
     }
+    if config.problem.is_some() {
+        return run_tamp(&args, &config, &path);
+    }
     let resolver = stream_resolver(&config);
     let setup = match TrialSetup::from_config(&config, resolver.as_ref()) {
         Ok(s) => s,
@@ -231,6 +237,114 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     } else {
         EXIT_FAILED
     }))
+}
+
+/// Solves the config's own problem file with the TAMP engine.
+fn run_tamp(args: &SolveArgs, config: &RunConfig, path: &Path) -> anyhow::Result<ExitCode> {
+    let bad = |message: String| {
+        eprintln!("error: {message}");
+        Ok(ExitCode::from(EXIT_BAD_INPUT))
+    };
+    if args.record.is_some() {
+        return bad(
+            "--record: run logs are written for object-search trials; a task.problem run has none yet"
+                .into(),
+        );
+    }
+    if args.semantic.is_some() {
+        return bad("--semantic: a task.problem run has no semantic scorer".into());
+    }
+    let resolver = stream_resolver(config);
+    let setup = match TampSetup::from_config(config, resolver.as_ref()) {
+        Ok(s) => s,
+        Err(e) => return bad(e.to_string()),
+    };
+    let mut exec = match imagine_tamp::runner::setup::executor_for(
+        &setup.scene,
+        None,
+        &config.planner,
+        &config.executor,
+    ) {
+        Ok(e) => e,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(EXIT_FAILED));
+        }
+    };
+    if !args.json {
+        println!(
+            "solving {} ({}) with {} (seed {}) on the {}",
+            display(path),
+            setup.problem_path.display(),
+            config.planner.method.name(),
+            config.planner.seed,
+            exec.name()
+        );
+    }
+    let mut stdout = Stdout;
+    let mut silent = Silent;
+    let narrator: &mut dyn Narrator = if args.json { &mut silent } else { &mut stdout };
+    let record = match imagine_tamp::tamp::solve(&setup, exec.as_mut(), narrator) {
+        Ok(r) => r,
+        Err(TampError::BadInput(e)) => return bad(e),
+        Err(e) => {
+            eprintln!("error: {e}");
+            return Ok(ExitCode::from(EXIT_FAILED));
+        }
+    };
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&record)?);
+    } else {
+        tamp_summary(&record);
+    }
+    Ok(ExitCode::from(if record.success {
+        EXIT_OK
+    } else {
+        EXIT_FAILED
+    }))
+}
+
+fn tamp_summary(r: &TampRecord) {
+    println!(
+        "{}: {} after {} replans; {} actions executed; {} skeletons tried; {:.2} s (planning {:.2} s, execution {:.2} s)",
+        if r.success { "success" } else { "failure" },
+        r.ended,
+        r.replans,
+        r.plan.len(),
+        r.skeletons_tried,
+        r.times.total_s,
+        r.times.instantiation_s
+            + r.times.grounding_s
+            + r.times.search_s
+            + r.times.pricing_s
+            + r.times.refinement_s,
+        r.times.execution_s
+    );
+    for g in &r.goal_atoms {
+        println!(
+            "  goal {} is {} on the final state",
+            g.atom,
+            if g.holds { "true" } else { "false" }
+        );
+    }
+    if !r.stream_plan.is_empty() {
+        println!("stream plan:");
+        for s in &r.stream_plan {
+            println!(
+                "  {} = {}({}) ({})",
+                s.output,
+                s.stream,
+                s.inputs.join(", "),
+                s.kind
+            );
+        }
+    }
+    if !r.success && !r.streams_never_succeeded.is_empty() {
+        println!(
+            "streams that never produced: {}",
+            r.streams_never_succeeded.join(", ")
+        );
+    }
 }
 
 fn display(path: &Path) -> String {

@@ -12,6 +12,8 @@ pub mod task_files;
 pub use error::ConfigError;
 pub use executor_config::{ExecutorConfig, HardwareConfig, SimConfig};
 pub use planner_params::{Method, PlannerParams};
-pub use run_config::{ConfigOverride, RunConfig};
+pub use run_config::{
+    ActionBinding, ConfigOverride, PrimitiveKind, RunConfig, ValueBinding, ValueSpec,
+};
 pub use semantic_config::{ImaginationKind, SemanticConfig};
 pub use task_files::{TaskFiles, TaskFilesError};

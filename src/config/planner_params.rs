@@ -74,6 +74,11 @@ pub struct PlannerParams {
     /// Support surfaces or placement regions the target is searched on (by name, e.g.
     /// `shelf.tier0`); empty: every support surface of the scene.
     pub search_supports: Vec<String>,
+    /// Wall-clock budget of one TAMP solve (every phase, every replan), seconds.
+    pub time_limit_s: f64,
+    /// Deepest placeholder level optimistic instantiation starts from (the focused
+    /// algorithm grows it when no skeleton binds).
+    pub max_level: usize,
 }
 
 impl Default for PlannerParams {
@@ -94,6 +99,8 @@ impl Default for PlannerParams {
             samples_per_action: 8,
             seed: 0,
             search_supports: Vec::new(),
+            time_limit_s: 60.0,
+            max_level: 2,
         }
     }
 }

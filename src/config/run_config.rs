@@ -40,6 +40,77 @@ pub struct RunConfig {
     pub semantic: SemanticConfig,
     /// How hidden geometry is imagined.
     pub imagination: ImaginationKind,
+    /// What the problem's value objects stand for in the world (`[values]`), by object name.
+    pub values: BTreeMap<String, ValueBinding>,
+    /// What each action asks of the executor, where the config says so (`[actions]`), by
+    /// action name; other actions' primitives are inferred from their values.
+    pub actions: BTreeMap<String, ActionBinding>,
+}
+
+/// What one object of the user's problem stands for, from `[values]`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ValueSpec {
+    /// The pose a scene object rests at when the run starts: `{ pose_of = "block_a" }`.
+    PoseOf(String),
+    /// A fixed world pose: `{ pose = { position = [x, y, z], rpy = [r, p, y] } }`.
+    Pose {
+        /// Metres.
+        position: [f64; 3],
+        /// Roll, pitch, yaw in radians.
+        rpy: [f64; 3],
+    },
+    /// The arm's configuration when the run starts: `{ conf = "initial" }`.
+    InitialConf,
+    /// A given arm configuration, one value per joint of the model: `{ conf = [q1, ...] }`.
+    Conf(Vec<f64>),
+}
+
+/// A `[values]` entry and where the config writes it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ValueBinding {
+    /// What the object stands for.
+    pub spec: ValueSpec,
+    /// `file:line:col` of the entry (the config's name when it came from elsewhere).
+    pub location: String,
+}
+
+/// What an action asks of the executor once its motion is done.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum PrimitiveKind {
+    /// Close the gripper on an object.
+    Grasp,
+    /// Open the gripper.
+    Release,
+    /// Capture an image from a viewpoint.
+    Sense,
+    /// Nothing beyond the motion.
+    None,
+}
+
+impl PrimitiveKind {
+    /// Parses `grasp`, `release`, `sense` or `none`.
+    pub fn parse(text: &str) -> Option<PrimitiveKind> {
+        match text {
+            "grasp" => Some(PrimitiveKind::Grasp),
+            "release" => Some(PrimitiveKind::Release),
+            "sense" => Some(PrimitiveKind::Sense),
+            "none" => Some(PrimitiveKind::None),
+            _ => None,
+        }
+    }
+}
+
+/// An `[actions.NAME]` entry.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActionBinding {
+    /// The primitive.
+    pub primitive: PrimitiveKind,
+    /// The parameter naming the object acted on (`?b`); default: the first parameter bound
+    /// to a plain object.
+    pub object: Option<String>,
+    /// `file:line:col` of the entry.
+    pub location: String,
 }
 
 /// One `key=value` given on the command line, applied over the file's values.
@@ -81,6 +152,45 @@ struct RawConfig {
     semantic: RawSemantic,
     #[serde(default)]
     imagination: RawImagination,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    values: BTreeMap<String, RawValue>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    actions: BTreeMap<String, RawAction>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawValue {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pose_of: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pose: Option<RawPose>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    conf: Option<RawConf>,
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawPose {
+    position: [f64; 3],
+    #[serde(default)]
+    rpy: [f64; 3],
+}
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(untagged)]
+enum RawConf {
+    Named(String),
+    Values(Vec<f64>),
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawAction {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    primitive: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    object: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -184,6 +294,10 @@ struct RawPlanner {
     seed: Option<i64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     search_supports: Option<Vec<String>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    time_limit_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    max_level: Option<i64>,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -238,7 +352,7 @@ impl RunConfig {
         let document = TomlDocument::parse(text, origin).map_err(ConfigError::from)?;
         let raw: RawConfig = document.deserialize().map_err(ConfigError::from)?;
         let raw = apply_overrides(raw, overrides)?;
-        build(raw, base_dir).map_err(|e| {
+        let mut config = build(raw, base_dir).map_err(|e| {
             if overrides
                 .iter()
                 .any(|o| e.path.to_string().starts_with(&o.key))
@@ -250,7 +364,15 @@ impl RunConfig {
             } else {
                 ConfigError::from(document.problem(e))
             }
-        })
+        })?;
+        let root = KeyPath::default();
+        for (name, binding) in &mut config.values {
+            binding.location = document.location_of(&root.key("values").key(name));
+        }
+        for (name, binding) in &mut config.actions {
+            binding.location = document.location_of(&root.key("actions").key(name));
+        }
+        Ok(config)
     }
 
     /// The defaults with `domain`, for runs given files on the command line.
@@ -267,6 +389,8 @@ impl RunConfig {
             planner: PlannerParams::default(),
             semantic: SemanticConfig::None,
             imagination: ImaginationKind::KnownGeometry,
+            values: BTreeMap::new(),
+            actions: BTreeMap::new(),
         }
     }
 }
@@ -376,6 +500,8 @@ fn build(raw: RawConfig, base: &Path) -> Check<RunConfig> {
         scene: raw.task.scene.as_deref().map(resolve),
         bindings,
         stream_timeouts,
+        values: values(&root.key("values"), &raw.values)?,
+        actions: actions(&root.key("actions"), &raw.actions)?,
         executor: executor(&root.key("executor"), &raw.executor)?,
         planner: planner(&root.key("planner"), &raw.planner)?,
         semantic: semantic(&root.key("semantic"), &raw.semantic)?,
@@ -392,6 +518,111 @@ fn build(raw: RawConfig, base: &Path) -> Check<RunConfig> {
             }
         },
     })
+}
+
+fn values(
+    path: &KeyPath,
+    raw: &BTreeMap<String, RawValue>,
+) -> Check<BTreeMap<String, ValueBinding>> {
+    let mut out = BTreeMap::new();
+    for (name, v) in raw {
+        let key = path.key(name);
+        let given = [v.pose_of.is_some(), v.pose.is_some(), v.conf.is_some()];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(invalid(
+                &key,
+                "give exactly one of `pose_of = \"OBJECT\"`, `pose = { position = [x, y, z], rpy = [r, p, y] }`, `conf = \"initial\"` or `conf = [q1, ...]`",
+            ));
+        }
+        let spec = if let Some(object) = &v.pose_of {
+            if object.trim().is_empty() {
+                return Err(invalid(&key.key("pose_of"), "names no scene object"));
+            }
+            ValueSpec::PoseOf(object.clone())
+        } else if let Some(pose) = &v.pose {
+            if pose
+                .position
+                .iter()
+                .chain(&pose.rpy)
+                .any(|x| !x.is_finite())
+            {
+                return Err(invalid(&key.key("pose"), "every number must be finite"));
+            }
+            ValueSpec::Pose {
+                position: pose.position,
+                rpy: pose.rpy,
+            }
+        } else {
+            match &v.conf {
+                Some(RawConf::Named(n)) if n == "initial" => ValueSpec::InitialConf,
+                Some(RawConf::Named(n)) => {
+                    return Err(invalid(
+                        &key.key("conf"),
+                        format!(
+                            "`{n}` is not a configuration: write \"initial\" or a list of joint values"
+                        ),
+                    ));
+                }
+                Some(RawConf::Values(q)) => {
+                    if q.is_empty() || q.iter().any(|x| !x.is_finite()) {
+                        return Err(invalid(
+                            &key.key("conf"),
+                            "a configuration is a non-empty list of finite joint values",
+                        ));
+                    }
+                    ValueSpec::Conf(q.clone())
+                }
+                None => ValueSpec::InitialConf,
+            }
+        };
+        out.insert(
+            name.to_lowercase(),
+            ValueBinding {
+                spec,
+                location: String::new(),
+            },
+        );
+    }
+    Ok(out)
+}
+
+fn actions(
+    path: &KeyPath,
+    raw: &BTreeMap<String, RawAction>,
+) -> Check<BTreeMap<String, ActionBinding>> {
+    let mut out = BTreeMap::new();
+    for (name, a) in raw {
+        let key = path.key(name);
+        let text = a.primitive.as_deref().ok_or_else(|| {
+            invalid(
+                &key.key("primitive"),
+                "give `primitive = \"grasp\" | \"release\" | \"sense\" | \"none\"`",
+            )
+        })?;
+        let primitive = PrimitiveKind::parse(text).ok_or_else(|| {
+            invalid(
+                &key.key("primitive"),
+                format!("unknown primitive `{text}`; expected grasp, release, sense or none"),
+            )
+        })?;
+        if let Some(o) = &a.object
+            && !o.starts_with('?')
+        {
+            return Err(invalid(
+                &key.key("object"),
+                format!("`{o}` is not a parameter: write it as in the action, e.g. \"?b\""),
+            ));
+        }
+        out.insert(
+            name.to_lowercase(),
+            ActionBinding {
+                primitive,
+                object: a.object.as_ref().map(|o| o.to_lowercase()),
+                location: String::new(),
+            },
+        );
+    }
+    Ok(out)
 }
 
 fn executor(path: &KeyPath, raw: &RawExecutor) -> Check<ExecutorConfig> {
@@ -526,6 +757,24 @@ fn planner(path: &KeyPath, raw: &RawPlanner) -> Check<PlannerParams> {
         }
         p.search_supports = names.clone();
     }
+    if let Some(t) = raw.time_limit_s {
+        if !(t.is_finite() && t > 0.0 && t <= MAX_TIME_LIMIT_S) {
+            return Err(invalid(
+                &path.key("time_limit_s"),
+                format!("{t} is not a time limit in (0, {MAX_TIME_LIMIT_S}] seconds"),
+            ));
+        }
+        p.time_limit_s = t;
+    }
+    if let Some(n) = raw.max_level {
+        p.max_level = count(&path.key("max_level"), n, 0)?;
+        if p.max_level > MAX_LEVEL {
+            return Err(invalid(
+                &path.key("max_level"),
+                format!("{n} is more than {MAX_LEVEL} levels of sampled values"),
+            ));
+        }
+    }
     Ok(p)
 }
 
@@ -580,6 +829,11 @@ fn semantic(path: &KeyPath, raw: &RawSemantic) -> Check<SemanticConfig> {
         )),
     }
 }
+
+/// The longest time limit a run config may set, seconds (a day).
+const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+/// The deepest optimistic level a run config may ask for.
+const MAX_LEVEL: usize = 8;
 
 fn count(path: &KeyPath, value: i64, min: usize) -> Check<usize> {
     usize::try_from(value)

@@ -24,6 +24,16 @@ pub trait SkeletonEvaluator: Send + Sync {
     ) -> Vec<SkeletonEstimate>;
 }
 
+/// The evaluator of `method`.
+pub fn evaluator(method: crate::config::Method) -> Box<dyn SkeletonEvaluator> {
+    use crate::config::Method;
+    match method {
+        Method::Uc => Box::new(UnitCostEvaluator),
+        Method::Effort => Box::new(GeometricEvaluator::effort_only()),
+        Method::Mc => Box::new(GeometricEvaluator::effort_and_visibility()),
+    }
+}
+
 /// Unit cost: Ĵ(π) = number of actions (the paper's UC baseline, BFS depth).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct UnitCostEvaluator;

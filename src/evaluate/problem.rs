@@ -35,6 +35,36 @@ pub struct EvaluationProblem<'a> {
     pub seed: u64,
 }
 
+/// The fluent that says where an object rests, read off the task rather than its name: the
+/// predicate of a two-argument atom that some action adds or deletes and whose second
+/// argument stands for a pose in `values` (`(at-pose box p-box)`). `None` when the problem
+/// binds no pose.
+pub fn infer_pose_fluent(task: &GroundTask, values: &ValueTable) -> Option<String> {
+    let mut changed = vec![false; task.atoms.len()];
+    for action in &task.actions {
+        for effect in &action.effects {
+            for a in effect.add.iter().chain(&effect.del) {
+                if let Some(slot) = changed.get_mut(a.index()) {
+                    *slot = true;
+                }
+            }
+        }
+    }
+    task.atoms
+        .iter()
+        .zip(&changed)
+        .find(|(atom, changed)| {
+            **changed
+                && !atom.derived
+                && atom.args.len() == 2
+                && matches!(
+                    values.get(&atom.args[1]),
+                    Some(crate::streams::Value::Pose(_))
+                )
+        })
+        .map(|(atom, _)| atom.predicate.clone())
+}
+
 /// Where an action's cost function takes its arguments from.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum CostArg {

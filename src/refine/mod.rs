@@ -8,6 +8,9 @@ pub mod primitive;
 pub mod refined_plan;
 pub mod refiner;
 
-pub use primitive::ExecutionPrimitive;
+pub use primitive::{ActionPrimitives, ExecutionPrimitive};
 pub use refined_plan::{RefinedAction, RefinedPlan};
-pub use refiner::{RefineError, RefinementReport, Refiner, RefinerConfig};
+pub use refiner::{
+    AcceptBinding, MOTION_HOLDING_FLUENT, RefineError, RefineHorizon, RefinementReport, Refiner,
+    RefinerConfig,
+};

@@ -5,7 +5,7 @@ use serde::Serialize;
 use super::primitive::ExecutionPrimitive;
 use crate::evaluate::CostTerm;
 use crate::robot::JointTrajectory;
-use crate::streams::Value;
+use crate::streams::{Value, ValueTable};
 
 /// One refined action: its motion and the executor command after it.
 #[derive(Clone, Debug)]
@@ -33,6 +33,8 @@ pub struct RefinedPlan {
     pub skeleton: usize,
     /// Its actions.
     pub actions: Vec<RefinedAction>,
+    /// The value of every placeholder the refined actions bound.
+    pub bindings: ValueTable,
 }
 
 impl RefinedPlan {

@@ -13,7 +13,7 @@ use std::time::Instant;
 use serde::Serialize;
 use thiserror::Error;
 
-use super::primitive::{ExecutionPrimitive, HOLDING_FLUENT};
+use super::primitive::{ActionPrimitives, ExecutionPrimitive};
 use super::refined_plan::{RefinedAction, RefinedPlan};
 use crate::evaluate::problem::cost_terms;
 use crate::evaluate::propagation::{Hypothesis, RankedCandidates, Stepper};
@@ -21,10 +21,30 @@ use crate::evaluate::{EvaluationProblem, Skeleton, SkeletonAction};
 use crate::geometry::collision::CollisionWorld;
 use crate::robot::JointTrajectory;
 use crate::robot::trajectory::joint_distance;
-use crate::streams::{FluentFact, StreamContext, StreamId, StreamParams, Value};
+use crate::streams::{FluentFact, StreamContext, StreamId, StreamParams, Value, ValueTable};
 
 /// Configurations closer than this (radians, summed over joints) need no motion.
 const SAME_CONF: f64 = 1e-6;
+
+/// The fluent under which the motion stream is told what the hand carries, whatever the
+/// domain calls it: `(holding OBJECT GRASP)`, the interface of the built-in `plan-motion`
+/// (`docs/builtin-streams.md`).
+pub const MOTION_HOLDING_FLUENT: &str = "holding";
+
+/// How far into a skeleton refinement binds before execution starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RefineHorizon {
+    /// Up to and including the first action that senses or releases something: what comes
+    /// after depends on what it reveals, so the loop replans there (object search).
+    #[default]
+    FirstObservation,
+    /// The whole skeleton (a task whose outcome the plan fully determines).
+    WholePlan,
+}
+
+/// A check of a fully bound skeleton before refinement accepts it: the skeleton and the
+/// value of every placeholder bound, `Err(reason)` to reject those values and backtrack.
+pub type AcceptBinding<'c> = dyn Fn(&Skeleton, &ValueTable) -> Result<(), String> + Sync + 'c;
 
 /// Budgets of refinement.
 #[derive(Clone, Debug, PartialEq)]
@@ -37,6 +57,12 @@ pub struct RefinerConfig {
     pub max_skeletons: usize,
     /// The stream that plans arm motions (inputs: two configurations; output: a trajectory).
     pub motion_stream: String,
+    /// What each action asks of the executor.
+    pub primitives: ActionPrimitives,
+    /// How far refinement binds.
+    pub horizon: RefineHorizon,
+    /// When refinement gives up, wherever it is (`None`: only the budgets above bound it).
+    pub deadline: Option<Instant>,
 }
 
 impl Default for RefinerConfig {
@@ -46,6 +72,9 @@ impl Default for RefinerConfig {
             motion_attempts: 24,
             max_skeletons: 10,
             motion_stream: "plan-motion".into(),
+            primitives: ActionPrimitives::inferred(),
+            horizon: RefineHorizon::FirstObservation,
+            deadline: None,
         }
     }
 }
@@ -87,6 +116,21 @@ pub struct Refiner<'p, 'a> {
     params: StreamParams,
     config: RefinerConfig,
     motion: StreamId,
+    accept: Option<&'p AcceptBinding<'p>>,
+}
+
+/// The depth-first search's running state.
+struct Search {
+    /// Motion plans still allowed.
+    budget: usize,
+    /// The deepest action reached.
+    deepest: usize,
+    /// The refined actions, in reverse, once the walk succeeds.
+    out: Vec<RefinedAction>,
+    /// Every placeholder's value, once the walk succeeds.
+    bindings: ValueTable,
+    /// The first reason acceptance gave for refusing a fully bound skeleton.
+    rejected: Option<String>,
 }
 
 /// The state of the walk after a prefix: the hypothesis plus what the hand holds.
@@ -113,7 +157,15 @@ impl<'p, 'a> Refiner<'p, 'a> {
             params,
             config,
             motion,
+            accept: None,
         })
+    }
+
+    /// The same refiner checking every fully bound skeleton with `accept` before taking it
+    /// (a rejection backtracks to the next candidate, as a failed motion does).
+    pub fn with_acceptance(mut self, accept: &'p AcceptBinding<'p>) -> Self {
+        self.accept = Some(accept);
+        self
     }
 
     /// Refines the first of `order` (indices into `skeletons`) that can be refined.
@@ -161,58 +213,80 @@ impl<'p, 'a> Refiner<'p, 'a> {
             hypothesis: Hypothesis::initial(self.problem),
             held: None,
         };
-        let mut budget = self.config.motion_attempts;
-        let mut deepest = 0;
-        let mut out = Vec::with_capacity(skeleton.len());
-        if self.walk(
-            &stepper,
-            skeleton,
-            0,
-            &root,
-            &mut budget,
-            &mut deepest,
-            &mut out,
-            report,
-        ) {
-            out.reverse();
+        let mut search = Search {
+            budget: self.config.motion_attempts,
+            deepest: 0,
+            out: Vec::with_capacity(skeleton.len()),
+            bindings: ValueTable::new(),
+            rejected: None,
+        };
+        if self.walk(&stepper, skeleton, 0, &root, &mut search, report) {
+            search.out.reverse();
             return Ok(RefinedPlan {
                 skeleton: index,
-                actions: out,
+                actions: search.out,
+                bindings: search.bindings,
             });
+        }
+        if let Some(reason) = search.rejected {
+            return Err(reason);
         }
         let failed = skeleton
             .actions
-            .get(deepest)
+            .get(search.deepest)
             .map_or_else(|| "?".to_string(), SkeletonAction::pddl);
-        Err(if budget == 0 {
+        Err(if search.budget == 0 {
             format!("motion budget spent at {failed}")
         } else {
             format!("no candidate of {failed} has a motion")
         })
     }
 
+    /// Whether the walk, having bound every action it refines, is accepted.
+    fn accepted(&self, skeleton: &Skeleton, walk: &Walk, search: &mut Search) -> bool {
+        let Some(accept) = self.accept else {
+            search.bindings = walk.hypothesis.bindings.clone();
+            return true;
+        };
+        match accept(skeleton, &walk.hypothesis.bindings) {
+            Ok(()) => {
+                search.bindings = walk.hypothesis.bindings.clone();
+                true
+            }
+            Err(reason) => {
+                search.rejected.get_or_insert(reason);
+                false
+            }
+        }
+    }
+
     /// Depth-first over candidates; pushes the refined actions in reverse on success.
-    #[allow(clippy::too_many_arguments)]
     fn walk(
         &self,
         stepper: &Stepper<'_, 'a>,
         skeleton: &Skeleton,
         depth: usize,
         walk: &Walk,
-        budget: &mut usize,
-        deepest: &mut usize,
-        out: &mut Vec<RefinedAction>,
+        search: &mut Search,
         report: &mut RefinementReport,
     ) -> bool {
         let Some(action) = skeleton.actions.get(depth) else {
-            return true;
+            return self.accepted(skeleton, walk, search);
         };
         // Execution stops at the first observation or scene change and replans from what it
         // learns; the actions after it are only estimated, not refined.
-        if out_of_horizon(depth, skeleton, self.problem.task, walk) {
-            return true;
+        if self.config.horizon == RefineHorizon::FirstObservation
+            && out_of_horizon(
+                depth,
+                skeleton,
+                self.problem.task,
+                walk,
+                &self.config.primitives,
+            )
+        {
+            return self.accepted(skeleton, walk, search);
         }
-        *deepest = (*deepest).max(depth);
+        search.deepest = search.deepest.max(depth);
         let salt = 0x5eed_0f4e_f10e_u64 ^ ((depth as u64) << 32) ^ u64::from(action.id.0);
         let ranked: RankedCandidates = stepper.ranked_candidates(&walk.hypothesis, action, salt);
         for candidate in ranked
@@ -220,7 +294,7 @@ impl<'p, 'a> Refiner<'p, 'a> {
             .iter()
             .take(self.config.candidates_per_action)
         {
-            if *budget == 0 {
+            if search.budget == 0 || self.config.deadline.is_some_and(|d| Instant::now() >= d) {
                 return false;
             }
             report.candidates_tried += 1;
@@ -238,10 +312,13 @@ impl<'p, 'a> Refiner<'p, 'a> {
             let Some(ground) = self.problem.task.actions.get(action.id.index()) else {
                 return false;
             };
-            let primitive = ExecutionPrimitive::of(self.problem.task, ground, &values);
+            let primitive = self
+                .config
+                .primitives
+                .of(self.problem.task, ground, &values);
             let motion =
                 if joint_distance(&walk.hypothesis.robot.conf, &next.robot.conf) > SAME_CONF {
-                    *budget -= 1;
+                    search.budget -= 1;
                     match self.plan_motion(walk, &next.robot.conf) {
                         Some(t) => {
                             report.motions_planned += 1;
@@ -267,17 +344,8 @@ impl<'p, 'a> Refiner<'p, 'a> {
                 hypothesis: next,
                 held,
             };
-            if self.walk(
-                stepper,
-                skeleton,
-                depth + 1,
-                &after,
-                budget,
-                deepest,
-                out,
-                report,
-            ) {
-                out.push(RefinedAction {
+            if self.walk(stepper, skeleton, depth + 1, &after, search, report) {
+                search.out.push(RefinedAction {
                     pddl: action.pddl(),
                     schema: action.schema.clone(),
                     values,
@@ -299,7 +367,7 @@ impl<'p, 'a> Refiner<'p, 'a> {
             .held
             .iter()
             .map(|(object, grasp)| FluentFact {
-                predicate: HOLDING_FLUENT.into(),
+                predicate: MOTION_HOLDING_FLUENT.into(),
                 args: vec![Value::Symbol(object.clone()), grasp.clone()],
             })
             .collect();
@@ -335,6 +403,7 @@ fn out_of_horizon(
     skeleton: &Skeleton,
     task: &crate::task::GroundTask,
     walk: &Walk,
+    primitives: &ActionPrimitives,
 ) -> bool {
     skeleton.actions.iter().take(depth).any(|a| {
         task.actions.get(a.id.index()).is_some_and(|g| {
@@ -344,7 +413,7 @@ fn out_of_horizon(
                 .map(|n| walk.hypothesis.bindings.get(n).cloned())
                 .collect();
             matches!(
-                ExecutionPrimitive::of(task, g, &values),
+                primitives.of(task, g, &values),
                 ExecutionPrimitive::Sense { .. } | ExecutionPrimitive::Release { .. }
             )
         })

@@ -6,11 +6,8 @@
 
 use std::time::Instant;
 
-use crate::config::{Method, PlannerParams};
-use crate::evaluate::{
-    EvaluationProblem, GeometricEvaluator, Skeleton, SkeletonEstimate, SkeletonEvaluator,
-    UnitCostEvaluator,
-};
+use crate::config::PlannerParams;
+use crate::evaluate::{EvaluationProblem, Skeleton, SkeletonEstimate};
 use crate::geometry::Scene;
 use crate::pddl::ast::{Domain, StreamFile};
 use crate::render::Camera;
@@ -31,9 +28,6 @@ fn skeleton_search(params: &PlannerParams) -> SearchConfig {
         ..SearchConfig::top_k(params.k.max(1))
     }
 }
-
-/// The fluent of the object-search domain naming where objects rest.
-pub const POSE_FLUENT: &str = "at-pose";
 
 /// Everything one decision reads.
 pub struct DecisionInput<'a> {
@@ -87,6 +81,8 @@ pub struct Decision {
     pub order: Vec<usize>,
     /// Wall time of the decision, seconds.
     pub time_s: f64,
+    /// The fluent saying where objects rest ([`crate::evaluate::infer_pose_fluent`]).
+    pub pose_fluent: String,
 }
 
 impl Decision {
@@ -101,21 +97,14 @@ impl Decision {
             scene: input.scene,
             robot: input.robot,
             params: input.stream_params,
-            pose_fluent: POSE_FLUENT,
+            pose_fluent: &self.pose_fluent,
             samples_per_action: input.params.samples_per_action,
             seed: input.seed,
         }
     }
 }
 
-/// The evaluator of `method`.
-pub fn evaluator(method: Method) -> Box<dyn SkeletonEvaluator> {
-    match method {
-        Method::Uc => Box::new(UnitCostEvaluator),
-        Method::Effort => Box::new(GeometricEvaluator::effort_only()),
-        Method::Mc => Box::new(GeometricEvaluator::effort_and_visibility()),
-    }
-}
+pub use crate::evaluate::evaluator;
 
 /// Runs `work` on a thread of the rayon pool, the caller waiting, and returns its result;
 /// on a pool thread already it simply runs `work`.
@@ -195,6 +184,8 @@ fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, Ru
         Some(plan) => SymbolicPlan::clone(&plan),
         None => symbolic_plan(input, &problem)?,
     };
+    let pose_fluent =
+        crate::evaluate::infer_pose_fluent(&task, &problem.values).unwrap_or_default();
     let mut decision = Decision {
         problem,
         optimistic,
@@ -203,6 +194,7 @@ fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, Ru
         estimates: Vec::new(),
         order: Vec::new(),
         time_s: 0.0,
+        pose_fluent,
     };
     let estimates = {
         let problem = decision.evaluation_problem(input);

@@ -79,24 +79,38 @@ impl TrialSetup {
     /// the protocol at `executor.hardware.address` (connected and handshaken; its world
     /// model is this trial's scene file, whose movable objects count as unseen).
     pub fn executor(&self, executor: &ExecutorConfig) -> Result<Box<dyn Executor>, RunError> {
-        match executor {
-            ExecutorConfig::Sim(_) => Ok(Box::new(self.simulator(executor)?)),
-            ExecutorConfig::Hardware(hw) => {
-                let seconds = |key: &str, s: f64| {
-                    Duration::try_from_secs_f64(s)
-                        .map_err(|e| RunError::Setup(format!("executor.hardware.{key}: {e}")))
-                };
-                let options = ClientOptions {
-                    connect_timeout: seconds("connect_timeout_s", hw.connect_timeout_s)?,
-                    command_timeout: seconds("command_timeout_s", hw.command_timeout_s)?,
-                    token: hw.token.clone(),
-                    ..ClientOptions::default()
-                };
-                let model = RobotModel::try_panda().map_err(|e| RunError::Setup(e.to_string()))?;
-                let exec =
-                    HardwareExecutor::connect(&hw.address, options, self.scene.clone(), model)?;
-                Ok(Box::new(exec))
-            }
+        executor_for(&self.scene, self.truth.as_ref(), &self.params, executor)
+    }
+}
+
+/// The executor `executor` names for `scene`: the simulator (starting at the scenario's
+/// initial view, when `truth` gives one, else at the arm's ready pose), or the robot behind
+/// the protocol at `executor.hardware.address`, connected and handshaken, with `scene` as its
+/// world model.
+pub fn executor_for(
+    scene: &Scene,
+    truth: Option<&ScenarioTruth>,
+    params: &crate::config::PlannerParams,
+    executor: &ExecutorConfig,
+) -> Result<Box<dyn Executor>, RunError> {
+    match executor {
+        ExecutorConfig::Sim(settings) => {
+            Ok(Box::new(build_simulator(scene, truth, params, settings)?))
+        }
+        ExecutorConfig::Hardware(hw) => {
+            let seconds = |key: &str, s: f64| {
+                Duration::try_from_secs_f64(s)
+                    .map_err(|e| RunError::Setup(format!("executor.hardware.{key}: {e}")))
+            };
+            let options = ClientOptions {
+                connect_timeout: seconds("connect_timeout_s", hw.connect_timeout_s)?,
+                command_timeout: seconds("command_timeout_s", hw.command_timeout_s)?,
+                token: hw.token.clone(),
+                ..ClientOptions::default()
+            };
+            let model = RobotModel::try_panda().map_err(|e| RunError::Setup(e.to_string()))?;
+            let exec = HardwareExecutor::connect(&hw.address, options, scene.clone(), model)?;
+            Ok(Box::new(exec))
         }
     }
 }
@@ -205,19 +219,7 @@ fn initial_configuration(
         .map(|s| s.q)
 }
 
-/// One stream file holding every declaration of `files` (names are unique across files:
-/// binding checks that).
 fn merge_stream_files(files: &[StreamFile]) -> Result<StreamFile, RunError> {
-    let mut iter = files.iter();
-    let mut merged = iter
-        .next()
-        .cloned()
-        .ok_or_else(|| RunError::Setup("task.streams names no stream file".into()))?;
-    for f in iter {
-        merged.streams.extend(f.streams.iter().cloned());
-        merged.functions.extend(f.functions.iter().cloned());
-        merged.predicates.extend(f.predicates.iter().cloned());
-        merged.rules.extend(f.rules.iter().cloned());
-    }
-    Ok(merged)
+    crate::tamp::merge_stream_files(files)
+        .ok_or_else(|| RunError::Setup("task.streams names no stream file".into()))
 }

@@ -18,7 +18,6 @@ use crate::refine::{ExecutionPrimitive, RefinedPlan, Refiner, RefinerConfig};
 use crate::render::viewpoints::{CameraMount, PANDA_CAMERA_LINK};
 use crate::render::{Camera, RenderFilter};
 use crate::robot::RobotModel;
-use crate::robot::panda::PANDA_TCP_LINK;
 use crate::scenario::ScenarioTruth;
 use crate::streams::{RobotContext, StreamParams, StreamSet, Value};
 
@@ -60,45 +59,12 @@ pub struct TrialSetup {
     pub refiner: RefinerConfig,
 }
 
-/// A line of narration, as it happens.
-pub trait Narrator {
-    /// Says `line`.
-    fn say(&mut self, line: &str);
-}
-
-/// Narration that goes nowhere.
-pub struct Silent;
-
-impl Narrator for Silent {
-    fn say(&mut self, _line: &str) {}
-}
+pub use crate::tamp::{Narrator, Silent, stream_params};
 
 /// The streams' view of the Panda `model` (its tool point as the tip) in the executor's
 /// `state`, without a camera mount.
 pub fn panda_context(model: &RobotModel, state: &RobotState) -> Result<RobotContext, RunError> {
-    let tcp = model
-        .require_link(PANDA_TCP_LINK)
-        .map_err(|e| RunError::Setup(e.to_string()))?;
-    RobotContext::new(model.clone(), tcp, state.base, state.joints.clone())
-        .map_err(|e| RunError::Setup(e.to_string()))
-}
-
-/// The stream parameters of `params`; the `effort` method prices viewpoints with λ_vis = 0
-/// (the paper's effort-only baseline), and so does `uc`, in evaluation and refinement alike.
-pub fn stream_params(params: &PlannerParams) -> StreamParams {
-    StreamParams {
-        // Only `mc` has the visibility evaluator: the unit-cost baseline does not reason about
-        // imagined geometry (the paper's Fig. 1), so neither ranks viewpoints by it.
-        lambda_vis: if params.method == crate::config::Method::Mc {
-            params.lambda_vis
-        } else {
-            0.0
-        },
-        lambda_effort: params.lambda_effort,
-        sigma_pix: params.sigma_pix,
-        d_max: params.d_max,
-        ..StreamParams::default()
-    }
+    crate::tamp::panda_context(model, state).map_err(RunError::Setup)
 }
 
 /// The scorer of `config` for this trial (the simulated one needs the ground truth).

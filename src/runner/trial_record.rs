@@ -7,7 +7,7 @@ use crate::belief::BeliefSummary;
 use crate::evaluate::ActionEstimate;
 use crate::refine::RefinementReport;
 use crate::refine::refined_plan::RefinedActionRecord;
-use crate::streams::StreamStats;
+pub use crate::streams::NamedStreamStats;
 
 /// One planning iteration: the belief, the decision, the refined plan and what happened.
 #[derive(Clone, Debug, Serialize)]
@@ -117,16 +117,6 @@ impl From<&BeliefSummary> for BeliefRecord {
             detected: s.detected,
         }
     }
-}
-
-/// A stream's statistics with its name.
-#[derive(Clone, Debug, Serialize)]
-pub struct NamedStreamStats {
-    /// The stream.
-    pub name: String,
-    /// Its counters.
-    #[serde(flatten)]
-    pub stats: StreamStats,
 }
 
 /// The median of `values` (0 for none).

@@ -28,6 +28,6 @@ pub use error::StreamError;
 pub use kind::{StreamArity, StreamKind};
 pub use output::StreamOutput;
 pub use set::{BoundStream, StreamId, StreamSet};
-pub use stats::{StreamCounters, StreamStats};
+pub use stats::{NamedStreamStats, StreamCounters, StreamStats};
 pub use stream::{OneShotStream, Stream, StreamInstance};
 pub use value::{Grasp, GraspKind, Value, ValueTable, ViewpointValue};

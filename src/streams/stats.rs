@@ -109,3 +109,13 @@ mod tests {
         assert_eq!(c.snapshot().calls, 0);
     }
 }
+
+/// A stream's statistics with its name, for records.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct NamedStreamStats {
+    /// The stream.
+    pub name: String,
+    /// Its counters.
+    #[serde(flatten)]
+    pub stats: StreamStats,
+}

@@ -21,4 +21,6 @@ pub use ground_task::{
 };
 pub use plan_file::{Plan, PlanFileError, PlanStep, parse_plan};
 pub use state::StateBits;
-pub use validate::{FailureReason, PlanFailure, ValidationReport, validate};
+pub use validate::{
+    FailureReason, PlanFailure, ValidationReport, goal_conjuncts, simulate, validate,
+};

@@ -71,6 +71,73 @@ pub struct Placeholder {
     pub level: usize,
 }
 
+/// A stream instance as [`InstanceAnswers`] is asked about it.
+#[derive(Clone, Copy, Debug)]
+pub struct InstanceQuery<'q> {
+    /// The stream (or test predicate) name.
+    pub stream: &'q str,
+    /// Its input objects: problem objects or placeholders, in `:inputs` order.
+    pub inputs: &'q [String],
+    /// The instance's identity whatever the placeholders are called: the stream applied to
+    /// its inputs, each placeholder spelled out as the instance that makes it
+    /// (`inverse-kinematics(a,sample-grasp(a)#0)`). Blocking keys on it.
+    pub key: &'q str,
+}
+
+/// How instantiation answers the stream instances it creates.
+///
+/// Optimistic instantiation ([`Optimistic`]) assumes every instance succeeds and names its
+/// outputs with fresh placeholders. The same saturation run with other answers certifies the
+/// facts of a *bound* problem: samplers answer with the objects a refinement bound, tests are
+/// evaluated on real values (see `tamp::bound_problem`).
+pub trait InstanceAnswers {
+    /// The outputs of `instance`, a stream with outputs: `None` makes one tuple of fresh
+    /// placeholders (the optimistic answer); `Some(tuples)` names the outputs, one name per
+    /// `:outputs` variable in each tuple (no tuple: the instance produced nothing).
+    fn outputs(&mut self, instance: &InstanceQuery<'_>) -> Option<Vec<Vec<String>>>;
+
+    /// Whether `instance`, a stream without outputs or a test predicate, holds.
+    fn holds(&mut self, instance: &InstanceQuery<'_>) -> bool;
+
+    /// Whether test predicates (`:predicate`) are evaluated through [`InstanceAnswers::holds`]
+    /// wherever they match. When false (the optimistic reading) a predicate used only
+    /// positively is assumed true and one used negatively is assumed false.
+    fn evaluates_predicates(&self) -> bool {
+        false
+    }
+}
+
+/// The optimistic answers: every instance succeeds, except those whose
+/// [`InstanceQuery::key`] is in `blocked` (instances that failed on real values).
+#[derive(Clone, Copy, Debug)]
+pub struct Optimistic<'b> {
+    /// Keys of instances that produce nothing and of tests that fail.
+    pub blocked: &'b HashSet<String>,
+}
+
+impl InstanceAnswers for Optimistic<'_> {
+    fn outputs(&mut self, instance: &InstanceQuery<'_>) -> Option<Vec<Vec<String>>> {
+        self.blocked.contains(instance.key).then(Vec::new)
+    }
+
+    fn holds(&mut self, instance: &InstanceQuery<'_>) -> bool {
+        !self.blocked.contains(instance.key)
+    }
+}
+
+/// A test instance that was answered true, with the facts it certified.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TestInstance {
+    /// The stream (or test predicate).
+    pub stream: String,
+    /// Its inputs.
+    pub inputs: Vec<String>,
+    /// Its key ([`InstanceQuery::key`]).
+    pub key: String,
+    /// The facts it certified, as `(predicate, args)`.
+    pub certified: Vec<(String, Vec<String>)>,
+}
+
 /// A problem augmented with placeholder objects and optimistically certified facts.
 #[derive(Clone, Debug)]
 pub struct OptimisticProblem {
@@ -88,6 +155,11 @@ pub struct OptimisticProblem {
     /// Streams not instantiated because no action, goal, derived predicate or relevant
     /// stream uses what they certify (e.g. a motion planner the runner calls directly).
     pub irrelevant_streams: Vec<String>,
+    /// Every test instance answered true, in creation order.
+    pub tests: Vec<TestInstance>,
+    /// The key ([`InstanceQuery::key`]) of the instance making each placeholder, same order
+    /// as `placeholders`.
+    pub placeholder_keys: Vec<String>,
 }
 
 impl OptimisticProblem {
@@ -134,6 +206,26 @@ pub fn instantiate(
     streams: &StreamFile,
     opts: &OptimisticOptions,
 ) -> Result<OptimisticProblem, OptimisticError> {
+    instantiate_with(
+        domain,
+        problem,
+        streams,
+        opts,
+        &mut Optimistic {
+            blocked: &HashSet::new(),
+        },
+    )
+}
+
+/// [`instantiate`] with every instance answered by `answers`: [`Optimistic`] with blocked
+/// instances, or the bound values of a refinement.
+pub fn instantiate_with(
+    domain: &Domain,
+    problem: &Problem,
+    streams: &StreamFile,
+    opts: &OptimisticOptions,
+    answers: &mut dyn InstanceAnswers,
+) -> Result<OptimisticProblem, OptimisticError> {
     if !opts.default_cost.is_finite() || opts.default_cost < 0.0 {
         return Err(OptimisticError::InvalidOption {
             key: "default_cost",
@@ -141,8 +233,14 @@ pub fn instantiate(
         });
     }
     check_streams_with_problem(domain, Some(problem), streams).map_err(OptimisticError::Streams)?;
-    let mut run = Run::new(domain, problem, streams, opts);
-    run.saturate();
+    let mut run = Run::new(
+        domain,
+        problem,
+        streams,
+        opts,
+        answers.evaluates_predicates(),
+    );
+    run.saturate(answers);
     Ok(run.finish())
 }
 
@@ -361,6 +459,8 @@ struct CompiledRule {
     slots: usize,
     domain: Vec<Pattern>,
     certified: Vec<Pattern>,
+    /// For a test predicate, its name: the answers decide whether it holds.
+    test: Option<String>,
 }
 
 struct CompiledFunction {
@@ -391,6 +491,11 @@ struct Run<'a> {
     truncated: bool,
     valued: HashSet<(String, Vec<String>)>,
     values: Vec<InitValue>,
+    /// Per object id: its name for a problem object, its instance key for a placeholder.
+    canonical: Vec<String>,
+    placeholder_keys: Vec<String>,
+    tests: Vec<TestInstance>,
+    evaluate_predicates: bool,
 }
 
 impl<'a> Run<'a> {
@@ -399,8 +504,13 @@ impl<'a> Run<'a> {
         problem: &'a Problem,
         streams: &'a StreamFile,
         opts: &'a OptimisticOptions,
+        evaluate_predicates: bool,
     ) -> Run<'a> {
         let mut run = Run {
+            canonical: Vec::new(),
+            placeholder_keys: Vec::new(),
+            tests: Vec::new(),
+            evaluate_predicates,
             problem,
             opts,
             predicates: Interner::default(),
@@ -455,7 +565,24 @@ impl<'a> Run<'a> {
         if self.levels.len() <= id as usize {
             self.levels.resize(id as usize + 1, 0);
         }
+        while self.canonical.len() <= id as usize {
+            let next = self.objects.name(self.canonical.len() as Id).to_string();
+            self.canonical.push(next);
+        }
         id
+    }
+
+    /// The key of `stream` applied to `inputs` ([`InstanceQuery::key`]).
+    fn instance_key(&self, stream: &str, inputs: &[Id]) -> String {
+        let mut key = format!("{stream}(");
+        for (i, &o) in inputs.iter().enumerate() {
+            if i > 0 {
+                key.push(',');
+            }
+            key.push_str(self.canonical.get(o as usize).map_or("", String::as_str));
+        }
+        key.push(')');
+        key
     }
 
     fn pattern(&mut self, atom: &Atom, slots: &[&str]) -> Pattern {
@@ -513,6 +640,7 @@ impl<'a> Run<'a> {
                 slots: slots.len(),
                 domain: self.patterns(&r.domain, &slots),
                 certified: self.patterns(&r.certified, &slots),
+                test: None,
             };
             self.rules.push(compiled);
         }
@@ -520,7 +648,7 @@ impl<'a> Run<'a> {
         for p in &streams.predicates {
             // A test used negatively (e.g. a collision through `(not (Unsafe ?t))`) is
             // optimistically false: adding nothing is the optimistic assumption.
-            if !positive.contains(p.head.predicate.as_str()) {
+            if !self.evaluate_predicates && !positive.contains(p.head.predicate.as_str()) {
                 continue;
             }
             let slots: Vec<&str> = p.head.args.iter().map(|t| t.name().as_str()).collect();
@@ -528,6 +656,7 @@ impl<'a> Run<'a> {
                 slots: slots.len(),
                 domain: self.patterns(&p.domain, &slots),
                 certified: vec![self.pattern(&p.head, &slots)],
+                test: Some(p.head.predicate.text.clone()),
             };
             self.rules.push(compiled);
         }
@@ -551,12 +680,12 @@ impl<'a> Run<'a> {
         }
     }
 
-    fn saturate(&mut self) {
+    fn saturate(&mut self, answers: &mut dyn InstanceAnswers) {
         let mut fresh = 0..self.facts.list.len();
         let mut first = true;
         loop {
             for i in 0..self.streams.len() {
-                self.fire_stream(i, fresh.clone(), first);
+                self.fire_stream(i, fresh.clone(), first, answers);
             }
             for i in 0..self.rules.len() {
                 let rule = &self.rules[i];
@@ -564,7 +693,7 @@ impl<'a> Run<'a> {
                     self.facts
                         .new_matches(&rule.domain, rule.slots, fresh.clone(), first);
                 for binding in matches {
-                    self.certify_rule(i, &binding);
+                    self.certify_rule(i, &binding, answers);
                 }
             }
             for i in 0..self.functions.len() {
@@ -585,7 +714,13 @@ impl<'a> Run<'a> {
         }
     }
 
-    fn fire_stream(&mut self, index: usize, fresh: std::ops::Range<usize>, first: bool) {
+    fn fire_stream(
+        &mut self,
+        index: usize,
+        fresh: std::ops::Range<usize>,
+        first: bool,
+        answers: &mut dyn InstanceAnswers,
+    ) {
         let Some(stream) = self.streams.get(index).filter(|s| s.relevant) else {
             return;
         };
@@ -607,48 +742,130 @@ impl<'a> Run<'a> {
                 self.truncated = true;
                 return;
             }
-            self.instances += 1;
-            if let Some(n) = self.per_stream.get_mut(index) {
-                *n += 1;
-            }
-            let mut slots = inputs.clone();
+            let stream_name = stream.name.clone();
+            let input_names: Vec<String> = inputs
+                .iter()
+                .map(|&o| self.objects.name(o).to_string())
+                .collect();
+            let key = self.instance_key(&stream_name, &inputs);
+            let query = InstanceQuery {
+                stream: &stream_name,
+                inputs: &input_names,
+                key: &key,
+            };
             let outputs: Vec<(char, TypeRef)> = stream
                 .outputs
                 .iter()
                 .map(|o| (o.letter, o.ty.clone()))
                 .collect();
-            let stream_name = stream.name.clone();
-            for (output_index, (letter, ty)) in outputs.into_iter().enumerate() {
-                let name = self.fresh_name(letter);
-                let id = self.object(&name);
-                if let Some(l) = self.levels.get_mut(id as usize) {
-                    *l = level_in + 1;
+            if outputs.is_empty() {
+                if !answers.holds(&query) {
+                    continue;
                 }
-                self.placeholders.push(Placeholder {
-                    name,
-                    stream: stream_name.clone(),
-                    inputs: inputs
-                        .iter()
-                        .map(|&o| self.objects.name(o).to_string())
-                        .collect(),
-                    output_index,
-                    level: level_in + 1,
+                self.count_instance(index);
+                let certified = self.certify(index, &inputs);
+                self.tests.push(TestInstance {
+                    stream: stream_name,
+                    inputs: input_names,
+                    key,
+                    certified,
                 });
-                self.placeholder_types.push(ty);
-                slots.push(id);
+                continue;
             }
-            let certified: Vec<(Id, Box<[Id]>)> = self.streams[index]
-                .certified
-                .iter()
-                .filter_map(|p| ground(p, &slots))
-                .collect();
-            for (p, args) in certified {
-                self.facts.insert(p, args);
+            let tuples: Vec<Vec<String>> = match answers.outputs(&query) {
+                Some(tuples) => tuples
+                    .into_iter()
+                    .filter(|t| t.len() == outputs.len())
+                    .collect(),
+                None => {
+                    let names = outputs.iter().map(|(l, _)| self.fresh_name(*l)).collect();
+                    vec![names]
+                }
+            };
+            if tuples.is_empty() {
+                continue;
+            }
+            self.count_instance(index);
+            for tuple in tuples {
+                let mut slots = inputs.clone();
+                for (output_index, (name, (_, ty))) in tuple.iter().zip(&outputs).enumerate() {
+                    let known = self.objects.index.contains_key(name.as_str());
+                    let id = self.object(name);
+                    if !known {
+                        if let Some(l) = self.levels.get_mut(id as usize) {
+                            *l = level_in + 1;
+                        }
+                        if let Some(c) = self.canonical.get_mut(id as usize) {
+                            *c = format!("{key}#{output_index}");
+                        }
+                        self.placeholders.push(Placeholder {
+                            name: name.clone(),
+                            stream: stream_name.clone(),
+                            inputs: input_names.clone(),
+                            output_index,
+                            level: level_in + 1,
+                        });
+                        self.placeholder_keys.push(key.clone());
+                        self.placeholder_types.push(ty.clone());
+                    }
+                    slots.push(id);
+                }
+                self.certify(index, &slots);
             }
         }
     }
 
-    fn certify_rule(&mut self, index: usize, binding: &[Id]) {
+    fn count_instance(&mut self, index: usize) {
+        self.instances += 1;
+        if let Some(n) = self.per_stream.get_mut(index) {
+            *n += 1;
+        }
+    }
+
+    /// Adds the certified facts of stream `index` under `slots`; returns them as names.
+    fn certify(&mut self, index: usize, slots: &[Id]) -> Vec<(String, Vec<String>)> {
+        let certified: Vec<(Id, Box<[Id]>)> = self.streams[index]
+            .certified
+            .iter()
+            .filter_map(|p| ground(p, slots))
+            .collect();
+        let named = certified
+            .iter()
+            .map(|(p, args)| {
+                (
+                    self.predicates.name(*p).to_string(),
+                    args.iter()
+                        .map(|&o| self.objects.name(o).to_string())
+                        .collect(),
+                )
+            })
+            .collect();
+        for (p, args) in certified {
+            self.facts.insert(p, args);
+        }
+        named
+    }
+
+    fn certify_rule(&mut self, index: usize, binding: &[Id], answers: &mut dyn InstanceAnswers) {
+        let Some(rule) = self.rules.get(index) else {
+            return;
+        };
+        if let Some(name) = &rule.test {
+            let name = name.clone();
+            let inputs: Vec<String> = binding
+                .iter()
+                .map(|&o| self.objects.name(o).to_string())
+                .collect();
+            let key = self.instance_key(&name, binding);
+            let query = InstanceQuery {
+                stream: &name,
+                inputs: &inputs,
+                key: &key,
+            };
+            if !answers.holds(&query) {
+                return;
+            }
+        }
         let Some(rule) = self.rules.get(index) else {
             return;
         };
@@ -741,6 +958,8 @@ impl<'a> Run<'a> {
                 .filter(|s| !s.relevant)
                 .map(|s| s.name.clone())
                 .collect(),
+            tests: self.tests,
+            placeholder_keys: self.placeholder_keys,
         }
     }
 }

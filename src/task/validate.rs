@@ -226,6 +226,53 @@ pub fn validate(domain: &Domain, problem: &Problem, plan: &Plan) -> ValidationRe
     world.run(plan)
 }
 
+/// The facts (derived ones left out) after `plan`'s steps from the initial state, as
+/// `(predicate, args)` sorted, without looking at the goal; the first failing step otherwise.
+pub fn simulate(
+    domain: &Domain,
+    problem: &Problem,
+    plan: &Plan,
+) -> Result<Vec<(String, Vec<String>)>, PlanFailure> {
+    let world = World::new(domain, problem).map_err(|predicate| PlanFailure {
+        step: None,
+        reason: FailureReason::Unstratifiable { predicate },
+    })?;
+    let (state, _) = world.apply_steps(plan)?;
+    let mut facts: Vec<(String, Vec<String>)> =
+        state.facts.iter().filter_map(|f| world.named(f)).collect();
+    facts.sort();
+    Ok(facts)
+}
+
+/// Each conjunct of the goal (the goal itself when it is not a conjunction), as written in
+/// the problem file, and whether it holds in the initial state.
+pub fn goal_conjuncts(
+    domain: &Domain,
+    problem: &Problem,
+) -> Result<Vec<(String, bool)>, PlanFailure> {
+    let world = World::new(domain, problem).map_err(|predicate| PlanFailure {
+        step: None,
+        reason: FailureReason::Unstratifiable { predicate },
+    })?;
+    let state = world.initial();
+    let parts: Vec<&Condition> = match &problem.goal.kind {
+        ConditionKind::And(parts) => parts.iter().collect(),
+        _ => vec![&problem.goal],
+    };
+    Ok(parts
+        .into_iter()
+        .map(|c| {
+            let text = problem
+                .file
+                .slice(c.span)
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ");
+            (text, world.holds(c, &mut Vec::new(), &state))
+        })
+        .collect())
+}
+
 /// A ground fact: predicate id then object ids.
 type Fact = Box<[u32]>;
 
@@ -358,58 +405,10 @@ impl<'a> World<'a> {
     }
 
     fn run(&self, plan: &Plan) -> ValidationReport {
-        let mut state = State {
-            facts: HashSet::new(),
-            derived: HashSet::new(),
+        let (state, total) = match self.apply_steps(plan) {
+            Ok(done) => done,
+            Err(failure) => return ValidationReport::Invalid(failure),
         };
-        for atom in &self.problem.init {
-            if let Some(f) = self.fact(&atom.predicate.text, &atom.args, &Vec::new()) {
-                state.facts.insert(f);
-            }
-        }
-        self.derive(&mut state);
-        let mut total = 0.0;
-        for (k, step) in plan.steps.iter().enumerate() {
-            let fail = |reason| {
-                ValidationReport::Invalid(PlanFailure {
-                    step: Some(FailedStep {
-                        index: k + 1,
-                        step: step.clone(),
-                    }),
-                    reason,
-                })
-            };
-            let Some(action) = self
-                .domain
-                .actions
-                .iter()
-                .find(|a| a.name.text == step.action)
-            else {
-                return fail(FailureReason::UnknownAction {
-                    action: step.action.clone(),
-                });
-            };
-            let env = match self.bind(action, step) {
-                Ok(env) => env,
-                Err(reason) => return fail(reason),
-            };
-            if let Some(literal) = self.failure(&action.precondition, &env, &state) {
-                return fail(FailureReason::PreconditionFalse { literal });
-            }
-            let mut changes = Changes::default();
-            let mut env = env;
-            if let Err(reason) = self.collect(&action.effect, &mut env, &state, &mut changes) {
-                return fail(reason);
-            }
-            for d in &changes.del {
-                state.facts.remove(d);
-            }
-            for a in changes.add {
-                state.facts.insert(a);
-            }
-            self.derive(&mut state);
-            total += if self.has_costs { changes.cost } else { 1.0 };
-        }
         if !self.holds(&self.problem.goal, &mut Vec::new(), &state) {
             let mut literals = Vec::new();
             self.goal_failures(&self.problem.goal, &state, &mut literals);
@@ -425,6 +424,78 @@ impl<'a> World<'a> {
             cost: total,
             length: plan.steps.len(),
         }
+    }
+
+    /// The initial state, derived facts completed.
+    fn initial(&self) -> State {
+        let mut state = State {
+            facts: HashSet::new(),
+            derived: HashSet::new(),
+        };
+        for atom in &self.problem.init {
+            if let Some(f) = self.fact(&atom.predicate.text, &atom.args, &Vec::new()) {
+                state.facts.insert(f);
+            }
+        }
+        self.derive(&mut state);
+        state
+    }
+
+    /// The state after `plan`'s steps and their total cost, or the first failing step.
+    fn apply_steps(&self, plan: &Plan) -> Result<(State, f64), PlanFailure> {
+        let mut state = self.initial();
+        let mut total = 0.0;
+        for (k, step) in plan.steps.iter().enumerate() {
+            let fail = |reason| PlanFailure {
+                step: Some(FailedStep {
+                    index: k + 1,
+                    step: step.clone(),
+                }),
+                reason,
+            };
+            let Some(action) = self
+                .domain
+                .actions
+                .iter()
+                .find(|a| a.name.text == step.action)
+            else {
+                return Err(fail(FailureReason::UnknownAction {
+                    action: step.action.clone(),
+                }));
+            };
+            let env = self.bind(action, step).map_err(fail)?;
+            if let Some(literal) = self.failure(&action.precondition, &env, &state) {
+                return Err(fail(FailureReason::PreconditionFalse { literal }));
+            }
+            let mut changes = Changes::default();
+            let mut env = env;
+            self.collect(&action.effect, &mut env, &state, &mut changes)
+                .map_err(fail)?;
+            for d in &changes.del {
+                state.facts.remove(d);
+            }
+            for a in changes.add {
+                state.facts.insert(a);
+            }
+            self.derive(&mut state);
+            total += if self.has_costs { changes.cost } else { 1.0 };
+        }
+        Ok((state, total))
+    }
+
+    /// A fact as its predicate and argument names.
+    fn named(&self, fact: &Fact) -> Option<(String, Vec<String>)> {
+        let (&p, args) = fact.split_first()?;
+        let predicate = self
+            .preds
+            .iter()
+            .find(|(_, id)| **id == p)
+            .map(|(name, _)| name.clone())?;
+        let args = args
+            .iter()
+            .map(|&o| self.names.get(o as usize).cloned())
+            .collect::<Option<Vec<String>>>()?;
+        Some((predicate, args))
     }
 
     /// Binds the action's parameters to the step's arguments, checking objects and types.

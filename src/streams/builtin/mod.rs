@@ -16,6 +16,7 @@ mod hand_check;
 mod inputs;
 pub mod inverse_kinematics;
 pub mod plan_motion;
+pub mod resting;
 pub mod sample_grasp;
 pub mod sample_placement;
 pub mod sample_viewpoint;
@@ -28,6 +29,7 @@ pub use effort_cost::EffortCost;
 pub use gripper::ParallelGripper;
 pub use inverse_kinematics::{GraspConfiguration, InverseKinematics};
 pub use plan_motion::PlanMotion;
+pub use resting::{SampleStacking, rests_on};
 pub use sample_grasp::SampleGrasp;
 pub use sample_placement::SamplePlacement;
 pub use sample_viewpoint::{SampleViewpoint, ScoredViewpoint};
@@ -101,6 +103,21 @@ pub const CATALOG: &[BuiltinEntry] = &[
         name: test_cfree::NAME,
         summary: "whether two objects at two poses are free of each other",
         create: || Arc::new(TestCfree),
+    },
+    BuiltinEntry {
+        name: resting::CONTAINED,
+        summary: "whether an object at a pose rests inside a placement region",
+        create: resting::test_contained,
+    },
+    BuiltinEntry {
+        name: resting::SUPPORTED,
+        summary: "whether an object at a pose rests on another object at its pose",
+        create: resting::test_supported,
+    },
+    BuiltinEntry {
+        name: resting::STACKING,
+        summary: "upright, collision-free poses of an object resting on top of another",
+        create: || Arc::new(SampleStacking),
     },
     BuiltinEntry {
         name: plan_motion::NAME,

@@ -1,0 +1,18 @@
+//! Errors of the TAMP engine.
+
+use crate::exec::ExecError;
+
+/// Why a TAMP solve could not run (a solve that runs and fails is a record, not an error).
+#[derive(Debug, thiserror::Error)]
+pub enum TampError {
+    /// The user's files or config do not fit together (exit 2); the message names
+    /// `file:line:col` or the config key.
+    #[error("{0}")]
+    BadInput(String),
+    /// The executor failed in a way that ends the run (a lost robot link).
+    #[error(transparent)]
+    Exec(#[from] ExecError),
+    /// Something the engine needs could not be computed.
+    #[error("{0}")]
+    Engine(String),
+}
