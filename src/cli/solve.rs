@@ -339,11 +339,21 @@ fn tamp_summary(r: &TampRecord) {
             );
         }
     }
-    if !r.success && !r.streams_never_succeeded.is_empty() {
-        println!(
-            "streams that never produced: {}",
-            r.streams_never_succeeded.join(", ")
-        );
+    if !r.success {
+        for s in r
+            .streams
+            .iter()
+            .filter(|s| r.streams_never_succeeded.contains(&s.name))
+        {
+            println!(
+                "stream {} never produced ({} calls){}",
+                s.name,
+                s.stats.calls,
+                s.first_errors
+                    .first()
+                    .map_or_else(String::new, |e| format!(": {e}"))
+            );
+        }
     }
 }
 

@@ -131,6 +131,8 @@ struct Search {
     bindings: ValueTable,
     /// The first reason acceptance gave for refusing a fully bound skeleton.
     rejected: Option<String>,
+    /// The deepest action whose streams produced no candidate at all.
+    empty_at: Option<usize>,
 }
 
 /// The state of the walk after a prefix: the hypothesis plus what the hand holds.
@@ -219,6 +221,7 @@ impl<'p, 'a> Refiner<'p, 'a> {
             out: Vec::with_capacity(skeleton.len()),
             bindings: ValueTable::new(),
             rejected: None,
+            empty_at: None,
         };
         if self.walk(&stepper, skeleton, 0, &root, &mut search, report) {
             search.out.reverse();
@@ -237,6 +240,8 @@ impl<'p, 'a> Refiner<'p, 'a> {
             .map_or_else(|| "?".to_string(), SkeletonAction::pddl);
         Err(if search.budget == 0 {
             format!("motion budget spent at {failed}")
+        } else if search.empty_at == Some(search.deepest) {
+            format!("{failed} has no candidate: its streams produced none")
         } else {
             format!("no candidate of {failed} has a motion")
         })
@@ -289,6 +294,9 @@ impl<'p, 'a> Refiner<'p, 'a> {
         search.deepest = search.deepest.max(depth);
         let salt = 0x5eed_0f4e_f10e_u64 ^ ((depth as u64) << 32) ^ u64::from(action.id.0);
         let ranked: RankedCandidates = stepper.ranked_candidates(&walk.hypothesis, action, salt);
+        if ranked.candidates.is_empty() {
+            search.empty_at = Some(depth);
+        }
         for candidate in ranked
             .candidates
             .iter()

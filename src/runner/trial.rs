@@ -27,7 +27,7 @@ use super::error::RunError;
 use super::imagination::SceneMemory;
 use super::occluders::occluders_of_target;
 use super::symbolic_memo::SymbolicMemo;
-use super::trial_record::{BeliefRecord, IterationRecord, NamedStreamStats, TrialRecord, median};
+use super::trial_record::{BeliefRecord, IterationRecord, TrialRecord, median};
 use crate::record::Recorder;
 use crate::refine::refined_plan::RefinedActionRecord;
 
@@ -307,13 +307,7 @@ impl Trial<'_> {
             detections: self.detections,
             ended,
             iterations,
-            streams: self
-                .setup
-                .streams
-                .stats()
-                .into_iter()
-                .map(|(name, stats)| NamedStreamStats { name, stats })
-                .collect(),
+            streams: self.setup.streams.named_stats(),
             streams_never_succeeded: self.setup.streams.never_succeeded(),
         };
         let located = self.located;

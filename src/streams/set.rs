@@ -227,6 +227,9 @@ impl StreamSet {
             bound
                 .counters
                 .record(per_call, is_success(r), is_misbehaviour(r));
+            if let Err(e) = r {
+                bound.counters.note(|| e.to_string());
+            }
         }
         results
     }
@@ -249,6 +252,19 @@ impl StreamSet {
         self.streams
             .iter()
             .map(|s| (s.declaration.name.clone(), s.counters.snapshot()))
+            .collect()
+    }
+
+    /// Statistics and first distinct error messages per declared stream, in declaration
+    /// order.
+    pub fn named_stats(&self) -> Vec<super::NamedStreamStats> {
+        self.streams
+            .iter()
+            .map(|s| super::NamedStreamStats {
+                name: s.declaration.name.clone(),
+                stats: s.counters.snapshot(),
+                first_errors: s.counters.messages(),
+            })
             .collect()
     }
 
@@ -346,6 +362,9 @@ impl BoundStream {
     fn record(&self, start: Instant, result: &Result<Vec<StreamOutput>, StreamError>) {
         self.counters
             .record(start.elapsed(), is_success(result), is_misbehaviour(result));
+        if let Err(e) = result {
+            self.counters.note(|| e.to_string());
+        }
     }
 }
 

@@ -1,7 +1,15 @@
 //! Per-stream call statistics, safe to update from parallel callers.
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
+
+/// Distinct error messages kept per stream.
+pub const KEPT_MESSAGES: usize = 5;
+/// Errors looked at for distinct messages: past these, a stream's errors are only counted
+/// (formatting every message of a stream that fails thousands of times would cost more than
+/// the calls).
+const NOTED_ERRORS: u64 = 256;
 
 /// Counters of one bound stream.
 #[derive(Debug, Default)]
@@ -11,6 +19,8 @@ pub struct StreamCounters {
     failures: AtomicU64,
     errors: AtomicU64,
     nanos: AtomicU64,
+    noted: AtomicU64,
+    messages: Mutex<Vec<String>>,
 }
 
 impl StreamCounters {
@@ -28,6 +38,29 @@ impl StreamCounters {
         counter.fetch_add(1, Ordering::Relaxed);
         let nanos = u64::try_from(elapsed.as_nanos()).unwrap_or(u64::MAX);
         self.nanos.fetch_add(nanos, Ordering::Relaxed);
+    }
+
+    /// Keeps the message of a failed call, if it is one of the first [`KEPT_MESSAGES`]
+    /// distinct ones; `message` is only formatted while there is room.
+    pub fn note(&self, message: impl FnOnce() -> String) {
+        if self.noted.fetch_add(1, Ordering::Relaxed) >= NOTED_ERRORS {
+            return;
+        }
+        let Ok(mut kept) = self.messages.lock() else {
+            return;
+        };
+        if kept.len() >= KEPT_MESSAGES {
+            return;
+        }
+        let message = message();
+        if !kept.contains(&message) {
+            kept.push(message);
+        }
+    }
+
+    /// The first distinct error messages, oldest first.
+    pub fn messages(&self) -> Vec<String> {
+        self.messages.lock().map(|m| m.clone()).unwrap_or_default()
     }
 
     /// A copy of the counters now.
@@ -49,8 +82,12 @@ impl StreamCounters {
             &self.failures,
             &self.errors,
             &self.nanos,
+            &self.noted,
         ] {
             c.store(0, Ordering::Relaxed);
+        }
+        if let Ok(mut kept) = self.messages.lock() {
+            kept.clear();
         }
     }
 }
@@ -118,4 +155,7 @@ pub struct NamedStreamStats {
     /// Its counters.
     #[serde(flatten)]
     pub stats: StreamStats,
+    /// Its first distinct error messages (at most [`KEPT_MESSAGES`]).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub first_errors: Vec<String>,
 }

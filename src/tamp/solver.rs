@@ -25,7 +25,7 @@ use crate::geometry::collision::CollisionWorld;
 use crate::refine::{ExecutionPrimitive, RefinedPlan, Refiner, RefinerConfig};
 use crate::robot::{RobotModel, derive_seed};
 use crate::search::{SearchConfig, search};
-use crate::streams::{NamedStreamStats, RobotContext, StreamParams, ValueTable};
+use crate::streams::{RobotContext, StreamParams, ValueTable};
 use crate::task::optimistic::{OptimisticOptions, OptimisticProblem, instantiate_with};
 use crate::task::{GroundTask, Plan, PlanStep, ground, validate};
 
@@ -257,12 +257,7 @@ pub fn solve(
         skeletons_tried: solve.skeletons_tried,
         times: solve.times,
         iterations,
-        streams: setup
-            .streams
-            .stats()
-            .into_iter()
-            .map(|(name, stats)| NamedStreamStats { name, stats })
-            .collect(),
+        streams: setup.streams.named_stats(),
         streams_never_succeeded: setup.streams.never_succeeded(),
     })
 }
@@ -541,7 +536,7 @@ impl Solve<'_> {
                 blocked.extend(newly);
             } else if k < MAX_K && skeletons.len() >= k {
                 k = (k * 2).min(MAX_K);
-            } else if level < MAX_LEVEL {
+            } else if optimistic.truncated && level < MAX_LEVEL {
                 level += 1;
             } else {
                 return Ok(None);

@@ -1,0 +1,163 @@
+//! `solve` on a user's problem file: bad bindings are errors naming `file:line:col` (exit 2),
+//! an unsolvable problem ends with exit 1 and says which goal atoms were never reached and
+//! which streams never produced.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const BIN: &str = env!("CARGO_BIN_EXE_imagine-tamp");
+
+/// A copy of `problems/pick-place` in a fresh folder, its paths made absolute, with `edit`
+/// applied to each file's text.
+fn pick_place_copy(tag: &str, edit: impl Fn(&str, String) -> String) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("imt-tamp-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    for file in ["config.toml", "problem.pddl", "scene.toml"] {
+        let text = std::fs::read_to_string(root.join("problems/pick-place").join(file))
+            .expect("example file");
+        let text = text.replace("../../", &format!("{}/", root.display()));
+        std::fs::write(dir.join(file), edit(file, text)).expect("write");
+    }
+    dir
+}
+
+fn solve(dir: &Path) -> Output {
+    Command::new(BIN)
+        .arg("solve")
+        .arg(dir)
+        .output()
+        .expect("run imagine-tamp")
+}
+
+fn text(out: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+#[test]
+fn a_problem_object_that_names_nothing_is_an_error_at_its_position() {
+    let dir = pick_place_copy("unknown-object", |file, text| {
+        if file == "problem.pddl" {
+            text.replace("(:objects a table_top", "(:objects a shelf_top table_top")
+        } else {
+            text
+        }
+    });
+    let out = solve(&dir);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let said = String::from_utf8_lossy(&out.stderr);
+    // `(:objects a shelf_top` is on line 6 of the example; the name starts at column 15.
+    assert!(said.contains("problem.pddl:6:15"), "{said}");
+    assert!(
+        said.contains("`shelf_top` names nothing in the scene"),
+        "{said}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_pose_of_a_region_is_an_error_naming_the_config_entry() {
+    let dir = pick_place_copy("pose-of-region", |file, text| {
+        if file == "config.toml" {
+            text.replace(
+                "p-a = { pose_of = \"a\" }",
+                "p-a = { pose_of = \"goal_zone\" }",
+            )
+        } else {
+            text
+        }
+    });
+    let out = solve(&dir);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("config.toml:12:"), "{said}");
+    assert!(said.contains("`values.p-a.pose_of`"), "{said}");
+    assert!(said.contains("placement region"), "{said}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_configuration_of_the_wrong_length_is_an_error() {
+    let dir = pick_place_copy("short-conf", |file, text| match file {
+        "config.toml" => text.replace(
+            "p-a = { pose_of = \"a\" }",
+            "p-a = { pose_of = \"a\" }\nq-home = { conf = [0.0, 1.0] }",
+        ),
+        "problem.pddl" => text.replace("goal_zone p-a)", "goal_zone p-a q-home)"),
+        _ => text,
+    });
+    let out = solve(&dir);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("`values.q-home.conf`"), "{said}");
+    assert!(said.contains("2 joint values given"), "{said}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_value_for_no_problem_object_and_an_unknown_action_are_errors() {
+    let dir = pick_place_copy("stray-value", |file, text| {
+        if file == "config.toml" {
+            text.replace(
+                "p-a = { pose_of = \"a\" }",
+                "p-a = { pose_of = \"a\" }\np-z = { pose_of = \"a\" }",
+            )
+        } else {
+            text
+        }
+    });
+    let out = solve(&dir);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("declares no object `p-z`"),
+        "{}",
+        text(&out)
+    );
+    let dir2 = pick_place_copy("unknown-action", |file, text| {
+        if file == "config.toml" {
+            format!("{text}\n[actions.grab]\nprimitive = \"grasp\"\n")
+        } else {
+            text
+        }
+    });
+    let out = solve(&dir2);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(said.contains("has no action `grab`"), "{said}");
+    assert!(said.contains("config.toml:"), "{said}");
+    for d in [dir, dir2] {
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
+#[test]
+fn a_goal_region_too_small_for_the_object_fails_and_says_why() {
+    let dir = pick_place_copy("tiny-region", |file, text| {
+        if file == "scene.toml" {
+            text.replace("size = [0.12, 0.12]", "size = [0.04, 0.04]")
+        } else {
+            text
+        }
+    });
+    let out = solve(&dir);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        said.contains("goal (in-region a goal_zone) is false on the final state"),
+        "{said}"
+    );
+    assert!(
+        said.contains("stream sample-placement never produced"),
+        "{said}"
+    );
+    assert!(
+        said.contains("does not fit in region `goal_zone`"),
+        "{said}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
