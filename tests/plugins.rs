@@ -827,7 +827,7 @@ fn the_tutorial_works_as_written_in_a_fresh_folder() {
     }
 
     let mut cwd = home.clone();
-    let mut stream_file_path = None;
+    let mut stream_files = Vec::new();
     let mut run_config_path = None;
     for step in &steps {
         match step {
@@ -838,10 +838,11 @@ fn the_tutorial_works_as_written_in_a_fresh_folder() {
                         continue;
                     }
                     let words: Vec<&str> = command.split_whitespace().collect();
-                    let mut process = if words[0] == "cargo" {
-                        cargo()
-                    } else {
-                        Command::new(words[0])
+                    let mut process = match words[0] {
+                        "cargo" => cargo(),
+                        // The tutorial's `imagine-tamp` is the user's installed binary.
+                        "imagine-tamp" => Command::new(env!("CARGO_BIN_EXE_imagine-tamp")),
+                        other => Command::new(other),
                     };
                     // The user's own crate, its own target folder, as the tutorial says.
                     let output = process
@@ -862,7 +863,7 @@ fn the_tutorial_works_as_written_in_a_fresh_folder() {
             Step::File(path, text) => std::fs::write(cwd.join(path), text).unwrap(),
             Step::StreamFile(path, text) => {
                 std::fs::write(cwd.join(path), text).unwrap();
-                stream_file_path = Some(cwd.join(path));
+                stream_files.push(cwd.join(path));
             }
             Step::RunConfig(path, text) => {
                 std::fs::write(cwd.join(path), text).unwrap();
@@ -871,53 +872,50 @@ fn the_tutorial_works_as_written_in_a_fresh_folder() {
         }
     }
 
-    // Bind the stream file's declaration as the run config says, and call it.
-    let streams_path = stream_file_path.expect("the tutorial writes a stream file");
+    // The run config binds the domain's `effort` term to the plugin's stream; its last step
+    // solved the task with it (each step's success is asserted above). Call the bound stream
+    // as the planner does.
     let config_path = run_config_path.expect("the tutorial writes a run config");
-    let file = stream_file(
-        "my-run/streams.pddl",
-        &std::fs::read_to_string(&streams_path).unwrap(),
+    assert!(
+        stream_files.is_empty(),
+        "the tutorial uses the shipped stream file: {stream_files:?}"
     );
-    let config: toml::Table =
-        toml::from_str(&std::fs::read_to_string(&config_path).unwrap()).unwrap();
-    let mut table = BindingTable::new();
-    for (name, entry) in config["streams"].as_table().unwrap() {
-        table.insert(
-            name.as_str(),
-            Binding::Plugin {
-                library: entry["plugin"].as_str().unwrap().into(),
-                stream: entry["stream"].as_str().unwrap().into(),
-            },
-        );
-    }
-    let resolver = PluginResolver::new(PluginOptions {
-        base_dir: config_path.parent().map(Path::to_path_buf),
-        ..PluginOptions::default()
-    });
-    let set = StreamSet::bind(&file, &table, &resolver).unwrap();
-    let id = set.id("travel-distance").unwrap();
+    let config = RunConfig::load(&config_path, &[]).unwrap();
+    let resolver = PluginResolver::new(PluginOptions::for_config(&config));
+    let setup = imagine_tamp::tamp::TampSetup::from_config(&config, &resolver).unwrap();
+    let id = setup.streams.id("effort").unwrap();
     assert_eq!(
-        set.get(id).unwrap().implementation.name(),
-        "weighted-distance"
+        setup.streams.get(id).unwrap().implementation.name(),
+        "weighted-effort"
     );
     let params = StreamParams::default();
-    let ctx = StreamContext::symbolic(&params, 0);
-    let q1 = Value::Conf(vec![0.0; 7]);
-    let q2 = Value::Conf(vec![0.1, 0.1, 0.1, 0.1, 0.1, 0.1, 0.1]);
-    let cost = set.cost(id, &[q1, q2], &ctx).unwrap();
-    // Two shoulder joints at weight 2, five at weight 1.
+    let model = imagine_tamp::robot::RobotModel::panda();
+    let state = imagine_tamp::exec::RobotState {
+        joints: vec![0.0; model.dof()],
+        gripper: imagine_tamp::exec::GripperState {
+            opening: 0.08,
+            holding: None,
+        },
+        base: imagine_tamp::geometry::Pose::identity(),
+        tcp: imagine_tamp::geometry::Pose::identity(),
+    };
+    let robot = imagine_tamp::tamp::panda_context(&model, &state).unwrap();
+    let ctx = StreamContext::symbolic(&params, 0).with_robot(&robot);
+    let mut to = vec![0.0; model.dof()];
+    for q in to.iter_mut().take(7) {
+        *q = 0.1;
+    }
+    let cost = setup.streams.cost(id, &[Value::Conf(to)], &ctx).unwrap();
+    // Two shoulder joints at weight 2, five at weight 1, the fingers at 0.
     assert!((cost - 0.9).abs() < 1e-12, "{cost}");
-    let short = set
-        .cost(
-            id,
-            &[Value::Conf(vec![0.0; 7]), Value::Conf(vec![0.0; 6])],
-            &ctx,
-        )
+    let short = setup
+        .streams
+        .cost(id, &[Value::Conf(vec![0.0; 6])], &ctx)
         .unwrap_err();
     assert!(
         short
             .to_string()
-            .ends_with("rejected its inputs: input 1 has 6 joints but input 0 has 7"),
+            .contains("input 0 has 6 joints but the robot has"),
         "{short}"
     );
     let _ = std::fs::remove_dir_all(&home);

@@ -64,11 +64,9 @@ impl PluginOptions {
                         .map(|limit| (name.clone(), limit))
                 })
                 .collect(),
-            base_dir: config
-                .source
-                .as_ref()
-                .and_then(|p| p.parent())
-                .map(Path::to_path_buf),
+            // A run config's plugin paths are already resolved against its folder; joining
+            // them to it again doubled a relative folder (`my-run/my-run/../lib.so`).
+            base_dir: None,
             ..PluginOptions::default()
         }
     }
