@@ -1,0 +1,15 @@
+; Put box1 into bin1 and box2 into bin2.
+(define (problem two-boxes-two-bins)
+  (:domain bin-carrier)
+  (:objects box1 box2 bin1 bin2 start1 start2)
+  (:init
+    (box box1) (box box2)
+    (bin bin1) (bin bin2)
+    (may-go box1 bin1) (may-go box1 bin2)
+    (may-go box2 bin1) (may-go box2 bin2)
+    (spot box1 start1) (spot box2 start2)
+    (lies box1 start1) (lies box2 start2)
+    (gripper-free)
+    (= (total-cost) 0))
+  (:goal (and (in-bin box1 bin1) (in-bin box2 bin2)))
+  (:metric minimize (total-cost)))
