@@ -161,3 +161,58 @@ fn a_goal_region_too_small_for_the_object_fails_and_says_why() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_problem_file_is_solved_unchanged_on_a_robot_behind_the_protocol() {
+    use std::io::{BufRead, BufReader};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let example = root.join("problems/blocked-region");
+    let mut server = Command::new(BIN)
+        .args(["serve-sim", "--listen", "127.0.0.1:0", "--once"])
+        .arg(&example)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("serve-sim");
+    let mut first = String::new();
+    // Kept open to the end: the server goes on logging to it.
+    let mut log = BufReader::new(server.stdout.take().expect("stdout"));
+    log.read_line(&mut first).expect("listening line");
+    let address = first
+        .trim()
+        .strip_prefix("listening on ")
+        .expect("serve-sim says where it listens")
+        .to_string();
+    let out = Command::new(BIN)
+        .arg("solve")
+        .arg(&example)
+        .args(["--connect", &address, "--json"])
+        .output()
+        .expect("solve");
+    let _ = server.kill();
+    let _ = server.wait();
+    drop(log);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    let record: serde_json::Value = serde_json::from_slice(&out.stdout).expect("json record");
+    assert_eq!(record["success"], true);
+    assert_eq!(record["goal_atoms"][0]["holds"], true);
+}
+
+#[test]
+fn an_action_object_that_stands_for_a_value_is_an_error() {
+    let dir = pick_place_copy("object-is-grasp", |file, text| {
+        if file == "config.toml" {
+            format!("{text}\n[actions.place]\nprimitive = \"release\"\nobject = \"?g\"\n")
+        } else {
+            text
+        }
+    });
+    let out = solve(&dir);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        said.contains("`actions.place.object`: `?g` stands for a sampled value"),
+        "{said}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

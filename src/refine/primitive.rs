@@ -41,8 +41,8 @@ pub enum ExecutionPrimitive {
 /// The primitives a run config names for some action schemas; the others are inferred.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ActionPrimitives {
-    /// Schema name → primitive and the parameter naming its object (index).
-    given: BTreeMap<String, (PrimitiveKind, Option<usize>)>,
+    /// Schema name → primitive and the parameter naming its object (index and name).
+    given: BTreeMap<String, (PrimitiveKind, Option<(usize, String)>)>,
 }
 
 impl ActionPrimitives {
@@ -70,7 +70,7 @@ impl ActionPrimitives {
             };
             let object = match &binding.object {
                 None => None,
-                Some(param) => Some(
+                Some(param) => Some((
                     action
                         .params
                         .iter()
@@ -84,7 +84,8 @@ impl ActionPrimitives {
                                 params.join(" ")
                             )
                         })?,
-                ),
+                    param.clone(),
+                )),
             };
             given.insert(name.clone(), (binding.primitive, object));
         }
@@ -119,7 +120,8 @@ impl ActionPrimitives {
         };
         if let Some((kind, object)) = self.given.get(&action.schema) {
             let object = object
-                .and_then(|i| action.args.get(i).cloned())
+                .as_ref()
+                .and_then(|(i, _)| action.args.get(*i).cloned())
                 .or_else(first_plain)
                 .unwrap_or_default();
             return match kind {
@@ -175,6 +177,23 @@ impl ActionPrimitives {
             };
         }
         ExecutionPrimitive::Move
+    }
+}
+
+impl ActionPrimitives {
+    /// Why the config's `object` of `schema` cannot be what its primitive acts on, given
+    /// what each of the action's arguments is (`None` for a plain object, else the kind of
+    /// value it stands for): it stands for a value.
+    pub fn misbound_object(&self, schema: &str, kinds: &[Option<&str>]) -> Option<String> {
+        let (_, Some((index, param))) = self.given.get(schema)? else {
+            return None;
+        };
+        match kinds.get(*index) {
+            Some(Some(kind)) => Some(format!(
+                "`actions.{schema}.object`: `{param}` stands for a {kind}, not for an object of the scene"
+            )),
+            _ => None,
+        }
     }
 }
 

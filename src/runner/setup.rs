@@ -139,7 +139,8 @@ fn load_world(config: &RunConfig) -> Result<(Scene, Option<ScenarioTruth>), RunE
         ))
     })?;
     let scene = Scene::load(scene_path).map_err(|e| RunError::Setup(e.to_string()))?;
-    if scene.target().is_none() {
+    // A run of the user's own problem (`task.problem`) searches for nothing.
+    if scene.target().is_none() && config.problem.is_none() {
         return Err(RunError::Setup(format!(
             "{}: the scene names no target to search for (set `target = \"NAME\"`)",
             scene_path.display()

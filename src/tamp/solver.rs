@@ -29,7 +29,7 @@ use crate::streams::{RobotContext, StreamParams, ValueTable};
 use crate::task::optimistic::{OptimisticOptions, OptimisticProblem, instantiate_with};
 use crate::task::{GroundTask, Plan, PlanStep, ground, validate};
 
-use super::answers::{BoundAnswers, EagerTests, TestEvaluator, judging_tests};
+use super::answers::{BoundAnswers, EagerTests, TestEvaluator, is_placeholder, judging_tests};
 use super::error::TampError;
 use super::narrator::Narrator;
 use super::record::{
@@ -92,11 +92,17 @@ pub fn solve(
     };
     let params = solve.params.clone();
     setup.streams.reset_stats();
-    let initial_truth = exec.scene_snapshot().or_else(|_| exec.perceived_scene())?;
+    // A first look: a robot's executor knows the movable objects only once perceived.
+    exec.capture(&CaptureSource::Mounted)?;
+    let initial_truth = match exec.scene_snapshot() {
+        Ok(truth) => truth,
+        Err(_) => planning_scene(&setup.scene, &exec.perceived_scene()?),
+    };
     let joints = exec.robot_state()?.joints;
     let binding = bind_world(
         &setup.domain,
         &setup.problem,
+        &setup.scene,
         &initial_truth,
         &setup.values,
         &joints,
@@ -109,7 +115,7 @@ pub fn solve(
     let mut ended = String::from("replan budget spent");
     let mut last_goal: Vec<(String, bool)> = Vec::new();
     for iteration in 0..=setup.params.replan_budget {
-        let scene = exec.perceived_scene()?;
+        let scene = planning_scene(&setup.scene, &exec.perceived_scene()?);
         let robot = panda_context(&solve.model, &exec.robot_state()?).map_err(TampError::Engine)?;
         let collision = CollisionWorld::new(&scene);
         let seed = derive_seed(setup.params.seed, 1 + iteration as u64);
@@ -159,7 +165,7 @@ pub fn solve(
             bound.estimate
         ));
         let executing = Instant::now();
-        let (executed, outcome) = execute(&bound.plan, exec, &mut acted_on)?;
+        let (executed, outcome) = execute(&bound.plan, &setup.scene, exec, &mut acted_on)?;
         solve.times.execution_s += executing.elapsed().as_secs_f64();
         record.executed = executed;
         record.outcome = outcome.clone();
@@ -191,7 +197,7 @@ pub fn solve(
                 });
             }
         }
-        let observed = exec.perceived_scene()?;
+        let observed = planning_scene(&setup.scene, &exec.perceived_scene()?);
         world.advance(
             &setup.domain,
             &setup.stream_file,
@@ -207,7 +213,10 @@ pub fn solve(
         iterations.push(record);
     }
     // The goal on the true final state, where the executor knows it.
-    let final_scene = exec.scene_snapshot().or_else(|_| exec.perceived_scene())?;
+    let final_scene = match exec.scene_snapshot() {
+        Ok(truth) => truth,
+        Err(_) => planning_scene(&setup.scene, &exec.perceived_scene()?),
+    };
     let robot = panda_context(&solve.model, &exec.robot_state()?).map_err(TampError::Engine)?;
     let collision = CollisionWorld::new(&final_scene);
     let evaluator = TestEvaluator {
@@ -262,6 +271,22 @@ pub fn solve(
     })
 }
 
+/// The world file's scene with every object the executor perceives at its perceived pose:
+/// a robot's executor reports only what it has seen, and the planner assumes the others
+/// rest where the world file puts them. (A simulator perceives everything.) Ids are the
+/// world file's, which both executors share.
+fn planning_scene(world_file: &Scene, perceived: &Scene) -> Scene {
+    let mut scene = world_file.clone();
+    let moved: Vec<_> = world_file
+        .movable_objects()
+        .filter_map(|o| perceived.find(o.name()).map(|seen| (o.id(), *seen.pose())))
+        .collect();
+    for (id, pose) in moved {
+        let _ = scene.set_pose(id, pose);
+    }
+    scene
+}
+
 /// The pose fluent of the state's problem, inferred on its grounding.
 fn pose_fluent_of(domain: &crate::pddl::ast::Domain, world: &WorldState) -> Option<String> {
     let task = ground(domain, &world.problem).ok()?;
@@ -282,15 +307,17 @@ fn disturbed(before: &Scene, after: &Scene, acted_on: &[String]) -> Vec<(String,
         .collect()
 }
 
-/// Runs `plan` on `exec`: each action's motion, then its primitive. Returns how many actions
-/// completed and what happened; names every object grasped into `acted_on`.
+/// Runs `plan` on `exec` (objects named as in `world_file`): each action's motion, then its
+/// primitive. Returns how many actions completed and what happened; names every object
+/// grasped into `acted_on`.
 fn execute(
     plan: &RefinedPlan,
+    world_file: &Scene,
     exec: &mut dyn Executor,
     acted_on: &mut Vec<String>,
 ) -> Result<(usize, String), TampError> {
     for (i, action) in plan.actions.iter().enumerate() {
-        let scene = exec.perceived_scene()?;
+        let scene = planning_scene(world_file, &exec.perceived_scene()?);
         let object = match &action.primitive {
             ExecutionPrimitive::Grasp { object, .. } | ExecutionPrimitive::Release { object } => {
                 scene.find(object).map(|o| o.id())
@@ -405,6 +432,26 @@ impl Solve<'_> {
             };
             self.times.search_s += t.elapsed().as_secs_f64();
             round_record.skeletons = skeletons.len();
+            for action in skeletons.iter().flat_map(|s| &s.actions) {
+                let kinds: Vec<Option<&str>> = action
+                    .args
+                    .iter()
+                    .map(|a| {
+                        if is_placeholder(a) {
+                            Some("sampled value")
+                        } else {
+                            world.values.get(a).map(|v| v.kind_name())
+                        }
+                    })
+                    .collect();
+                if let Some(why) = setup
+                    .refiner
+                    .primitives
+                    .misbound_object(&action.schema, &kinds)
+                {
+                    return Err(TampError::BadInput(why));
+                }
+            }
             self.narrator.say(&format!(
                 "iteration {}, round {}: {} stream instances, {} skeletons (K = {k}, level {level})",
                 record.iteration,

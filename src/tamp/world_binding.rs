@@ -29,12 +29,15 @@ pub struct WorldBinding {
     pub symbols: Vec<String>,
 }
 
-/// Binds every object of `problem` (and every constant of `domain`) to `scene` and `values`;
-/// `initial_conf` is the arm's configuration when the run starts.
+/// Binds every object of `problem` (and every constant of `domain`) to the world file
+/// `scene` and `values`: an object's pose is the one `observed` reports (the executor's
+/// perception; the world file's pose for an object it has not perceived); `initial_conf` is
+/// the arm's configuration when the run starts.
 pub fn bind_world(
     domain: &Domain,
     problem: &Problem,
     scene: &Scene,
+    observed: &Scene,
     values: &BTreeMap<String, ValueBinding>,
     initial_conf: &[f64],
 ) -> Result<WorldBinding, TampError> {
@@ -61,7 +64,7 @@ pub fn bind_world(
                         entry.location
                     )));
                 }
-                let value = resolve(name, entry, scene, initial_conf)?;
+                let value = resolve(name, entry, scene, observed, initial_conf)?;
                 if let ValueSpec::PoseOf(of) = &entry.spec {
                     binding.pose_of.insert(name.to_string(), of.clone());
                 }
@@ -121,6 +124,7 @@ fn resolve(
     name: &str,
     entry: &ValueBinding,
     scene: &Scene,
+    observed: &Scene,
     initial_conf: &[f64],
 ) -> Result<Value, TampError> {
     let bad = |key: &str, message: String| {
@@ -131,7 +135,9 @@ fn resolve(
     };
     match &entry.spec {
         ValueSpec::PoseOf(object) => match scene.find(object) {
-            Some(o) if o.is_movable() => Ok(Value::Pose(*o.pose())),
+            Some(o) if o.is_movable() => Ok(Value::Pose(
+                observed.find(object).map_or(*o.pose(), |seen| *seen.pose()),
+            )),
             Some(_) => Err(bad(
                 "pose_of",
                 format!(
