@@ -273,6 +273,26 @@ pub fn goal_conjuncts(
         .collect())
 }
 
+/// A positive atom of `condition` — itself, a conjunct, or one inside an existential body
+/// that does not rebind `var` — that mentions the variable `var`.
+fn positive_atom_with<'c>(
+    condition: &'c Condition,
+    var: &str,
+) -> Option<&'c crate::pddl::ast::Atom> {
+    match &condition.kind {
+        ConditionKind::Atom(a) => a
+            .args
+            .iter()
+            .any(|t| matches!(t, Term::Variable(v) if v.as_str() == var))
+            .then_some(a),
+        ConditionKind::And(parts) => parts.iter().find_map(|p| positive_atom_with(p, var)),
+        ConditionKind::Exists(params, body) if !params.iter().any(|p| p.var.as_str() == var) => {
+            positive_atom_with(body, var)
+        }
+        _ => None,
+    }
+}
+
 /// A ground fact: predicate id then object ids.
 type Fact = Box<[u32]>;
 
@@ -569,9 +589,13 @@ impl<'a> World<'a> {
             ConditionKind::And(cs) => cs.iter().all(|x| self.holds(x, env, state)),
             ConditionKind::Or(cs) => cs.iter().any(|x| self.holds(x, env, state)),
             ConditionKind::Imply(a, b) => !self.holds(a, env, state) || self.holds(b, env, state),
-            ConditionKind::Exists(ps, body) => {
-                self.quantify(ps, env, &mut |w, env| w.holds(body, env, state), true)
-            }
+            ConditionKind::Exists(ps, body) => self.quantify_where(
+                ps,
+                Some((body, state)),
+                env,
+                &mut |w, env| w.holds(body, env, state),
+                true,
+            ),
             ConditionKind::Forall(ps, body) => {
                 !self.quantify(ps, env, &mut |w, env| !w.holds(body, env, state), true)
             }
@@ -587,16 +611,47 @@ impl<'a> World<'a> {
         test: &mut dyn FnMut(&Self, &mut Env<'a>) -> bool,
         stop_at_first: bool,
     ) -> bool {
+        self.quantify_where(params, None, env, test, stop_at_first)
+    }
+
+    /// [`World::quantify`] for assignments under which `condition` is to hold in a state:
+    /// a parameter that a positive atom of the condition mentions takes only the values the
+    /// state's facts of that atom give it (a join instead of every object of its type).
+    /// Assignments left out make the condition false, so every caller that asks whether the
+    /// condition holds sees the same answers.
+    fn quantify_where(
+        &self,
+        params: &'a [Parameter],
+        condition: Option<(&'a Condition, &State)>,
+        env: &mut Env<'a>,
+        test: &mut dyn FnMut(&Self, &mut Env<'a>) -> bool,
+        stop_at_first: bool,
+    ) -> bool {
         let Some((first, rest)) = params.split_first() else {
             return test(self, env);
         };
+        let joined =
+            condition.and_then(|(c, state)| self.candidates(first.var.as_str(), c, env, state));
+        let objects: Vec<u32> = match joined {
+            Some(values) => values
+                .into_iter()
+                .filter(|&o| {
+                    self.names
+                        .get(o as usize)
+                        .is_some_and(|n| self.universe.is_of_type(n, &first.ty))
+                })
+                .collect(),
+            None => self
+                .universe
+                .objects_of(&first.ty)
+                .iter()
+                .filter_map(|name| self.objects.get(&**name).copied())
+                .collect(),
+        };
         let mut any = false;
-        for name in self.universe.objects_of(&first.ty) {
-            let Some(&o) = self.objects.get(name) else {
-                continue;
-            };
+        for o in objects {
             env.push((first.var.as_str(), o));
-            let hit = self.quantify(rest, env, test, stop_at_first);
+            let hit = self.quantify_where(rest, condition, env, test, stop_at_first);
             env.pop();
             if hit {
                 any = true;
@@ -606,6 +661,59 @@ impl<'a> World<'a> {
             }
         }
         any
+    }
+
+    /// The values `var` can take for `condition` to hold under `env` in `state`: those the
+    /// state's facts of a positive atom of the condition (a conjunct, looking into
+    /// existential bodies) that mentions `var` give it; `None` when no such atom does.
+    fn candidates(
+        &self,
+        var: &str,
+        condition: &'a Condition,
+        env: &Env<'a>,
+        state: &State,
+    ) -> Option<Vec<u32>> {
+        let atom = positive_atom_with(condition, var)?;
+        let Some(pred) = self.pred_id(atom.predicate.as_str()) else {
+            return Some(Vec::new());
+        };
+        let facts = if self.derived_preds.contains(&pred) {
+            &state.derived
+        } else {
+            &state.facts
+        };
+        let mut values: Vec<u32> = Vec::new();
+        'facts: for fact in facts {
+            let Some((&p, args)) = fact.split_first() else {
+                continue;
+            };
+            if p != pred || args.len() != atom.args.len() {
+                continue;
+            }
+            let mut value = None;
+            for (term, &o) in atom.args.iter().zip(args) {
+                let fits = match term {
+                    Term::Variable(v) if v.as_str() == var => {
+                        let same = value.is_none_or(|x| x == o);
+                        value = Some(o);
+                        same
+                    }
+                    Term::Variable(v) => env
+                        .iter()
+                        .rev()
+                        .find(|(n, _)| *n == v.as_str())
+                        .is_none_or(|&(_, bound)| bound == o),
+                    Term::Constant(c) => self.objects.get(c.as_str()) == Some(&o),
+                };
+                if !fits {
+                    continue 'facts;
+                }
+            }
+            values.extend(value);
+        }
+        values.sort_unstable();
+        values.dedup();
+        Some(values)
     }
 
     /// The innermost false part of `c` (ground), or `None` when `c` holds.
@@ -661,8 +769,11 @@ impl<'a> World<'a> {
                         continue;
                     };
                     let mut env: Env<'a> = Vec::new();
-                    self.quantify(
+                    let body: &'a Condition = &rule.body;
+                    let snapshot: &State = state;
+                    self.quantify_where(
                         &rule.params,
+                        Some((body, snapshot)),
                         &mut env,
                         &mut |w, env| {
                             let mut key = Vec::with_capacity(env.len() + 1);
