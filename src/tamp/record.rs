@@ -61,6 +61,8 @@ pub struct RoundRecord {
     pub skeletons: usize,
     /// How many of them the pricing found feasible.
     pub feasible: usize,
+    /// The estimated cost of each feasible skeleton, cheapest first.
+    pub feasible_costs: Vec<f64>,
     /// What refinement did.
     pub refinement: RefinementReport,
     /// Why the round ended without a plan (empty when it bound one).
@@ -106,6 +108,10 @@ pub struct TampRecord {
     pub stream_plan: Vec<StreamPlanStep>,
     /// Objects the plan did not act on that moved more than the tolerance, with how far (m).
     pub disturbed: Vec<(String, f64)>,
+    /// Joint-space length of every executed motion, summed (radians).
+    pub joint_travel_rad: f64,
+    /// Duration of every executed motion, summed (seconds of robot time).
+    pub motion_time_s: f64,
     /// Replans after the first plan.
     pub replans: usize,
     /// Skeletons refinement tried, over all rounds.

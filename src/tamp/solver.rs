@@ -114,6 +114,7 @@ pub fn solve(
     let mut acted_on: Vec<String> = Vec::new();
     let mut ended = String::from("replan budget spent");
     let mut last_goal: Vec<(String, bool)> = Vec::new();
+    let (mut joint_travel, mut motion_time) = (0.0, 0.0);
     for iteration in 0..=setup.params.replan_budget {
         let scene = planning_scene(&setup.scene, &exec.perceived_scene()?);
         let robot = panda_context(&solve.model, &exec.robot_state()?).map_err(TampError::Engine)?;
@@ -166,6 +167,16 @@ pub fn solve(
         ));
         let executing = Instant::now();
         let (executed, outcome) = execute(&bound.plan, &setup.scene, exec, &mut acted_on)?;
+        for motion in bound
+            .plan
+            .actions
+            .iter()
+            .take(executed)
+            .filter_map(|a| a.motion.as_ref())
+        {
+            joint_travel += motion.joint_path_length();
+            motion_time += motion.duration();
+        }
         solve.times.execution_s += executing.elapsed().as_secs_f64();
         record.executed = executed;
         record.outcome = outcome.clone();
@@ -262,6 +273,8 @@ pub fn solve(
         plan: plan_steps,
         stream_plan,
         disturbed,
+        joint_travel_rad: joint_travel,
+        motion_time_s: motion_time,
         replans: iterations.len().saturating_sub(1),
         skeletons_tried: solve.skeletons_tried,
         times: solve.times,
@@ -387,6 +400,7 @@ impl Solve<'_> {
                 instances: 0,
                 skeletons: 0,
                 feasible: 0,
+                feasible_costs: Vec::new(),
                 refinement: Default::default(),
                 failure: String::new(),
             };
@@ -499,6 +513,12 @@ impl Solve<'_> {
                     .then(a.cmp(&b))
             });
             round_record.feasible = estimates.iter().filter(|e| e.feasible()).count();
+            round_record.feasible_costs = order
+                .iter()
+                .filter_map(|&i| estimates.get(i))
+                .filter(|e| e.feasible())
+                .map(|e| e.total)
+                .collect();
             for &i in order.iter().take(3) {
                 if let (Some(s), Some(e)) = (skeletons.get(i), estimates.get(i)) {
                     let terms: Vec<String> =
