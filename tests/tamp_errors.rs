@@ -2,6 +2,9 @@
 //! an unsolvable problem ends with exit 1 and says which goal atoms were never reached and
 //! which streams never produced.
 
+// The helpers below are only called from tests; clippy's in-test allowance does not reach them.
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -2,6 +2,9 @@
 //! `sort`): each is solved on the simulator with its goal true on the world, and the plans
 //! have the structure the problems demand.
 
+// The helpers below are only called from tests; clippy's in-test allowance does not reach them.
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::{Path, PathBuf};
 
 use imagine_tamp::config::RunConfig;

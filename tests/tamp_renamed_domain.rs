@@ -3,6 +3,9 @@
 //! the engine reads the pose fluent, the primitives and the arm motions off the domain, not
 //! off predicate names.
 
+// The helpers below are only called from tests; clippy's in-test allowance does not reach them.
+#![allow(clippy::panic, clippy::unwrap_used, clippy::expect_used)]
+
 use std::path::PathBuf;
 use std::process::Command;
 

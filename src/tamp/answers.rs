@@ -148,14 +148,16 @@ impl InstanceAnswers for EagerTests<'_> {
     }
 }
 
+/// `(stream, inputs)` → the placeholders of that instance, by output index.
+type InstanceOutputs = HashMap<(String, Vec<String>), Vec<(usize, String)>>;
+
 /// The answers of one refinement: samplers answer with the placeholders it bound, tests
 /// and test predicates are evaluated on the bound values.
 pub struct BoundAnswers<'a> {
     evaluator: &'a TestEvaluator<'a>,
     values: &'a ValueTable,
     bindings: &'a ValueTable,
-    /// `(stream, inputs)` → the placeholders of that instance, by output index.
-    outputs: HashMap<(String, Vec<String>), Vec<(usize, String)>>,
+    outputs: InstanceOutputs,
     /// Keys of the tests found false on bound values whose inputs are all problem objects.
     pub failed_on_objects: Vec<String>,
 }
@@ -168,7 +170,7 @@ impl<'a> BoundAnswers<'a> {
         optimistic: &OptimisticProblem,
         bindings: &'a ValueTable,
     ) -> Self {
-        let mut outputs: HashMap<(String, Vec<String>), Vec<(usize, String)>> = HashMap::new();
+        let mut outputs = InstanceOutputs::new();
         for p in &optimistic.placeholders {
             outputs
                 .entry((p.stream.clone(), p.inputs.clone()))

@@ -232,10 +232,12 @@ pub fn simulate(
     domain: &Domain,
     problem: &Problem,
     plan: &Plan,
-) -> Result<Vec<(String, Vec<String>)>, PlanFailure> {
-    let world = World::new(domain, problem).map_err(|predicate| PlanFailure {
-        step: None,
-        reason: FailureReason::Unstratifiable { predicate },
+) -> Result<Vec<(String, Vec<String>)>, Box<PlanFailure>> {
+    let world = World::new(domain, problem).map_err(|predicate| {
+        Box::new(PlanFailure {
+            step: None,
+            reason: FailureReason::Unstratifiable { predicate },
+        })
     })?;
     let (state, _) = world.apply_steps(plan)?;
     let mut facts: Vec<(String, Vec<String>)> =
@@ -249,10 +251,12 @@ pub fn simulate(
 pub fn goal_conjuncts(
     domain: &Domain,
     problem: &Problem,
-) -> Result<Vec<(String, bool)>, PlanFailure> {
-    let world = World::new(domain, problem).map_err(|predicate| PlanFailure {
-        step: None,
-        reason: FailureReason::Unstratifiable { predicate },
+) -> Result<Vec<(String, bool)>, Box<PlanFailure>> {
+    let world = World::new(domain, problem).map_err(|predicate| {
+        Box::new(PlanFailure {
+            step: None,
+            reason: FailureReason::Unstratifiable { predicate },
+        })
     })?;
     let state = world.initial();
     let parts: Vec<&Condition> = match &problem.goal.kind {
@@ -427,7 +431,7 @@ impl<'a> World<'a> {
     fn run(&self, plan: &Plan) -> ValidationReport {
         let (state, total) = match self.apply_steps(plan) {
             Ok(done) => done,
-            Err(failure) => return ValidationReport::Invalid(failure),
+            Err(failure) => return ValidationReport::Invalid(*failure),
         };
         if !self.holds(&self.problem.goal, &mut Vec::new(), &state) {
             let mut literals = Vec::new();
@@ -462,16 +466,18 @@ impl<'a> World<'a> {
     }
 
     /// The state after `plan`'s steps and their total cost, or the first failing step.
-    fn apply_steps(&self, plan: &Plan) -> Result<(State, f64), PlanFailure> {
+    fn apply_steps(&self, plan: &Plan) -> Result<(State, f64), Box<PlanFailure>> {
         let mut state = self.initial();
         let mut total = 0.0;
         for (k, step) in plan.steps.iter().enumerate() {
-            let fail = |reason| PlanFailure {
-                step: Some(FailedStep {
-                    index: k + 1,
-                    step: step.clone(),
-                }),
-                reason,
+            let fail = |reason| {
+                Box::new(PlanFailure {
+                    step: Some(FailedStep {
+                        index: k + 1,
+                        step: step.clone(),
+                    }),
+                    reason,
+                })
             };
             let Some(action) = self
                 .domain
