@@ -85,3 +85,22 @@ fn unreadable_and_unknown_files_are_reported() {
         "{stderr}"
     );
 }
+
+/// Regression: `imagine-tamp … | head -1` panicked with "failed printing to stdout: Broken
+/// pipe" (exit 101) once the reader had gone.
+#[test]
+fn a_closed_pipe_ends_the_program_quietly() {
+    use std::process::Stdio;
+    let mut child = Command::new(BIN)
+        .args(["robot", "panda", "--fk", "0,-0.785,0,-2.356,0,1.571,0.785"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Close the reading end before the program writes.
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let said = String::from_utf8_lossy(&out.stderr);
+    assert!(!said.contains("panicked"), "{said}");
+    assert_ne!(out.status.code(), Some(101), "{said}");
+}
