@@ -19,6 +19,51 @@ pub enum ScenarioError {
         /// Largest allowed count.
         max: usize,
     },
+    /// A rearrangement asks for no objects or more than the generator lays out.
+    #[error("rearrange scenes take 1 to {max} objects (--objects), got {given}")]
+    ObjectCount {
+        /// The requested count.
+        given: usize,
+        /// Largest allowed count.
+        max: usize,
+    },
+    /// A rearrangement asks for more obstructed goal regions than it has objects.
+    #[error(
+        "rearrange scenes take 0 to {objects} obstructions (--obstructions, at most one per \
+         object's goal region), got {given}"
+    )]
+    ObstructionCount {
+        /// The requested count.
+        given: usize,
+        /// The object count, the largest allowed.
+        objects: usize,
+    },
+    /// A seed the run config cannot hold (TOML integers are signed 64-bit).
+    #[error(
+        "--seed must be at most {} (the run config stores it as a TOML integer), got {given}",
+        i64::MAX
+    )]
+    SeedTooLarge {
+        /// The requested seed.
+        given: u64,
+    },
+    /// No valid rearrangement scene was found within the attempt budget.
+    #[error(
+        "no valid rearrange scene with {objects} objects and {obstructions} obstructions found \
+         for seed {seed} after {attempts} attempts ({reason})"
+    )]
+    RearrangeExhausted {
+        /// Requested objects.
+        objects: usize,
+        /// Requested obstructions.
+        obstructions: usize,
+        /// The seed.
+        seed: u64,
+        /// Attempts made.
+        attempts: usize,
+        /// What failed most often.
+        reason: String,
+    },
     /// The kind name is not one of `shelf`, `tabletop`, `clusters`.
     #[error("unknown scenario kind `{0}`; expected shelf, tabletop or clusters")]
     UnknownKind(String),

@@ -30,6 +30,8 @@ pub mod layout;
 pub mod pyramid;
 pub(crate) mod quantize;
 pub mod reach;
+pub mod rearrange;
+pub mod rearrange_text;
 pub mod run_config_text;
 pub mod spec;
 pub mod truth;
@@ -45,6 +47,7 @@ pub use initial_view::InitialView;
 pub use kind::ScenarioKind;
 pub use layout::Layout;
 pub use reach::{GraspKind, GraspReach, ReachChecker};
+pub use rearrange::{GeneratedRearrangement, RearrangeSpec, generate_rearrangement};
 pub use spec::ScenarioSpec;
 pub use truth::{ClusterTruth, ScenarioTruth};
 
@@ -125,32 +128,43 @@ impl GeneratedScenario {
     /// not empty is refused unless `force`, which overwrites the generated files in it and
     /// leaves other files alone. Returns the written paths.
     pub fn write_to(&self, dir: &Path, force: bool) -> Result<Vec<PathBuf>, ScenarioError> {
-        let io = |path: &Path| {
-            let path = path.to_path_buf();
-            move |source| ScenarioError::Io { path, source }
-        };
-        if dir.exists() {
-            if !dir.is_dir() {
-                return Err(ScenarioError::OutputNotAFolder {
-                    path: dir.to_path_buf(),
-                });
-            }
-            let mut entries = std::fs::read_dir(dir).map_err(io(dir))?;
-            if entries.next().is_some() && !force {
-                return Err(ScenarioError::OutputNotEmpty {
-                    path: dir.to_path_buf(),
-                });
-            }
-        } else {
-            std::fs::create_dir_all(dir).map_err(io(dir))?;
-        }
-        self.files()
-            .into_iter()
-            .map(|(name, text)| {
-                let path = dir.join(name);
-                std::fs::write(&path, text).map_err(io(&path))?;
-                Ok(path)
-            })
-            .collect()
+        write_folder(dir, force, self.files())
     }
+}
+
+/// Writes `files` (name, contents) into `dir` (created when missing). A folder that exists
+/// and is not empty is refused unless `force`, which overwrites the named files in it and
+/// leaves other files alone. Returns the written paths.
+pub(crate) fn write_folder<N: AsRef<Path>>(
+    dir: &Path,
+    force: bool,
+    files: Vec<(N, String)>,
+) -> Result<Vec<PathBuf>, ScenarioError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| ScenarioError::Io { path, source }
+    };
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(ScenarioError::OutputNotAFolder {
+                path: dir.to_path_buf(),
+            });
+        }
+        let mut entries = std::fs::read_dir(dir).map_err(io(dir))?;
+        if entries.next().is_some() && !force {
+            return Err(ScenarioError::OutputNotEmpty {
+                path: dir.to_path_buf(),
+            });
+        }
+    } else {
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+    }
+    files
+        .into_iter()
+        .map(|(name, text)| {
+            let path = dir.join(name);
+            std::fs::write(&path, text).map_err(io(&path))?;
+            Ok(path)
+        })
+        .collect()
 }
