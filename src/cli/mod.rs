@@ -45,11 +45,13 @@ enum Command {
     /// Inspect a robot (URDF or `panda`): summary, forward kinematics (--fk) or IK (--ik).
     Robot(robot::RobotArgs),
     /// Benchmark studies: the paper's tables (`bench shelf|tabletop|occluder-sweep|
-    /// vis-weight-sweep|semantic`, `bench merge`) and motion planning (`bench motion`).
+    /// vis-weight-sweep|semantic`, `bench merge`), motion planning (`bench motion`) and the
+    /// TAMP engine on rearrangements (`bench tamp`).
     Bench(bench::BenchArgs),
     /// List every declared stream and what it is bound to.
     Streams(streams::StreamsArgs),
-    /// Write a seeded shelf, tabletop or cluster scene with a hidden target to a folder.
+    /// Write a seeded shelf, tabletop or cluster scene with a hidden target, or a TAMP
+    /// rearrangement (`generate rearrange`), to a folder.
     Generate(generate::GenerateArgs),
     /// Find and fetch the hidden target: one object-search trial on the simulator or a robot.
     Solve(solve::SolveArgs),
