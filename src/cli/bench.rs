@@ -8,6 +8,11 @@
 //! Tables I–IV (see `imagine_tamp::study`); `imagine-tamp bench merge DIR...` combines shard
 //! outputs.
 //!
+//! `imagine-tamp bench tamp [--problems P] [--seed S] [--json] [--out DIR] [--jobs J]`: the TAMP
+//! engine on seeded rearrangement problems (`imagine_tamp::study::tamp_bench`): success rate
+//! with its 95 % Wilson interval, median and p95 solve time, mean skeletons tried and stream
+//! calls, and each failure's reason.
+//!
 //! Exit codes: 0 when the study ran (whatever its trials' outcomes), 2 bad input
 //! (unreadable scene, bad numbers, bad options, unreadable results).
 
@@ -19,6 +24,9 @@ use imagine_tamp::geometry::Scene;
 use imagine_tamp::motion::bench::{MotionBenchConfig, MotionBenchReport, run_motion_bench};
 use imagine_tamp::study::output::RESULTS_JSON;
 use imagine_tamp::study::plan::{parse_list, parse_methods, parse_scorers};
+use imagine_tamp::study::tamp_bench::{
+    DEFAULT_PROBLEMS, TampBenchConfig, render_markdown, run_tamp_bench,
+};
 use imagine_tamp::study::{
     RunOptions, Shard, StderrBar, StudyError, StudyKind, StudyPlan, StudyResults, StudySpec, merge,
     read_results, render, run_study, write_outputs,
@@ -59,6 +67,30 @@ pub enum Bench {
     Semantic(SemanticArgs),
     /// Combine the outputs of `--shard I/N` runs (folders holding results.json).
     Merge(MergeArgs),
+    /// The TAMP engine on seeded rearrangement problems (N objects into their goal regions,
+    /// M regions blocked).
+    Tamp(TampArgs),
+}
+
+/// Arguments of `bench tamp`.
+#[derive(Debug, clap::Args)]
+pub struct TampArgs {
+    /// Problems to generate and solve.
+    #[arg(long, value_name = "P", default_value_t = DEFAULT_PROBLEMS)]
+    problems: usize,
+    /// Benchmark seed: problem i uses a seed derived from it and i.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
+    /// Print the results as one JSON object instead of the Markdown summary.
+    #[arg(long)]
+    json: bool,
+    /// Keep the problem folders in DIR/problems and write DIR/results.json.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Problems solved at once (default 1: one after another, so solve times are not
+    /// inflated by problems sharing cores); results do not depend on it.
+    #[arg(long, value_name = "J", default_value_t = 1)]
+    jobs: usize,
 }
 
 /// Options every study takes.
@@ -187,6 +219,7 @@ pub fn run(args: BenchArgs) -> anyhow::Result<ExitCode> {
             study(s, &a.study)
         }),
         Bench::Merge(a) => merge_shards(&a),
+        Bench::Tamp(a) => tamp(&a),
     };
     match outcome {
         Ok(()) => Ok(ExitCode::from(EXIT_OK)),
@@ -227,6 +260,33 @@ fn study(spec: StudySpec, args: &StudyArgs) -> Result<(), StudyError> {
     let bar = StderrBar::new();
     let results = run_study(&plan, &options, &bar)?;
     finish(&results, args.out.as_deref())
+}
+
+fn tamp(args: &TampArgs) -> Result<(), StudyError> {
+    let config = TampBenchConfig {
+        problems: args.problems,
+        seed: args.seed,
+        jobs: args.jobs,
+        out: args.out.clone(),
+    };
+    let (report, wall_s) = run_tamp_bench(&config)?;
+    if args.json {
+        say!("{}", json!(report));
+    } else {
+        say!("{}", render_markdown(&report));
+    }
+    eprintln!(
+        "{} problems in {wall_s:.1} s wall ({} jobs)",
+        report.problems, config.jobs
+    );
+    if let Some(dir) = &args.out {
+        eprintln!(
+            "wrote {}",
+            dir.join(imagine_tamp::study::tamp_bench::TAMP_RESULTS_JSON)
+                .display()
+        );
+    }
+    Ok(())
 }
 
 fn merge_shards(args: &MergeArgs) -> Result<(), StudyError> {

@@ -20,6 +20,9 @@ pub enum StudyError {
     /// Zero trials.
     #[error("--trials must be at least 1")]
     ZeroTrials,
+    /// Zero problems (`bench tamp`).
+    #[error("--problems must be at least 1")]
+    ZeroProblems,
     /// A `--shard` that is not `I/N` with `1 ≤ I ≤ N`.
     #[error("--shard expects I/N with 1 ≤ I ≤ N (e.g. 2/4), got `{0}`")]
     BadShard(String),

@@ -9,7 +9,8 @@
 //! - [`output`] and [`plot`]: results.csv, results.json, table.md and SVG plots;
 //! - [`merge`]: combining shard outputs;
 //! - [`progress`]: the stderr progress bar;
-//! - [`timed_executor`]: timing what the simulator does.
+//! - [`timed_executor`]: timing what the simulator does;
+//! - [`tamp_bench`]: the TAMP rearrangement benchmark (`bench tamp`).
 
 pub mod error;
 pub mod merge;
@@ -22,6 +23,7 @@ pub mod run;
 pub mod stats;
 pub mod summary;
 pub mod table;
+pub mod tamp_bench;
 pub mod timed_executor;
 
 pub use error::StudyError;
