@@ -30,10 +30,12 @@
     :outputs (?q)
     :certified (and (kin ?b ?p ?g ?q) (conf ?q)))
 
-  ; Whether ?b at ?p rests inside ?r: judges the goal on observed poses.
+  ; Whether ?b at ?p rests inside ?r: judges known poses (an object where it starts, where
+  ; the executor reports it), so the goal is judged on the world and a one-object region
+  ; filled by another object is known to be full.
   (:stream test-contained
     :inputs (?b ?p ?r)
-    :domain (and (placeable ?b ?r) (pose ?b ?p))
+    :domain (and (pose ?b ?p) (region ?r))
     :certified (contained ?b ?p ?r))
 
   ; Whether ?b at ?p rests on ?s at ?ps.

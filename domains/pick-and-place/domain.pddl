@@ -17,6 +17,7 @@
     (region ?r)             ; a placement region of the scene
     (placeable ?b ?r)       ; ?b may be put down in ?r
     (stackable ?b ?s)       ; ?b may be put on top of ?s
+    (single ?r)             ; region ?r holds one object at a time
     ; Certified by streams.
     (pose ?b ?p)
     (grasp ?b ?g)
@@ -32,7 +33,8 @@
     ; Derived.
     (in-region ?b ?r)
     (on ?b ?s)
-    (covered ?s))
+    (covered ?s)
+    (full ?r))
   (:functions
     (total-cost)
     (effort ?q))
@@ -44,10 +46,11 @@
     :effect (and (holding ?b ?g) (not (at-pose ?b ?p)) (not (hand-empty))
                  (increase (total-cost) (effort ?q))))
 
-  ; Put ?b down in region ?r.
+  ; Put ?b down in region ?r (unless ?r holds one object and has one already).
   (:action place
     :parameters (?b ?g ?r ?p ?q)
-    :precondition (and (holding ?b ?g) (contained ?b ?p ?r) (kin ?b ?p ?g ?q))
+    :precondition (and (holding ?b ?g) (contained ?b ?p ?r) (kin ?b ?p ?g ?q)
+                       (not (full ?r)))
     :effect (and (at-pose ?b ?p) (hand-empty) (not (holding ?b ?g))
                  (increase (total-cost) (effort ?q))))
 
@@ -64,6 +67,12 @@
 
   (:derived (on ?b ?s)
     (exists (?p ?ps) (and (supported ?b ?p ?s ?ps) (at-pose ?b ?p) (at-pose ?s ?ps))))
+
+  ; A one-object region with something resting inside it: test-contained judges the objects
+  ; at their known poses, so a region a blocker fills is full from the start and the search
+  ; moves the blocker before anything goes in.
+  (:derived (full ?r)
+    (and (single ?r) (exists (?o ?p) (and (at-pose ?o ?p) (contained ?o ?p ?r)))))
 
   ; Something rests on ?s.
   (:derived (covered ?s)

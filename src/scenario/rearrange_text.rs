@@ -185,6 +185,9 @@ pub fn problem_text(g: &GeneratedRearrangement) -> String {
     };
     let _ = writeln!(text, "    {}", facts("block", &movables));
     let _ = writeln!(text, "    {}", facts("region", &regions));
+    // Each goal region holds one object: one a blocker fills is full until it is set aside.
+    let goal_regions: Vec<&str> = g.goals.iter().map(|a| a.region.as_str()).collect();
+    let _ = writeln!(text, "    {}", facts("single", &goal_regions));
     let placeable: Vec<String> = g
         .goals
         .iter()
