@@ -229,6 +229,20 @@ fn price_prefix_tree(
     done
 }
 
+/// Skeleton indices best first, as refinement takes them: feasible before infeasible, then
+/// by estimated cost, then in search order.
+pub fn feasible_first(estimates: &[SkeletonEstimate]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..estimates.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (ea, eb) = (&estimates[a], &estimates[b]);
+        eb.feasible()
+            .cmp(&ea.feasible())
+            .then(ea.total.total_cmp(&eb.total))
+            .then(a.cmp(&b))
+    });
+    order
+}
+
 /// The index of the cheapest estimate (ties: the earlier, i.e. shorter, skeleton).
 pub fn cheapest(estimates: &[SkeletonEstimate]) -> Option<usize> {
     estimates

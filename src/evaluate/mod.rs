@@ -19,7 +19,7 @@ pub use cost_terms::{
 pub use estimate::{ActionEstimate, CostTerm, SkeletonEstimate};
 pub use evaluator::{
     EVALUATION_IK_ATTEMPTS, EVALUATION_IK_ITERATIONS, EVALUATION_IK_STALL, GeometricEvaluator,
-    SkeletonEvaluator, UnitCostEvaluator, cheapest, evaluator,
+    SkeletonEvaluator, UnitCostEvaluator, cheapest, evaluator, feasible_first,
 };
 pub use problem::{EvaluationProblem, infer_pose_fluent};
 pub use skeleton::{Skeleton, SkeletonAction};

@@ -200,14 +200,7 @@ fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, Ru
         let problem = decision.evaluation_problem(input);
         evaluator(input.params.method).evaluate(&decision.skeletons, &problem)
     };
-    let mut order: Vec<usize> = (0..estimates.len()).collect();
-    order.sort_by(|&a, &b| {
-        let (ea, eb) = (&estimates[a], &estimates[b]);
-        eb.feasible()
-            .cmp(&ea.feasible())
-            .then(ea.total.total_cmp(&eb.total))
-            .then(a.cmp(&b))
-    });
+    let order = crate::evaluate::feasible_first(&estimates);
     decision.estimates = estimates;
     decision.order = order;
     decision.time_s = start.elapsed().as_secs_f64();

@@ -508,18 +508,12 @@ impl Trial<'_> {
             decision.skeletons.len(),
             decision.time_s * 1e3
         ));
-        for &i in decision.order.iter().take(3) {
-            if let (Some(s), Some(e)) = (decision.skeletons.get(i), decision.estimates.get(i)) {
-                let terms: Vec<String> =
-                    e.actions.iter().map(|a| format!("{:.3}", a.cost)).collect();
-                self.narrator.say(&format!(
-                    "  {:>7.3}  {}  [{}]",
-                    e.total,
-                    s.outline(),
-                    terms.join(" + ")
-                ));
-            }
-        }
+        crate::tamp::narrator::say_best_skeletons(
+            self.narrator,
+            &decision.skeletons,
+            &decision.estimates,
+            &decision.order,
+        );
         let refined = self.refine(&decision, &input, &mut record);
         symbolic.keep(decision);
         self.symbolic = symbolic;

@@ -504,14 +504,7 @@ impl Solve<'_> {
             let t = Instant::now();
             let estimates = evaluator_for(setup).evaluate(&skeletons, &problem);
             self.times.pricing_s += t.elapsed().as_secs_f64();
-            let mut order: Vec<usize> = (0..estimates.len()).collect();
-            order.sort_by(|&a, &b| {
-                let (ea, eb) = (&estimates[a], &estimates[b]);
-                eb.feasible()
-                    .cmp(&ea.feasible())
-                    .then(ea.total.total_cmp(&eb.total))
-                    .then(a.cmp(&b))
-            });
+            let order = crate::evaluate::feasible_first(&estimates);
             round_record.feasible = estimates.iter().filter(|e| e.feasible()).count();
             round_record.feasible_costs = order
                 .iter()
@@ -519,18 +512,7 @@ impl Solve<'_> {
                 .filter(|e| e.feasible())
                 .map(|e| e.total)
                 .collect();
-            for &i in order.iter().take(3) {
-                if let (Some(s), Some(e)) = (skeletons.get(i), estimates.get(i)) {
-                    let terms: Vec<String> =
-                        e.actions.iter().map(|a| format!("{:.3}", a.cost)).collect();
-                    self.narrator.say(&format!(
-                        "  {:>7.3}  {}  [{}]",
-                        e.total,
-                        s.outline(),
-                        terms.join(" + ")
-                    ));
-                }
-            }
+            super::narrator::say_best_skeletons(self.narrator, &skeletons, &estimates, &order);
             let failed_tests: Mutex<Vec<String>> = Mutex::new(Vec::new());
             let accept = |skeleton: &Skeleton, bindings: &ValueTable| -> Result<(), String> {
                 let mut answers =
