@@ -27,6 +27,7 @@ pub mod footprint;
 pub mod initial_view;
 pub mod kind;
 pub mod layout;
+pub mod pick_check;
 pub mod pyramid;
 pub(crate) mod quantize;
 pub mod reach;

@@ -4,23 +4,27 @@
 //! region, so it has to be moved first.
 //!
 //! The layout (world frame; the Panda at the origin facing `+x`) is the examples' table: top
-//! 0.4 m high over x 0.3–0.8, y −0.5–0.5 (`problems/blocked-region/scene.toml`).
-//! - `side`, where blockers go, is a 0.44 m × 0.24 m area on the robot's right (x 0.33–0.77,
-//!   y −0.48…−0.24); it exists only when there is a blocker.
+//! 0.4 m high over x 0.3–0.8, y −0.5–0.5 (`problems/blocked-region/scene.toml`), and keeps
+//! what the arm must reach within about 0.75 m of its base.
+//! - `side`, where blockers go, lies on the robot's right: 0.30 m × 0.20 m (x 0.33–0.63,
+//!   y −0.48…−0.28) for up to three blockers, 0.46 m × 0.20 m (x 0.32–0.78) for more; it
+//!   exists only when there is a blocker.
 //! - The goal regions `goal1`… (squares of 10–12 cm) take N of eight slots in two rows
-//!   (x ≈ 0.38 and 0.72) of four columns (y ≈ −0.155 … 0.37).
-//! - The objects `obj1`… start in N of twelve staggered slots in the strip between the rows
-//!   (x ≈ 0.505 and 0.595, y −0.17 … 0.39), outside every region.
+//!   (x ≈ 0.38 and 0.68) of four columns (y ≈ −0.19 … 0.26).
+//! - The objects `obj1`… start in N of eight slots: six along the lane between the rows
+//!   (x ≈ 0.54, y −0.22 … 0.305, about 10 cm apart, so the hand fits between neighbours) and
+//!   two beyond the regions' last column (y ≈ 0.39), outside every region.
 //! - A blocker stands at its goal region's centre, where no cube or can fits beside it.
 //!
-//! Every draw (slots, region sizes, positions, yaws, shapes) is jittered and then checked:
-//! footprints keep [`OBJECT_GAP`] from each other and [`REGION_GAP`] from the regions they do
-//! not belong to, everything rests on the table (pose z = top + half height + 1 mm), object
-//! centres stay within x 0.35–0.75 and |y| ≤ 0.4, and the Panda reaches every object where it
-//! stands, each object at its goal's centre and each blocker across the side region
-//! ([`ReachChecker`]). An attempt that fails a check is discarded and the next one continues
-//! the same random stream (one `ChaCha8Rng` seeded with the spec's seed), so a seed always
-//! gives the same files.
+//! Every draw (slots, region sizes, positions, yaws, shapes) is jittered and then checked on
+//! the scene as read back from the file's text: footprints keep [`OBJECT_GAP`] from each other
+//! and [`REGION_GAP`] from the regions they do not belong to, everything rests on the table
+//! (pose z = top + half height + 1 mm), object centres stay within x 0.35–0.75 and |y| ≤ 0.4,
+//! and the engine's own grasp and IK streams ([`PickCheck`]) pick every object and blocker
+//! where it stands among the others, every object at its goal's centre (its blocker gone) and
+//! every blocker across the side region. An attempt that fails a check is discarded and the
+//! next one continues the same random stream (one `ChaCha8Rng` seeded with the spec's seed),
+//! so a seed always gives the same files.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -33,8 +37,8 @@ use rand_chacha::ChaCha8Rng;
 use super::clutter::most_common;
 use super::error::ScenarioError;
 use super::footprint::Footprint;
+use super::pick_check::PickCheck;
 use super::quantize::{quantize_angle, quantize_length, quantize_size};
-use super::reach::{ReachChecker, object_seed};
 use super::rearrange_text::{
     PICK_AND_PLACE_DOMAIN, PICK_AND_PLACE_STREAMS, PROBLEM_FILE, RegionText, SceneItemText,
     config_text, problem_text, scene_body,
@@ -42,9 +46,8 @@ use super::rearrange_text::{
 use super::run_config_text::{CONFIG_FILE, DOMAIN_FILE, SCENE_FILE, STREAMS_FILE};
 use super::write_folder;
 use crate::geometry::pose::{pose_from_position_yaw, pose_from_translation};
-use crate::geometry::{
-    Colour, Fixture, FixtureKind, PlacementRegion, Pose, Scene, SceneObject, Shape, Table,
-};
+use crate::geometry::{Colour, Fixture, FixtureKind, PlacementRegion, Pose, Scene, Shape, Table};
+use crate::robot::derive_seed;
 
 /// Name of the table fixture and of its top surface.
 pub const TABLE: &str = "table";
@@ -85,18 +88,30 @@ const TABLE_X: f64 = 0.55;
 const TABLE_LENGTH: f64 = 0.5;
 const TABLE_WIDTH: f64 = 1.0;
 const TABLE_THICKNESS: f64 = 0.04;
-/// The side region: world centre and size, metres.
-const SIDE_CENTRE: [f64; 2] = [0.55, -0.36];
-const SIDE_SIZE: [f64; 2] = [0.44, 0.24];
+/// The side region for up to [`SMALL_SIDE_BLOCKERS`] blockers: world centre and size, metres.
+const SIDE_CENTRE: [f64; 2] = [0.48, -0.38];
+const SIDE_SIZE: [f64; 2] = [0.30, 0.20];
+/// The side region for more blockers: world centre and size, metres.
+const WIDE_SIDE_CENTRE: [f64; 2] = [0.55, -0.38];
+const WIDE_SIDE_SIZE: [f64; 2] = [0.46, 0.20];
+/// Most blockers the small side region is used for.
+const SMALL_SIDE_BLOCKERS: usize = 3;
 /// Goal-region slots: row centres (world x) and column centres (world y), metres.
-const GOAL_ROWS: [f64; 2] = [0.38, 0.72];
-const GOAL_COLUMNS: [f64; 4] = [-0.155, 0.02, 0.195, 0.37];
+const GOAL_ROWS: [f64; 2] = [0.38, 0.68];
+const GOAL_COLUMNS: [f64; 4] = [-0.19, -0.04, 0.11, 0.26];
 /// Largest shift of a goal region from its slot, metres.
 const GOAL_JITTER: f64 = 0.005;
-/// Object slots: two lanes (world x), twelve positions alternating between them.
-const OBJECT_LANES: [f64; 2] = [0.505, 0.595];
-const OBJECT_SLOT_Y: (f64, f64) = (-0.17, 0.39);
-const OBJECT_SLOTS: usize = 12;
+/// Object slots (world x, y): the lane between the rows, then beyond the last column.
+const OBJECT_SLOTS: [[f64; 2]; MAX_OBJECTS] = [
+    [0.54, -0.22],
+    [0.54, -0.115],
+    [0.54, -0.01],
+    [0.54, 0.095],
+    [0.54, 0.2],
+    [0.54, 0.305],
+    [0.40, 0.39],
+    [0.52, 0.39],
+];
 /// Largest shift of an object from its slot, metres.
 const OBJECT_JITTER: f64 = 0.008;
 /// Largest shift of a blocker from its region's centre, metres.
@@ -281,10 +296,10 @@ pub fn generate_rearrangement(
     let spec = RearrangeSpec::new(spec.objects, spec.obstructions, spec.seed)?;
     let mut rng = ChaCha8Rng::seed_from_u64(spec.seed);
     let base = base_scene(&spec)?;
-    let reach = ReachChecker::panda(&base)?;
+    let check = PickCheck::panda(&base)?;
     let mut failures: BTreeMap<&'static str, usize> = BTreeMap::new();
     for _ in 0..MAX_ATTEMPTS {
-        match attempt(&spec, &base, &reach, &mut rng)? {
+        match attempt(&spec, &base, &check, &mut rng)? {
             Ok(generated) => return Ok(generated),
             Err(reason) => *failures.entry(reason).or_default() += 1,
         }
@@ -317,7 +332,7 @@ fn base_scene(spec: &RearrangeSpec) -> Result<Scene, ScenarioError> {
         }),
     })?;
     if spec.obstructions > 0 {
-        scene.insert_region(side_region().region)?;
+        scene.insert_region(side_region(spec.obstructions).region)?;
     }
     Ok(scene)
 }
@@ -359,12 +374,17 @@ fn region(name: &str, local: [f64; 2], size: [f64; 2]) -> LaidOut {
     }
 }
 
-/// The side region.
-fn side_region() -> LaidOut {
+/// The side region for `blockers` blockers.
+fn side_region(blockers: usize) -> LaidOut {
+    let (centre, size) = if blockers <= SMALL_SIDE_BLOCKERS {
+        (SIDE_CENTRE, SIDE_SIZE)
+    } else {
+        (WIDE_SIDE_CENTRE, WIDE_SIDE_SIZE)
+    };
     region(
         SIDE_REGION,
-        [quantize_length(SIDE_CENTRE[0] - TABLE_X), SIDE_CENTRE[1]],
-        SIDE_SIZE,
+        [quantize_length(centre[0] - TABLE_X), centre[1]],
+        size,
     )
 }
 
@@ -396,15 +416,6 @@ struct Placed {
     pose: Pose,
     footprint: Footprint,
     colour: [f32; 3],
-}
-
-impl Placed {
-    fn object(&self) -> SceneObject {
-        let [r, g, b] = self.colour;
-        SceneObject::new(self.name.clone(), self.item.shape(), self.pose)
-            .with_label(self.item.label())
-            .with_colour(Colour::new(r, g, b))
-    }
 }
 
 /// `item` resting on the table at world `(x, y)` turned by `yaw`, rounded as written.
@@ -453,7 +464,7 @@ fn cube_yaw(rng: &mut impl Rng) -> f64 {
 fn attempt(
     spec: &RearrangeSpec,
     base: &Scene,
-    reach: &ReachChecker,
+    check: &PickCheck,
     rng: &mut ChaCha8Rng,
 ) -> Result<Result<GeneratedRearrangement, &'static str>, ScenarioError> {
     let n = spec.objects;
@@ -508,16 +519,8 @@ fn attempt(
         blockers.push(placed);
     }
 
-    // Objects: N of the twelve staggered slots between the rows.
-    let mut object_slots: Vec<[f64; 2]> = (0..OBJECT_SLOTS)
-        .map(|k| {
-            let t = k as f64 / (OBJECT_SLOTS - 1) as f64;
-            [
-                OBJECT_LANES[k % 2],
-                OBJECT_SLOT_Y.0 + t * (OBJECT_SLOT_Y.1 - OBJECT_SLOT_Y.0),
-            ]
-        })
-        .collect();
+    // Objects: N of the eight slots outside the regions.
+    let mut object_slots = OBJECT_SLOTS.to_vec();
     object_slots.shuffle(rng);
     let mut objects: Vec<Placed> = Vec::new();
     for (i, (&item, [x, y])) in items.iter().zip(&object_slots).enumerate() {
@@ -543,32 +546,6 @@ fn attempt(
         objects.push(placed);
     }
 
-    // Every object and blocker must be graspable where it stands; each object at its
-    // goal's centre and each blocker across the side region too.
-    for p in objects.iter().chain(&blockers) {
-        if reach.grasp(&p.object()).is_none() {
-            return Ok(Err("an object is out of the Panda's reach"));
-        }
-    }
-    for (p, r) in objects.iter().zip(&goals) {
-        let c = r.pose.translation.vector;
-        if !reachable_at(reach, p.item, &p.name, c.x, c.y) {
-            return Ok(Err("a goal region is out of the Panda's reach"));
-        }
-    }
-    if let Some(side) = base.region(SIDE_REGION) {
-        let mut kinds: Vec<RearrangeItem> = blocker_items.clone();
-        kinds.sort_by_key(|k| k.label());
-        kinds.dedup();
-        for item in kinds {
-            for (x, y) in side_probes(side, item) {
-                if !reachable_at(reach, item, "side-probe", x, y) {
-                    return Ok(Err("the side region is out of the Panda's reach"));
-                }
-            }
-        }
-    }
-
     let goal_list: Vec<GoalAssignment> = objects
         .iter()
         .zip(&goals)
@@ -591,7 +568,9 @@ fn attempt(
         .collect();
 
     // The file's text, and the scene read back from it: what is written is what was checked.
-    let side = base.region(SIDE_REGION).map(|_| side_region());
+    let side = base
+        .region(SIDE_REGION)
+        .map(|_| side_region(spec.obstructions));
     let mut regions: Vec<RegionText> = Vec::new();
     if let Some(side) = &side {
         let r = &side.region;
@@ -642,6 +621,12 @@ fn attempt(
         .collect();
     let body = scene_body(base.name(), &regions, &items);
     let scene = Scene::from_toml_str(&body, SCENE_FILE)?;
+
+    // The engine must be able to pick every object and blocker where it stands, every
+    // object at its goal and every blocker across the side region.
+    if let Some(reason) = pick_failure(check, &scene, spec.seed, &goal_list, &blocker_list)? {
+        return Ok(Err(reason));
+    }
     Ok(Ok(GeneratedRearrangement {
         spec: spec.clone(),
         scene,
@@ -684,20 +669,83 @@ fn object_fits(
     centre_ok && on_table && clear_of_objects && clear_of_regions
 }
 
-/// Whether the Panda grasps `item` standing at world `(x, y)`.
-fn reachable_at(reach: &ReachChecker, item: RearrangeItem, name: &str, x: f64, y: f64) -> bool {
+/// Why the engine could not work `scene`, if it could not: an object or blocker it cannot
+/// pick where it stands, an object it cannot pick at its goal's centre (that region's blocker
+/// gone), or a blocker it cannot pick at the centre or a corner of the side region.
+fn pick_failure(
+    check: &PickCheck,
+    scene: &Scene,
+    seed: u64,
+    goals: &[GoalAssignment],
+    blockers: &[Blocker],
+) -> Result<Option<&'static str>, ScenarioError> {
+    let seed_of = |k: u64| derive_seed(seed, k);
+    for (k, o) in scene.movable_objects().enumerate() {
+        if !check.pickable(scene, o.name(), seed_of(k as u64))? {
+            return Ok(Some("an object cannot be picked where it stands"));
+        }
+    }
+    for (k, a) in goals.iter().enumerate() {
+        let Some(r) = scene.region(&a.region) else {
+            return Ok(Some("a goal region is missing"));
+        };
+        let mut moved = scene.clone();
+        if let Some(b) = blockers.iter().find(|b| b.region == a.region)
+            && let Some(id) = moved.find(&b.name).map(|o| o.id())
+        {
+            moved.remove(id);
+        }
+        let c = r.pose.translation.vector;
+        if !pickable_at(
+            check,
+            &mut moved,
+            &a.object,
+            a.item,
+            c.x,
+            c.y,
+            seed_of(100 + k as u64),
+        )? {
+            return Ok(Some("an object cannot be picked at its goal"));
+        }
+    }
+    if let Some(side) = scene.region(SIDE_REGION) {
+        for (k, b) in blockers.iter().enumerate() {
+            for (j, (x, y)) in side_probes(side, b.item).into_iter().enumerate() {
+                let mut moved = scene.clone();
+                let probe_seed = seed_of(200 + 8 * k as u64 + j as u64);
+                if !pickable_at(check, &mut moved, &b.name, b.item, x, y, probe_seed)? {
+                    return Ok(Some("a blocker cannot be picked in the side region"));
+                }
+            }
+        }
+    }
+    Ok(None)
+}
+
+/// Whether `object` (an `item`) is pickable when moved to world `(x, y)` in `scene`.
+fn pickable_at(
+    check: &PickCheck,
+    scene: &mut Scene,
+    object: &str,
+    item: RearrangeItem,
+    x: f64,
+    y: f64,
+    seed: u64,
+) -> Result<bool, ScenarioError> {
+    let Some(id) = scene.find(object).map(|o| o.id()) else {
+        return Ok(false);
+    };
     let shape = item.shape();
     let pose = pose_from_position_yaw(
         [x, y, TABLE_HEIGHT + shape.half_height_z() + REST_LIFT],
         0.0,
     );
-    reach
-        .grasp_shape(&shape, &pose, object_seed(name, &pose))
-        .is_some()
+    scene.set_pose(id, pose)?;
+    check.pickable(scene, object, seed)
 }
 
-/// Where reach is probed in the side region for `item`: its centre and the four corners of
-/// the area its centre may take (1 cm inside the edges, as `sample-placement` keeps).
+/// Where blockers are probed in the side region for `item`: its centre and the four corners
+/// of the area its centre may take (1 cm inside the edges, as `sample-placement` keeps).
 fn side_probes(side: &PlacementRegion, item: RearrangeItem) -> Vec<(f64, f64)> {
     let c = side.pose.translation.vector;
     let footprint = Footprint::of(&item.shape(), &Pose::identity()).bounding_radius();
@@ -732,29 +780,51 @@ mod tests {
     #[test]
     fn slots_keep_their_gaps_without_jitter() {
         // The slot layout alone keeps every gap; jitter only has to stay within the slack.
-        let side = side_region().region;
+        let side = side_region(1).region;
         let biggest = GOAL_SIZE.1 + 2.0 * GOAL_JITTER;
         let goal = |x: f64, y: f64| region("g", [x - TABLE_X, y], [biggest, biggest]).region;
-        for (k, x) in OBJECT_LANES.iter().enumerate() {
-            let cube = resting("c".into(), RearrangeItem::Cube, *x, 0.1, 0.785, [0.0; 3]);
+        let wide = side_region(MAX_OBJECTS).region;
+        let cube = |[x, y]: [f64; 2]| {
+            resting("c".into(), RearrangeItem::Cube, x, y, 0.785, [0.0; 3]).footprint
+        };
+        // A cube turned by 45° is the widest footprint; jitter moves it at most OBJECT_JITTER
+        // along each axis.
+        let slack = OBJECT_JITTER * std::f64::consts::SQRT_2;
+        for (k, slot) in OBJECT_SLOTS.iter().enumerate() {
             for row in GOAL_ROWS {
                 for column in GOAL_COLUMNS {
-                    let gap = cube
-                        .footprint
-                        .clearance(&region_footprint(&goal(row, column)));
-                    assert!(gap >= REGION_GAP + OBJECT_JITTER, "lane {k}: {gap}");
+                    let gap = cube(*slot).clearance(&region_footprint(&goal(row, column)));
+                    assert!(gap >= REGION_GAP + slack, "slot {k}: {gap}");
                 }
             }
-            let low = resting(
-                "c".into(),
-                RearrangeItem::Cube,
-                *x,
-                OBJECT_SLOT_Y.0,
-                0.785,
-                [0.0; 3],
+            for s in [&side, &wide] {
+                let gap = cube(*slot).clearance(&region_footprint(s));
+                assert!(
+                    gap >= REGION_GAP + OBJECT_JITTER - 1e-9,
+                    "slot {k}, side: {gap}"
+                );
+            }
+            for (j, other) in OBJECT_SLOTS.iter().enumerate().skip(k + 1) {
+                let gap = cube(*slot).clearance(&cube(*other));
+                assert!(gap >= OBJECT_GAP, "slots {k} and {j}: {gap}");
+            }
+            let [x, y] = *slot;
+            assert!((CENTRE_X.0..=CENTRE_X.1).contains(&x) && y.abs() + OBJECT_JITTER <= CENTRE_Y);
+        }
+        // Regions never overlap each other or the side region.
+        let slots: Vec<(f64, f64)> = GOAL_ROWS
+            .iter()
+            .flat_map(|x| GOAL_COLUMNS.map(|y| (*x, y)))
+            .collect();
+        for (i, a) in slots.iter().enumerate() {
+            let fa = region_footprint(&goal(a.0, a.1));
+            assert!(
+                fa.clearance(&region_footprint(&wide)) > 0.0,
+                "slot {i} and side"
             );
-            let gap = low.footprint.clearance(&region_footprint(&side));
-            assert!(gap >= REGION_GAP - 1e-9, "side: {gap}");
+            for b in slots.iter().skip(i + 1) {
+                assert!(fa.clearance(&region_footprint(&goal(b.0, b.1))) > 0.0);
+            }
         }
     }
 }
