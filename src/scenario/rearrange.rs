@@ -6,13 +6,13 @@
 //! The layout (world frame; the Panda at the origin facing `+x`) is the examples' table: top
 //! 0.4 m high over x 0.3–0.8, y −0.5–0.5 (`problems/blocked-region/scene.toml`), and keeps
 //! what the arm must reach within about 0.75 m of its base.
-//! - `side`, where blockers go, lies on the robot's right: 0.30 m × 0.20 m (x 0.33–0.63,
-//!   y −0.48…−0.28) for up to three blockers, 0.46 m × 0.20 m (x 0.32–0.78) for more; it
+//! - `side`, where blockers go, lies on the robot's right: 0.28 m × 0.20 m (x 0.31–0.59,
+//!   y −0.47…−0.27) for up to three blockers, 0.36 m × 0.20 m (x 0.31–0.67) for more; it
 //!   exists only when there is a blocker.
 //! - The goal regions `goal1`… (squares of 10–12 cm) take N of eight slots in two rows
-//!   (x ≈ 0.38 and 0.68) of four columns (y ≈ −0.19 … 0.26).
+//!   (x ≈ 0.38 and 0.66) of four columns (y ≈ −0.19 … 0.26).
 //! - The objects `obj1`… start in N of eight slots: six along the lane between the rows
-//!   (x ≈ 0.54, y −0.22 … 0.305, about 10 cm apart, so the hand fits between neighbours) and
+//!   (x ≈ 0.53, y −0.21 … 0.305, about 10 cm apart, so the hand fits between neighbours) and
 //!   two beyond the regions' last column (y ≈ 0.39), outside every region.
 //! - A blocker stands at its goal region's centre, where no cube or can fits beside it.
 //!
@@ -21,8 +21,9 @@
 //! and [`REGION_GAP`] from the regions they do not belong to, everything rests on the table
 //! (pose z = top + half height + 1 mm), object centres stay within x 0.35–0.75 and |y| ≤ 0.4,
 //! and the engine's own grasp and IK streams ([`PickCheck`]) pick every object and blocker
-//! where it stands among the others, every object at its goal's centre (its blocker gone) and
-//! every blocker across the side region. An attempt that fails a check is discarded and the
+//! where it stands among the others, put every object down at its goal's centre (its blocker
+//! gone) with a grasp that picked it, and every blocker at the side region's centre the same
+//! way and at its corners with some grasp. An attempt that fails a check is discarded and the
 //! next one continues the same random stream (one `ChaCha8Rng` seeded with the spec's seed),
 //! so a seed always gives the same files.
 
@@ -48,6 +49,7 @@ use super::write_folder;
 use crate::geometry::pose::{pose_from_position_yaw, pose_from_translation};
 use crate::geometry::{Colour, Fixture, FixtureKind, PlacementRegion, Pose, Scene, Shape, Table};
 use crate::robot::derive_seed;
+use crate::streams::Grasp;
 
 /// Name of the table fixture and of its top surface.
 pub const TABLE: &str = "table";
@@ -81,6 +83,8 @@ pub const CENTRE_Y: f64 = 0.4;
 
 /// Attempts before giving up.
 const MAX_ATTEMPTS: usize = 50;
+/// Grasps that pick an object where it stands kept as the ones it may be put down with.
+const TRANSFER_GRASPS: usize = 6;
 /// Jittered draws per object slot before the attempt is discarded.
 const SLOT_TRIES: usize = 20;
 /// Table centre (world x), size along x and along y, top thickness, metres.
@@ -89,28 +93,28 @@ const TABLE_LENGTH: f64 = 0.5;
 const TABLE_WIDTH: f64 = 1.0;
 const TABLE_THICKNESS: f64 = 0.04;
 /// The side region for up to [`SMALL_SIDE_BLOCKERS`] blockers: world centre and size, metres.
-const SIDE_CENTRE: [f64; 2] = [0.48, -0.38];
-const SIDE_SIZE: [f64; 2] = [0.30, 0.20];
+const SIDE_CENTRE: [f64; 2] = [0.45, -0.37];
+const SIDE_SIZE: [f64; 2] = [0.28, 0.20];
 /// The side region for more blockers: world centre and size, metres.
-const WIDE_SIDE_CENTRE: [f64; 2] = [0.55, -0.38];
-const WIDE_SIDE_SIZE: [f64; 2] = [0.46, 0.20];
+const WIDE_SIDE_CENTRE: [f64; 2] = [0.49, -0.37];
+const WIDE_SIDE_SIZE: [f64; 2] = [0.36, 0.20];
 /// Most blockers the small side region is used for.
 const SMALL_SIDE_BLOCKERS: usize = 3;
 /// Goal-region slots: row centres (world x) and column centres (world y), metres.
-const GOAL_ROWS: [f64; 2] = [0.38, 0.68];
+const GOAL_ROWS: [f64; 2] = [0.38, 0.66];
 const GOAL_COLUMNS: [f64; 4] = [-0.19, -0.04, 0.11, 0.26];
 /// Largest shift of a goal region from its slot, metres.
 const GOAL_JITTER: f64 = 0.005;
 /// Object slots (world x, y): the lane between the rows, then beyond the last column.
 const OBJECT_SLOTS: [[f64; 2]; MAX_OBJECTS] = [
-    [0.54, -0.22],
-    [0.54, -0.115],
-    [0.54, -0.01],
-    [0.54, 0.095],
-    [0.54, 0.2],
-    [0.54, 0.305],
+    [0.53, -0.21],
+    [0.53, -0.107],
+    [0.53, -0.004],
+    [0.53, 0.099],
+    [0.53, 0.202],
+    [0.53, 0.305],
     [0.40, 0.39],
-    [0.52, 0.39],
+    [0.50, 0.39],
 ];
 /// Largest shift of an object from its slot, metres.
 const OBJECT_JITTER: f64 = 0.008;
@@ -680,10 +684,14 @@ fn pick_failure(
     blockers: &[Blocker],
 ) -> Result<Option<&'static str>, ScenarioError> {
     let seed_of = |k: u64| derive_seed(seed, k);
+    // The grasps that pick each object where it stands: it keeps one of them to its goal.
+    let mut start_grasps: BTreeMap<String, Vec<Grasp>> = BTreeMap::new();
     for (k, o) in scene.movable_objects().enumerate() {
-        if !check.pickable(scene, o.name(), seed_of(k as u64))? {
+        let grasps = check.pick_grasps(scene, o.name(), seed_of(k as u64), TRANSFER_GRASPS)?;
+        if grasps.is_empty() {
             return Ok(Some("an object cannot be picked where it stands"));
         }
+        start_grasps.insert(o.name().to_string(), grasps);
     }
     for (k, a) in goals.iter().enumerate() {
         let Some(r) = scene.region(&a.region) else {
@@ -696,25 +704,32 @@ fn pick_failure(
             moved.remove(id);
         }
         let c = r.pose.translation.vector;
-        if !pickable_at(
-            check,
-            &mut moved,
-            &a.object,
-            a.item,
-            c.x,
-            c.y,
-            seed_of(100 + k as u64),
-        )? {
-            return Ok(Some("an object cannot be picked at its goal"));
+        let grasps = start_grasps.get(&a.object).map_or(&[][..], Vec::as_slice);
+        if !move_to(&mut moved, &a.object, a.item, c.x, c.y)?
+            || !check.placeable_with(&moved, &a.object, grasps, seed_of(100 + k as u64))?
+        {
+            return Ok(Some(
+                "an object cannot be put down at its goal with a grasp that picks it",
+            ));
         }
     }
     if let Some(side) = scene.region(SIDE_REGION) {
         for (k, b) in blockers.iter().enumerate() {
+            let grasps = start_grasps.get(&b.name).map_or(&[][..], Vec::as_slice);
             for (j, (x, y)) in side_probes(side, b.item).into_iter().enumerate() {
                 let mut moved = scene.clone();
                 let probe_seed = seed_of(200 + 8 * k as u64 + j as u64);
-                if !pickable_at(check, &mut moved, &b.name, b.item, x, y, probe_seed)? {
-                    return Ok(Some("a blocker cannot be picked in the side region"));
+                if !move_to(&mut moved, &b.name, b.item, x, y)? {
+                    return Ok(Some("a blocker is missing"));
+                }
+                // Its centre with a grasp that picks it, the corners with any grasp.
+                let fits = if j == 0 {
+                    check.placeable_with(&moved, &b.name, grasps, probe_seed)?
+                } else {
+                    check.pickable(&moved, &b.name, probe_seed)?
+                };
+                if !fits {
+                    return Ok(Some("a blocker cannot be put down in the side region"));
                 }
             }
         }
@@ -722,15 +737,13 @@ fn pick_failure(
     Ok(None)
 }
 
-/// Whether `object` (an `item`) is pickable when moved to world `(x, y)` in `scene`.
-fn pickable_at(
-    check: &PickCheck,
+/// Moves `object` (an `item`) in `scene` to rest at world `(x, y)`; false when there is none.
+fn move_to(
     scene: &mut Scene,
     object: &str,
     item: RearrangeItem,
     x: f64,
     y: f64,
-    seed: u64,
 ) -> Result<bool, ScenarioError> {
     let Some(id) = scene.find(object).map(|o| o.id()) else {
         return Ok(false);
@@ -741,7 +754,7 @@ fn pickable_at(
         0.0,
     );
     scene.set_pose(id, pose)?;
-    check.pickable(scene, object, seed)
+    Ok(true)
 }
 
 /// Where blockers are probed in the side region for `item`: its centre and the four corners
@@ -789,7 +802,7 @@ mod tests {
         };
         // A cube turned by 45° is the widest footprint; jitter moves it at most OBJECT_JITTER
         // along each axis.
-        let slack = OBJECT_JITTER * std::f64::consts::SQRT_2;
+        let slack = OBJECT_JITTER;
         for (k, slot) in OBJECT_SLOTS.iter().enumerate() {
             for row in GOAL_ROWS {
                 for column in GOAL_COLUMNS {
