@@ -1,6 +1,9 @@
 //! Seeded scene generation for the paper's experimental protocol (Sec. V): shelf, tabletop
 //! and cluster scenes with a target hidden from the initial view.
 //!
+//! [`rearrange`] generates TAMP problems instead (`generate rearrange`): cubes and cans to
+//! put into their own goal regions, some regions filled by a blocker to set aside first.
+//!
 //! [`generate`] turns a [`ScenarioSpec`] (kind, occluder count, seed) into a
 //! [`GeneratedScenario`]: a [`Scene`] and its [`ScenarioTruth`]. [`GeneratedScenario::write_to`]
 //! writes a self-contained folder — `scene.toml`, a run config `config.toml`, copies of the
