@@ -227,16 +227,7 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(EXIT_FAILED));
         }
     }
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&record)?);
-    } else {
-        summary(&record);
-    }
-    Ok(ExitCode::from(if record.success {
-        EXIT_OK
-    } else {
-        EXIT_FAILED
-    }))
+    report(args.json, &record, record.success, summary)
 }
 
 /// Solves the config's own problem file with the TAMP engine.
@@ -292,16 +283,22 @@ fn run_tamp(args: &SolveArgs, config: &RunConfig, path: &Path) -> anyhow::Result
             return Ok(ExitCode::from(EXIT_FAILED));
         }
     };
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&record)?);
+    report(args.json, &record, record.success, tamp_summary)
+}
+
+/// Prints `record` as JSON or through `summary`, and the exit code its verdict gives.
+fn report<R: serde::Serialize>(
+    json: bool,
+    record: &R,
+    success: bool,
+    summary: fn(&R),
+) -> anyhow::Result<ExitCode> {
+    if json {
+        println!("{}", serde_json::to_string_pretty(record)?);
     } else {
-        tamp_summary(&record);
+        summary(record);
     }
-    Ok(ExitCode::from(if record.success {
-        EXIT_OK
-    } else {
-        EXIT_FAILED
-    }))
+    Ok(ExitCode::from(if success { EXIT_OK } else { EXIT_FAILED }))
 }
 
 fn tamp_summary(r: &TampRecord) {

@@ -10,7 +10,6 @@
 //! share cores). A problem that fails to generate, to load or panics is a failed trial with
 //! its error.
 
-use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -24,6 +23,7 @@ use crate::robot::derive_seed;
 use crate::scenario::rearrange::{RearrangeSpec, generate_rearrangement};
 use crate::scenario::run_config_text::CONFIG_FILE;
 use crate::streams::plugin::{PluginOptions, PluginResolver};
+use crate::study::run::guarded;
 use crate::tamp::{Silent, TampRecord, TampSetup};
 
 use super::error::StudyError;
@@ -313,21 +313,6 @@ fn solve_problem(p: &TampProblem, dir: &Path) -> Result<TampRecord, String> {
         crate::runner::setup::executor_for(&setup.scene, None, &config.planner, &config.executor)
             .map_err(|e| e.to_string())?;
     crate::tamp::solve(&setup, exec.as_mut(), &mut Silent).map_err(|e| e.to_string())
-}
-
-/// Runs `f`, turning a panic into an error message.
-fn guarded<T>(f: impl FnOnce() -> Result<T, String>) -> Result<T, String> {
-    match catch_unwind(AssertUnwindSafe(f)) {
-        Ok(r) => r,
-        Err(payload) => {
-            let message = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_else(|| "unknown panic".into());
-            Err(format!("panicked: {message}"))
-        }
-    }
 }
 
 /// The median of `sorted` (0 for none).
