@@ -104,11 +104,11 @@ fn decision(c: &mut Criterion) {
         println!(
             "{}: {} skeletons, offered {:?}, {:.2} ms",
             method.name(),
-            first.skeletons.len(),
+            first.skeletons().len(),
             offered,
             first.time_s * 1e3
         );
-        for (skeleton, estimate) in first.skeletons.iter().zip(&first.estimates) {
+        for (skeleton, estimate) in first.skeletons().iter().zip(&first.estimates) {
             let costs: Vec<String> = estimate
                 .actions
                 .iter()
@@ -139,19 +139,17 @@ fn decision(c: &mut Criterion) {
         });
         if method == Method::Mc {
             // The loop's replans that pose the same problem again: the symbolic half comes
-            // from the trial's memo, and each decision is handed back to it, as `solve` does.
+            // from the trial's memo (its eager tests evaluated again), as in `solve`.
             let memo = SymbolicMemo::new();
             let again = DecisionInput {
                 memo: Some(&memo),
                 ..input
             };
-            memo.keep(decide(&again).unwrap());
+            decide(&again).unwrap();
             group.bench_function("mc-posed-again", |b| {
                 b.iter(|| {
                     black_box(on_pool(|| offer(&mut blockers)));
-                    let decision = decide(black_box(&again)).unwrap();
-                    black_box(decision.order.len());
-                    memo.keep(decision);
+                    black_box(decide(black_box(&again)).unwrap().order.len());
                 })
             });
         }

@@ -1,6 +1,6 @@
-//! The trial's memo of symbolic plans: a decision that poses a problem again takes its
+//! The run's memo of symbolic plans: a decision that poses a problem again takes its
 //! instantiation, grounding and skeletons from the memo and comes out exactly as one that
-//! computes them.
+//! computes them; a problem whose eager tests answer otherwise is computed afresh.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -16,6 +16,8 @@ use imagine_tamp::runner::{
     panda_context, stream_params,
 };
 use imagine_tamp::streams::BuiltinResolver;
+use imagine_tamp::tamp::MemoKey;
+use std::sync::Arc;
 use nalgebra::{Point3, Vector3};
 
 /// What a decision decided: each skeleton's actions and its price.
@@ -23,7 +25,7 @@ fn outline(d: &Decision) -> Vec<String> {
     d.order
         .iter()
         .map(|&i| {
-            let s: &Skeleton = &d.skeletons[i];
+            let s: &Skeleton = &d.skeletons()[i];
             let actions: Vec<String> = s.actions.iter().map(|a| a.pddl()).collect();
             format!("{:.12} {}", d.estimates[i].total, actions.join(" "))
         })
@@ -83,30 +85,38 @@ fn a_problem_posed_again_is_decided_from_the_memo_exactly_as_from_scratch() {
     let expected = outline(&fresh);
     assert!(!expected.is_empty());
 
+    assert!(memo.is_empty());
     let first = decide(&input(offers[0], Some(memo))).unwrap();
     assert_eq!(outline(&first), expected);
-    assert!(memo.is_empty(), "a decision only reads the memo");
-    let text = first.problem.problem.file.text().to_string();
-    memo.keep(first);
-    assert_eq!(memo.len(), 1);
-    assert!(memo.get(&text).is_some());
+    assert_eq!(memo.len(), 1, "a computed decision is kept");
+    let key = MemoKey {
+        text: first.problem.problem.file.text().to_string(),
+        k: setup.params.k,
+        level: setup.params.max_level,
+    };
+    assert!(!first.symbolic.eager.is_empty(), "the shelf's cfree tests run at once");
+    let kept = memo.get(&key, |e| e.holds).expect("kept under its text");
+    assert!(Arc::ptr_eq(&kept, &first.symbolic));
+    assert!(
+        memo.get(&key, |e| !e.holds).is_none(),
+        "a test answering otherwise invalidates the entry"
+    );
 
     let again = decide(&input(offers[0], Some(memo))).unwrap();
+    assert!(Arc::ptr_eq(&again.symbolic, &first.symbolic), "taken from the memo");
     assert_eq!(outline(&again), expected);
-    assert_eq!(again.skeletons, fresh.skeletons);
-    assert_eq!(again.task.actions.len(), fresh.task.actions.len());
-    memo.keep(again);
+    assert_eq!(again.skeletons(), fresh.skeletons());
+    assert_eq!(again.symbolic.task.actions.len(), fresh.symbolic.task.actions.len());
     assert_eq!(memo.len(), 1, "the same problem is kept once");
 
     // Other offers are other problems; beyond the capacity the oldest is forgotten.
     for offered in &offers[1..] {
         let d = decide(&input(offered, Some(memo))).unwrap();
-        assert_ne!(d.problem.problem.file.text(), text);
-        memo.keep(d);
+        assert_ne!(d.problem.problem.file.text(), key.text);
     }
     assert_eq!(memo.len(), SYMBOLIC_MEMO_CAPACITY);
     assert!(
-        memo.get(&text).is_none(),
+        memo.get(&key, |e| e.holds).is_none(),
         "the first problem was the oldest"
     );
 }

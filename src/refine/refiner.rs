@@ -110,6 +110,17 @@ pub struct RefinementReport {
     pub time_s: f64,
 }
 
+impl RefinementReport {
+    /// Adds `part` (another round's refinement) to this report.
+    pub fn add(&mut self, part: &RefinementReport) {
+        self.skeletons_tried += part.skeletons_tried;
+        self.candidates_tried += part.candidates_tried;
+        self.motions_planned += part.motions_planned;
+        self.motion_failures += part.motion_failures;
+        self.time_s += part.time_s;
+    }
+}
+
 /// Refines skeletons of one evaluation problem.
 pub struct Refiner<'p, 'a> {
     problem: &'p EvaluationProblem<'a>,

@@ -1,33 +1,29 @@
-//! One task-level decision (the paper's Sec. IV-E…H): the iteration's problem, its optimistic
-//! instantiation, the K best skeletons, and their prices under the chosen evaluator. This is
-//! what the decision time measures; refinement and execution come after it. When the trial
-//! keeps a [`SymbolicMemo`] and the iteration's PDDL text is one it holds, instantiation,
-//! grounding and search are taken from it.
+//! One task-level decision (the paper's Sec. IV-E…H): the iteration's problem, written from
+//! the scene hypothesis, and the engine's first planning round on it — optimistic
+//! instantiation, the K best skeletons and their prices under the chosen evaluator
+//! ([`crate::tamp::price_round`]). This is what the decision time measures; the loop hands
+//! the same problem to the engine's planner, which refines, and goes on to further rounds
+//! when no skeleton refines. When a [`SymbolicMemo`] is given and the iteration's PDDL text
+//! is one it holds, instantiation, grounding and search are taken from it.
 
+use std::sync::Arc;
 use std::time::Instant;
 
+use hashbrown::HashSet;
+
 use crate::config::PlannerParams;
-use crate::evaluate::{EvaluationProblem, Skeleton, SkeletonEstimate};
+use crate::evaluate::{Skeleton, SkeletonEstimate};
 use crate::geometry::Scene;
+use crate::geometry::collision::CollisionWorld;
 use crate::pddl::ast::{Domain, StreamFile};
 use crate::render::Camera;
-use crate::search::{SearchConfig, search};
 use crate::streams::{RobotContext, StreamParams, StreamSet};
-use crate::task::optimistic::{OptimisticOptions, OptimisticProblem, instantiate};
-use crate::task::{GroundTask, ground};
+use crate::tamp::answers::TestEvaluator;
+use crate::tamp::{PlanningInput, SymbolicMemo, SymbolicPlan, price_round};
 
 use super::error::RunError;
 use super::occluders::occluders_of_target;
 use super::planning_problem::{PlanningProblem, ProblemState};
-use super::symbolic_memo::{SymbolicMemo, SymbolicPlan};
-
-/// The search for a decision's K skeletons.
-fn skeleton_search(params: &PlannerParams) -> SearchConfig {
-    SearchConfig {
-        heuristic: params.search_heuristic,
-        ..SearchConfig::top_k(params.k.max(1))
-    }
-}
 
 /// Everything one decision reads.
 pub struct DecisionInput<'a> {
@@ -60,8 +56,8 @@ pub struct DecisionInput<'a> {
     /// Seed of this decision.
     pub seed: u64,
     /// The trial's memo of recent symbolic plans, when the caller keeps one: a problem
-    /// whose text it holds is not instantiated, grounded and searched again. The caller
-    /// hands finished decisions to [`SymbolicMemo::keep`].
+    /// whose text it holds (with the same answers to its eager tests) is not instantiated,
+    /// grounded and searched again, and a new one is kept.
     pub memo: Option<&'a SymbolicMemo>,
 }
 
@@ -69,56 +65,25 @@ pub struct DecisionInput<'a> {
 pub struct Decision {
     /// The iteration's problem.
     pub problem: PlanningProblem,
-    /// Its optimistic instantiation.
-    pub optimistic: OptimisticProblem,
-    /// The grounded task.
-    pub task: GroundTask,
-    /// The K skeletons, in search order.
-    pub skeletons: Vec<Skeleton>,
-    /// Their prices, same order.
+    /// Its optimistic instantiation, grounding and K skeletons.
+    pub symbolic: Arc<SymbolicPlan>,
+    /// The skeletons' prices, in search order.
     pub estimates: Vec<SkeletonEstimate>,
     /// Skeleton indices best first (feasible before infeasible, then by cost).
     pub order: Vec<usize>,
     /// Wall time of the decision, seconds.
     pub time_s: f64,
-    /// The fluent saying where objects rest ([`crate::evaluate::infer_pose_fluent`]).
-    pub pose_fluent: String,
 }
 
 impl Decision {
-    /// The evaluation problem of this decision, for refinement.
-    pub fn evaluation_problem<'a>(&'a self, input: &DecisionInput<'a>) -> EvaluationProblem<'a> {
-        EvaluationProblem {
-            domain: input.domain,
-            task: &self.task,
-            placeholders: &self.optimistic.placeholders,
-            streams: input.streams,
-            values: &self.problem.values,
-            scene: input.scene,
-            robot: input.robot,
-            params: input.stream_params,
-            pose_fluent: &self.pose_fluent,
-            samples_per_action: input.params.samples_per_action,
-            seed: input.seed,
-        }
+    /// The K skeletons, in search order.
+    pub fn skeletons(&self) -> &[Skeleton] {
+        &self.symbolic.skeletons
     }
 }
 
 pub use crate::evaluate::evaluator;
-
-/// Runs `work` on a thread of the rayon pool, the caller waiting, and returns its result;
-/// on a pool thread already it simply runs `work`.
-///
-/// A decision alternates serial symbolic work with dozens of parallel stream calls (each
-/// node of the skeletons' prefix tree, each IK batch, each viewpoint ranking). Made from a
-/// thread outside the pool, every one of them queues a job, wakes a pool thread, puts the
-/// caller to sleep and wakes it again when the job is done; on the two-core machine those
-/// handovers cost the decision bench a tenth to a fifth of its time. Made from a pool thread, a
-/// parallel call starts at once on that thread and idle pool threads steal from it. The
-/// results are the same either way: parallel calls collect in order.
-pub fn on_pool<R: Send>(work: impl FnOnce() -> R + Send) -> R {
-    rayon::scope(|_| work())
-}
+pub use crate::tamp::on_pool;
 
 /// Makes one decision (on the rayon pool, see [`on_pool`]).
 pub fn decide(input: &DecisionInput<'_>) -> Result<Decision, RunError> {
@@ -126,36 +91,9 @@ pub fn decide(input: &DecisionInput<'_>) -> Result<Decision, RunError> {
     on_pool(|| decide_from(input, start))
 }
 
-/// The optimistic instantiation, grounding and K skeletons of `problem`.
-fn symbolic_plan(
-    input: &DecisionInput<'_>,
-    problem: &PlanningProblem,
-) -> Result<SymbolicPlan, RunError> {
-    let optimistic = instantiate(
-        input.domain,
-        &problem.problem,
-        input.stream_file,
-        &OptimisticOptions::default(),
-    )
-    .map_err(|e| RunError::Problem(e.to_string()))?;
-    let task =
-        ground(input.domain, &optimistic.problem).map_err(|e| RunError::Problem(e.to_string()))?;
-    let skeletons: Vec<Skeleton> = match search(&task, &skeleton_search(input.params)) {
-        Ok(result) => result
-            .plans
-            .iter()
-            .map(|p| Skeleton::from_plan(p, &task))
-            .collect(),
-        Err(_) => Vec::new(),
-    };
-    Ok(SymbolicPlan {
-        optimistic,
-        task,
-        skeletons,
-    })
-}
-
-fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, RunError> {
+/// The iteration's problem for `input`: the ghost target, the objects offered as movable
+/// (the caller's, or the occluders of the target seen from `input.cameras`) and the hand.
+pub fn iteration_problem(input: &DecisionInput<'_>) -> Result<PlanningProblem, RunError> {
     let target = input
         .scene
         .target()
@@ -165,7 +103,7 @@ fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, Ru
         Some(offered) => offered.to_vec(),
         None => occluders_of_target(input.scene, input.cameras, input.max_occluders),
     };
-    let problem = PlanningProblem::object_search(
+    PlanningProblem::object_search(
         input.domain,
         input.scene,
         &ProblemState {
@@ -174,35 +112,42 @@ fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, Ru
             occluders: &occluders,
             held: input.held.clone(),
         },
-    )?;
-    let text = problem.problem.file.text();
-    let SymbolicPlan {
-        optimistic,
-        task,
-        skeletons,
-    } = match input.memo.and_then(|memo| memo.get(text)) {
-        Some(plan) => SymbolicPlan::clone(&plan),
-        None => symbolic_plan(input, &problem)?,
+    )
+}
+
+fn decide_from(input: &DecisionInput<'_>, start: Instant) -> Result<Decision, RunError> {
+    let problem = iteration_problem(input)?;
+    let collision = CollisionWorld::new(input.scene);
+    let world = TestEvaluator {
+        streams: input.streams,
+        scene: input.scene,
+        world: &collision,
+        robot: input.robot,
+        params: input.stream_params,
+        seed: input.seed,
     };
-    let pose_fluent =
-        crate::evaluate::infer_pose_fluent(&task, &problem.values).unwrap_or_default();
-    let mut decision = Decision {
+    let planning = PlanningInput {
+        domain: input.domain,
+        stream_file: input.stream_file,
+        problem: &problem.problem,
+        values: &problem.values,
+        world: &world,
+        planner: input.params,
+        memo: input.memo,
+        deadline: None,
+    };
+    let round = price_round(
+        &planning,
+        input.params.k.max(1),
+        input.params.max_level,
+        &HashSet::new(),
+    )
+    .map_err(|e| RunError::Problem(e.to_string()))?;
+    Ok(Decision {
+        symbolic: round.symbolic,
+        estimates: round.estimates,
+        order: round.order,
+        time_s: start.elapsed().as_secs_f64(),
         problem,
-        optimistic,
-        task,
-        skeletons,
-        estimates: Vec::new(),
-        order: Vec::new(),
-        time_s: 0.0,
-        pose_fluent,
-    };
-    let estimates = {
-        let problem = decision.evaluation_problem(input);
-        evaluator(input.params.method).evaluate(&decision.skeletons, &problem)
-    };
-    let order = crate::evaluate::feasible_first(&estimates);
-    decision.estimates = estimates;
-    decision.order = order;
-    decision.time_s = start.elapsed().as_secs_f64();
-    Ok(decision)
+    })
 }

@@ -28,6 +28,9 @@ pub enum RunError {
     /// The scene hypothesis could not be built.
     #[error("imagination: {0}")]
     Imagine(String),
+    /// The engine could not plan (a domain or stream file that does not fit).
+    #[error(transparent)]
+    Engine(#[from] crate::tamp::TampError),
     /// The run log could not be written.
     #[error("run log: {0}")]
     Record(String),

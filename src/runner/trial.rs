@@ -1,7 +1,8 @@
-//! The loop (the paper's Fig. 2): observe, update the belief, imagine the scene, put a ghost
-//! target at the most likely particle, decide (K skeletons, priced), refine the cheapest that
-//! refines, execute it until a detection fails or the scene changes, and replan — within a
-//! budget of replans.
+//! The loop (the paper's Fig. 2) as an application of the engine ([`crate::tamp::run`]):
+//! observe, update the belief, imagine the scene, put a ghost target at the most likely
+//! particle and pose the iteration's problem; the engine decides (K skeletons, priced),
+//! refines the cheapest that refines, and executes it until a detection fails or the scene
+//! changes; then the loop replans, within a budget of replans.
 
 use nalgebra::Point3;
 
@@ -14,22 +15,25 @@ use crate::config::{ImaginationKind, PlannerParams, SemanticConfig};
 use crate::exec::{CaptureSource, Executor, Observation, RobotState};
 use crate::geometry::{ObjectId, Pose, Scene};
 use crate::pddl::ast::{Domain, StreamFile};
-use crate::refine::{ExecutionPrimitive, RefinedPlan, Refiner, RefinerConfig};
+use crate::record::Recorder;
+use crate::refine::refined_plan::RefinedActionRecord;
+use crate::refine::{ExecutionPrimitive, RefinedAction, RefinerConfig};
 use crate::render::viewpoints::{CameraMount, PANDA_CAMERA_LINK};
 use crate::render::{Camera, RenderFilter};
-use crate::robot::RobotModel;
+use crate::robot::{JointTrajectory, RobotModel};
 use crate::scenario::ScenarioTruth;
 use crate::streams::{RobotContext, StreamParams, StreamSet, Value};
+use crate::tamp::{
+    Application, Bound, Done, Engine, Execution, ExecutionWatch, PlanOutcome, Posed,
+    PosedProblem, Proceed, SymbolicMemo, on_pool,
+};
 
 use super::blockers::GraspBlockers;
-use super::decision::{Decision, DecisionInput, decide, on_pool};
 use super::error::RunError;
 use super::imagination::SceneMemory;
 use super::occluders::occluders_of_target;
-use super::symbolic_memo::SymbolicMemo;
+use super::planning_problem::{PlanningProblem, ProblemState};
 use super::trial_record::{BeliefRecord, IterationRecord, TrialRecord, median};
-use crate::record::Recorder;
-use crate::refine::refined_plan::RefinedActionRecord;
 
 /// Most objects offered to the search as occluders in one decision.
 pub const MAX_OCCLUDERS: usize = 4;
@@ -151,7 +155,6 @@ fn camera_on_tool(
 /// The state of one trial.
 struct Trial<'s> {
     setup: &'s TrialSetup,
-    exec: &'s mut dyn Executor,
     narrator: &'s mut dyn Narrator,
     recorder: &'s mut dyn Recorder,
     /// Run time for the log: executed motion time plus a fixed time per capture, seconds.
@@ -160,7 +163,6 @@ struct Trial<'s> {
     target: TargetModel,
     memory: SceneMemory,
     blockers: GraspBlockers,
-    symbolic: SymbolicMemo,
     belief: ParticleBelief,
     stream_params: StreamParams,
     located: Option<Pose>,
@@ -173,6 +175,9 @@ struct Trial<'s> {
     trajectory_length: f64,
     occluders_removed: usize,
     detections: usize,
+    /// The record of the iteration under way.
+    pending: Option<IterationRecord>,
+    iterations: Vec<IterationRecord>,
 }
 
 /// Log time one capture takes, seconds.
@@ -207,14 +212,12 @@ pub fn run_trial(
     setup.streams.reset_stats();
     let mut trial = Trial {
         setup,
-        exec,
         narrator,
         recorder,
         clock: 0.0,
         model: RobotModel::panda(),
         target,
         blockers: GraspBlockers::new(&setup.scene)?,
-        symbolic: SymbolicMemo::new(),
         memory,
         belief,
         stream_params: stream_params(params),
@@ -227,22 +230,24 @@ pub fn run_trial(
         trajectory_length: 0.0,
         occluders_removed: 0,
         detections: 0,
+        pending: None,
+        iterations: Vec::new(),
     };
-    trial.run()
+    trial.run(exec)
 }
 
 impl Trial<'_> {
-    fn run(&mut self) -> Result<TrialRecord, RunError> {
+    fn run(&mut self, exec: &mut dyn Executor) -> Result<TrialRecord, RunError> {
         let params = self.setup.params.clone();
-        let tcp = self.exec.robot_state()?.tcp;
+        let start = std::time::Instant::now();
+        let tcp = exec.robot_state()?.tcp;
         self.focus = Some(Point3::from(tcp.translation.vector));
         // The first look, from wherever the camera points at the start.
-        let first = self.exec.capture(&CaptureSource::Mounted)?;
+        let first = exec.capture(&CaptureSource::Mounted)?;
         self.log_observation(&first)?;
         let scorer_truth = simulated_truth(
             self.setup.truth.as_ref(),
-            &self
-                .exec
+            &exec
                 .scene_snapshot()
                 .unwrap_or_else(|_| self.setup.scene.clone()),
             &first.camera,
@@ -253,31 +258,35 @@ impl Trial<'_> {
             crate::robot::derive_seed(params.seed, 0x5e3a),
         )?;
         let semantic_name = scorer.name();
-        let first_outcome = self.observe(&first, None, Some(scorer.as_mut()))?;
+        let first_outcome = self.observe(&first, None, Some(scorer.as_mut()), exec)?;
         self.narrator.say(&format!("start: {first_outcome}"));
 
-        let mut iterations = Vec::new();
-        let mut decision_times = Vec::new();
-        let mut ended = String::from("replan budget spent");
-        for iteration in 0..=params.replan_budget {
-            if self.held.as_deref() == Some(self.target.name()) {
-                ended = "target grasped".into();
-                break;
-            }
-            let record = self.iterate(iteration)?;
-            self.log_event("iteration", &record)?;
-            decision_times.push(record.decision_time_s);
-            let stop = record.chosen.is_none();
-            iterations.push(record);
-            if stop {
-                ended = "no skeleton could be refined".into();
-                break;
-            }
+        // Search, pricing, binding, refinement and execution are the engine's; the trial
+        // poses each iteration's problem and follows what execution observes.
+        let limit = std::time::Duration::try_from_secs_f64(params.time_limit_s)
+            .map_err(|e| RunError::Setup(format!("planner.time_limit_s: {e}")))?;
+        let memo = SymbolicMemo::new();
+        let setup = self.setup;
+        let engine = Engine {
+            domain: &setup.domain,
+            stream_file: &setup.stream_file,
+            streams: &setup.streams,
+            planner: &setup.params,
+            refiner: &setup.refiner,
+            deadline: Some(start + limit),
+            memo: Some(&memo),
+        };
+        let mut ended = crate::tamp::run(&engine, self, exec)?;
+        if let Some(mut record) = self.pending.take() {
+            record.outcome = "stopped".into();
+            self.iterations.push(record);
         }
         let grasped = self.held.as_deref() == Some(self.target.name());
         if grasped {
             ended = "target grasped".into();
         }
+        let iterations = std::mem::take(&mut self.iterations);
+        let decision_times: Vec<f64> = iterations.iter().map(|i| i.decision_time_s).collect();
         let refinement_time_s = iterations.iter().map(|i| i.refinement.time_s).sum();
         let skeletons_considered = iterations.iter().map(|i| i.skeletons_considered).sum();
         let skeletons_tried = iterations
@@ -311,7 +320,7 @@ impl Trial<'_> {
             streams_never_succeeded: self.setup.streams.never_succeeded(),
         };
         let located = self.located;
-        self.log_state(located.as_ref())?;
+        self.log_state(located.as_ref(), exec)?;
         self.log_event(
             "outcome",
             &serde_json::json!({
@@ -330,12 +339,13 @@ impl Trial<'_> {
         observation: &Observation,
         commanded: Option<&Camera>,
         scorer: Option<&mut dyn SemanticScorer>,
+        exec: &mut dyn Executor,
     ) -> Result<String, RunError> {
         self.detections += 1;
         self.last_camera = Some(observation.camera.clone());
         let pose = *commanded.unwrap_or(&observation.camera).pose();
         self.stream_params.exhausted_views.push(pose);
-        self.memory.observe(observation, self.exec)?;
+        self.memory.observe(observation, exec)?;
         if let Some(pose) = observation.detected {
             self.belief.observe_detection(pose);
             self.located = Some(pose);
@@ -361,7 +371,7 @@ impl Trial<'_> {
             ));
         }
         if let Some(scorer) = scorer {
-            match self.semantic_shaping(scorer, observation) {
+            match self.semantic_shaping(scorer, observation, exec) {
                 Ok(Some(s)) => shaping = Some(s),
                 Ok(None) => {}
                 Err(e) => said.push_str(&format!(" (semantic scorer skipped: {e})")),
@@ -394,8 +404,9 @@ impl Trial<'_> {
         &mut self,
         scorer: &mut dyn SemanticScorer,
         observation: &Observation,
+        exec: &mut dyn Executor,
     ) -> Result<Option<SemanticShaping>, RunError> {
-        let truth = self.exec.scene_snapshot()?;
+        let truth = exec.scene_snapshot()?;
         let clusters: Vec<ClusterOption> = self
             .setup
             .truth
@@ -434,97 +445,6 @@ impl Trial<'_> {
             &answer,
             self.setup.params.lambda_sem,
         )?))
-    }
-
-    /// One planning iteration.
-    fn iterate(&mut self, iteration: usize) -> Result<IterationRecord, RunError> {
-        let setup = self.setup;
-        let params = &setup.params;
-        let stream_params = self.stream_params.clone();
-        let state = self.exec.robot_state()?;
-        let mut robot = panda_context(&self.model, &state)?;
-        robot.camera_mount = camera_on_tool(&self.model, robot.tool_link, &state.joints)?;
-        let (ghost_scene, ghost_pose) = self.determinize()?;
-        self.ghost = self.located.is_none().then_some(ghost_pose);
-        self.log_state(Some(&ghost_pose))?;
-        let summary = self.belief.summary();
-        let held = self.held.clone();
-        let cameras = self.judging_cameras(&ghost_scene, &ghost_pose, &stream_params);
-        let seed = crate::robot::derive_seed(params.seed, 1 + iteration as u64);
-        // Part of the decision: what hides the ghost, and what stands in the way of grasping
-        // it or those.
-        let blockers = &mut self.blockers;
-        let target_name = self.target.name();
-        let (offered, choosing_s) = on_pool(|| {
-            let choosing = std::time::Instant::now();
-            let occluders = occluders_of_target(&ghost_scene, &cameras, MAX_OCCLUDERS);
-            let offered = blockers.obstructions(&ghost_scene, target_name, &occluders, MAX_OFFERED);
-            (offered, choosing.elapsed().as_secs_f64())
-        });
-        // Lent to the decision: the input stays borrowed through refinement, which needs
-        // the trial mutably.
-        let symbolic = std::mem::take(&mut self.symbolic);
-        let input = DecisionInput {
-            domain: &setup.domain,
-            stream_file: &setup.stream_file,
-            streams: &setup.streams,
-            scene: &ghost_scene,
-            robot: &robot,
-            params,
-            stream_params: &stream_params,
-            target_located: self.located.is_some(),
-            held: held.as_deref().zip(self.held_grasp.clone()),
-            cameras: &cameras,
-            max_occluders: MAX_OCCLUDERS,
-            offered: Some(&offered),
-            seed,
-            memo: Some(&symbolic),
-        };
-        let mut decision = decide(&input)?;
-        decision.time_s += choosing_s;
-        let mut record = IterationRecord {
-            iteration,
-            belief: BeliefRecord::from(&summary),
-            ghost: [
-                ghost_pose.translation.x,
-                ghost_pose.translation.y,
-                ghost_pose.translation.z,
-            ],
-            occluders: decision.problem.occluders.clone(),
-            skeletons_considered: decision.skeletons.len(),
-            chosen: None,
-            estimated_cost: None,
-            cost_terms: Vec::new(),
-            executed: Vec::new(),
-            decision_time_s: decision.time_s,
-            refinement: Default::default(),
-            outcome: String::new(),
-        };
-        self.narrator.say(&format!(
-            "iteration {iteration}: belief {summary}; ghost at ({:.2}, {:.2}, {:.2}); {} skeletons in {:.1} ms",
-            ghost_pose.translation.x,
-            ghost_pose.translation.y,
-            ghost_pose.translation.z,
-            decision.skeletons.len(),
-            decision.time_s * 1e3
-        ));
-        crate::tamp::narrator::say_best_skeletons(
-            self.narrator,
-            &decision.skeletons,
-            &decision.estimates,
-            &decision.order,
-        );
-        let refined = self.refine(&decision, &input, &mut record);
-        symbolic.keep(decision);
-        self.symbolic = symbolic;
-        let Some(plan) = refined? else {
-            record.outcome = "refinement failed".into();
-            self.narrator.say("  no skeleton could be refined");
-            return Ok(record);
-        };
-        record.outcome = self.execute(&plan, &mut record)?;
-        self.narrator.say(&format!("  -> {}", record.outcome));
-        Ok(record)
     }
 
     /// The most likely target pose: the heaviest particle of the belief's densest cell.
@@ -581,137 +501,27 @@ impl Trial<'_> {
         Ok((scene, pose))
     }
 
-    fn refine(
-        &mut self,
-        decision: &Decision,
-        input: &DecisionInput<'_>,
-        record: &mut IterationRecord,
-    ) -> Result<Option<RefinedPlan>, RunError> {
-        let problem = decision.evaluation_problem(input);
-        let refiner = match Refiner::new(
-            &problem,
-            self.stream_params.clone(),
-            self.setup.refiner.clone(),
-        ) {
-            Ok(r) => r,
-            Err(e) => return Err(RunError::Setup(e.to_string())),
+    /// Ends the iteration under way with `outcome`: narrated, logged and kept.
+    fn finish_iteration(&mut self, outcome: String) -> Result<(), RunError> {
+        let Some(mut record) = self.pending.take() else {
+            return Ok(());
         };
-        let (result, report) = refiner.refine_first(&decision.skeletons, &decision.order);
-        record.refinement = report;
-        match result {
-            Ok(plan) => {
-                if let Some(e) = decision.estimates.get(plan.skeleton) {
-                    record.estimated_cost = Some(e.total);
-                    record.cost_terms = e.actions.clone();
-                }
-                record.chosen = Some(plan.outline());
-                self.narrator.say(&format!(
-                    "  refined {} (skeleton #{}, {} tried, {:.0} ms)",
-                    plan.outline(),
-                    plan.skeleton + 1,
-                    record.refinement.skeletons_tried,
-                    record.refinement.time_s * 1e3
-                ));
-                Ok(Some(plan))
-            }
-            Err(e) => {
-                self.narrator.say(&format!("  {e}"));
-                Ok(None)
-            }
-        }
-    }
-
-    /// Executes `plan` until a detection ends the iteration or the scene changes.
-    fn execute(
-        &mut self,
-        plan: &RefinedPlan,
-        record: &mut IterationRecord,
-    ) -> Result<String, RunError> {
-        for action in &plan.actions {
-            // Plans name the hypothesis' objects, whose ids are the executor's.
-            let acted_on: Option<ObjectId> = match &action.primitive {
-                ExecutionPrimitive::Grasp { object, .. }
-                | ExecutionPrimitive::Release { object } => self.memory.id_of(object),
-                _ => None,
-            };
-            let contacts: Vec<ObjectId> = acted_on.into_iter().collect();
-            if let Some(motion) = &action.motion {
-                let state = self.exec.robot_state()?;
-                self.recorder
-                    .trajectory(self.clock, &self.model, &state.base, motion)
-                    .map_err(|e| RunError::Record(e.to_string()))?;
-                match self.exec.execute_trajectory(motion, &contacts) {
-                    Ok(_) => {}
-                    // A lost robot link ends the trial: nothing more can be commanded.
-                    Err(e @ crate::exec::ExecError::Link(_)) => return Err(e.into()),
-                    Err(e) => {
-                        record.executed.push(RefinedActionRecord::from(action));
-                        return Ok(format!("motion of {} refused: {e}", action.pddl));
-                    }
-                }
-                self.clock += motion.duration();
-            }
-            record.executed.push(RefinedActionRecord::from(action));
-            match &action.primitive {
-                ExecutionPrimitive::Sense { viewpoint, .. } => {
-                    self.travel_to(Point3::from(viewpoint.viewpoint.eye.coords));
-                    let observation = self.exec.capture(&CaptureSource::Mounted)?;
-                    self.log_observation(&observation)?;
-                    // The camera the viewpoint asked for, with the captured one's optics.
-                    let commanded = observation
-                        .camera
-                        .clone()
-                        .with_pose(viewpoint.viewpoint.pose);
-                    let said = self.observe(&observation, Some(&commanded), None)?;
-                    return Ok(format!("{}: {said}", action.pddl));
-                }
-                ExecutionPrimitive::Grasp { object, grasp } => {
-                    if let Some(c) = self.memory.scene().find(object).map(|o| o.aabb().center()) {
-                        self.travel_to(c);
-                    }
-                    let Some(id) = acted_on else {
-                        return Ok(format!("{}: no object {object} to grasp", action.pddl));
-                    };
-                    if let Err(e) = self.exec.grasp(id) {
-                        return Ok(format!("{}: grasp failed: {e}", action.pddl));
-                    }
-                    self.held = Some(object.clone());
-                    self.held_grasp = grasp.clone();
-                    if object == self.target.name() {
-                        return Ok(format!("{}: target grasped", action.pddl));
-                    }
-                }
-                ExecutionPrimitive::Release { object } => {
-                    if let Err(e) = self.exec.release() {
-                        return Ok(format!("{}: release failed: {e}", action.pddl));
-                    }
-                    self.held = None;
-                    self.held_grasp = None;
-                    self.occluders_removed += 1;
-                    let placed = action.values.iter().flatten().find_map(|v| match v {
-                        Value::Pose(p) => Some(*p),
-                        _ => None,
-                    });
-                    if let Some(p) = placed {
-                        self.travel_to(Point3::from(p.translation.vector));
-                    }
-                    self.memory.moved(object, self.exec)?;
-                    // The scene changed: every view shows something new again, and the plan
-                    // is made again with the occluder out of the way.
-                    self.stream_params.exhausted_views.clear();
-                    return Ok(format!("{}: {object} moved out of the way", action.pddl));
-                }
-                ExecutionPrimitive::Move => {}
-            }
-        }
-        Ok("plan executed".into())
+        self.narrator.say(&format!("  -> {outcome}"));
+        record.outcome = outcome;
+        self.log_event("iteration", &record)?;
+        self.iterations.push(record);
+        Ok(())
     }
 
     /// Logs the true and believed scenes, the robot and the belief at the current time.
-    fn log_state(&mut self, ghost: Option<&Pose>) -> Result<(), RunError> {
+    fn log_state(
+        &mut self,
+        ghost: Option<&Pose>,
+        exec: &mut dyn Executor,
+    ) -> Result<(), RunError> {
         let t = self.clock;
         let rec = |e: crate::record::RecordError| RunError::Record(e.to_string());
-        if let Ok(truth) = self.exec.scene_snapshot() {
+        if let Ok(truth) = exec.scene_snapshot() {
             self.recorder
                 .scene(t, "/scene/truth", &truth)
                 .map_err(rec)?;
@@ -719,7 +529,7 @@ impl Trial<'_> {
         self.recorder
             .scene(t, "/scene/imagined", self.memory.scene())
             .map_err(rec)?;
-        let state = self.exec.robot_state()?;
+        let state = exec.robot_state()?;
         self.recorder
             .robot(t, &self.model, &state.base, &state.joints)
             .map_err(rec)?;
@@ -773,5 +583,211 @@ impl Trial<'_> {
             self.trajectory_length += ((p.x - f.x).powi(2) + (p.y - f.y).powi(2)).sqrt();
         }
         self.focus = Some(p);
+    }
+}
+
+impl ExecutionWatch for Trial<'_> {
+    type Error = RunError;
+
+    fn object_id(
+        &mut self,
+        name: &str,
+        _exec: &mut dyn Executor,
+    ) -> Result<Option<ObjectId>, RunError> {
+        // Plans name the hypothesis' objects, whose ids are the executor's.
+        Ok(self.memory.id_of(name))
+    }
+
+    fn before_motion(
+        &mut self,
+        _action: &RefinedAction,
+        motion: &JointTrajectory,
+        exec: &mut dyn Executor,
+    ) -> Result<(), RunError> {
+        let state = exec.robot_state()?;
+        self.recorder
+            .trajectory(self.clock, &self.model, &state.base, motion)
+            .map_err(|e| RunError::Record(e.to_string()))?;
+        self.clock += motion.duration();
+        Ok(())
+    }
+
+    fn after_action(
+        &mut self,
+        action: &RefinedAction,
+        done: Done<'_>,
+        exec: &mut dyn Executor,
+    ) -> Result<Proceed, RunError> {
+        match (done, &action.primitive) {
+            (Done::Captured(observation), ExecutionPrimitive::Sense { viewpoint, .. }) => {
+                self.travel_to(Point3::from(viewpoint.viewpoint.eye.coords));
+                self.log_observation(&observation)?;
+                // The camera the viewpoint asked for, with the captured one's optics.
+                let commanded = observation
+                    .camera
+                    .clone()
+                    .with_pose(viewpoint.viewpoint.pose);
+                let said = self.observe(&observation, Some(&commanded), None, exec)?;
+                Ok(Proceed::Replan(format!("{}: {said}", action.pddl)))
+            }
+            (Done::Grasped { object }, ExecutionPrimitive::Grasp { grasp, .. }) => {
+                if let Some(c) = self.memory.scene().find(object).map(|o| o.aabb().center()) {
+                    self.travel_to(c);
+                }
+                self.held = Some(object.to_string());
+                self.held_grasp = grasp.clone();
+                if object == self.target.name() {
+                    return Ok(Proceed::Replan(format!("{}: target grasped", action.pddl)));
+                }
+                Ok(Proceed::Next)
+            }
+            (Done::Released { object }, _) => {
+                self.held = None;
+                self.held_grasp = None;
+                self.occluders_removed += 1;
+                let placed = action.values.iter().flatten().find_map(|v| match v {
+                    Value::Pose(p) => Some(*p),
+                    _ => None,
+                });
+                if let Some(p) = placed {
+                    self.travel_to(Point3::from(p.translation.vector));
+                }
+                self.memory.moved(object, exec)?;
+                // The scene changed: every view shows something new again, and the plan
+                // is made again with the occluder out of the way.
+                self.stream_params.exhausted_views.clear();
+                Ok(Proceed::Replan(format!(
+                    "{}: {object} moved out of the way",
+                    action.pddl
+                )))
+            }
+            _ => Ok(Proceed::Next),
+        }
+    }
+}
+
+impl Application for Trial<'_> {
+    fn narrator(&mut self) -> &mut dyn Narrator {
+        self.narrator
+    }
+
+    /// The iteration's problem: the belief's ghost in the imagined scene, the objects that
+    /// hide it or block grasps, and the hand.
+    fn pose(&mut self, iteration: usize, exec: &mut dyn Executor) -> Result<Posed, RunError> {
+        if self.held.as_deref() == Some(self.target.name()) {
+            return Ok(Posed::Done("target grasped".into()));
+        }
+        let setup = self.setup;
+        let params = &setup.params;
+        let state = exec.robot_state()?;
+        let mut robot = panda_context(&self.model, &state)?;
+        robot.camera_mount = camera_on_tool(&self.model, robot.tool_link, &state.joints)?;
+        let (ghost_scene, ghost_pose) = self.determinize()?;
+        self.ghost = self.located.is_none().then_some(ghost_pose);
+        self.log_state(Some(&ghost_pose), exec)?;
+        let summary = self.belief.summary();
+        let cameras = self.judging_cameras(&ghost_scene, &ghost_pose, &self.stream_params);
+        let seed = crate::robot::derive_seed(params.seed, 1 + iteration as u64);
+        // Part of the decision: what hides the ghost, and what stands in the way of grasping
+        // it or those.
+        let blockers = &mut self.blockers;
+        let target_name = self.target.name();
+        let (offered, choosing_s) = on_pool(|| {
+            let choosing = std::time::Instant::now();
+            let occluders = occluders_of_target(&ghost_scene, &cameras, MAX_OCCLUDERS);
+            let offered = blockers.obstructions(&ghost_scene, target_name, &occluders, MAX_OFFERED);
+            (offered, choosing.elapsed().as_secs_f64())
+        });
+        let writing = std::time::Instant::now();
+        let problem = PlanningProblem::object_search(
+            &setup.domain,
+            &ghost_scene,
+            &ProblemState {
+                target: target_name,
+                target_located: self.located.is_some(),
+                occluders: &offered,
+                held: self.held.as_deref().zip(self.held_grasp.clone()),
+            },
+        )?;
+        let choosing_s = choosing_s + writing.elapsed().as_secs_f64();
+        self.narrator.say(&format!(
+            "iteration {iteration}: belief {summary}; ghost at ({:.2}, {:.2}, {:.2})",
+            ghost_pose.translation.x, ghost_pose.translation.y, ghost_pose.translation.z,
+        ));
+        self.pending = Some(IterationRecord {
+            iteration,
+            belief: BeliefRecord::from(&summary),
+            ghost: [
+                ghost_pose.translation.x,
+                ghost_pose.translation.y,
+                ghost_pose.translation.z,
+            ],
+            occluders: problem.occluders.clone(),
+            skeletons_considered: 0,
+            chosen: None,
+            estimated_cost: None,
+            cost_terms: Vec::new(),
+            executed: Vec::new(),
+            decision_time_s: choosing_s,
+            refinement: Default::default(),
+            outcome: String::new(),
+        });
+        Ok(Posed::Plan(Box::new(PosedProblem {
+            problem: problem.problem,
+            values: problem.values,
+            scene: ghost_scene,
+            robot,
+            params: self.stream_params.clone(),
+            seed,
+        })))
+    }
+
+    fn planned(
+        &mut self,
+        _iteration: usize,
+        _posed: &PosedProblem,
+        outcome: &PlanOutcome,
+    ) -> Result<(), RunError> {
+        let Some(record) = self.pending.as_mut() else {
+            return Ok(());
+        };
+        record.skeletons_considered = outcome.skeletons_considered;
+        record.decision_time_s += outcome.decision_time_s;
+        record.refinement = outcome.refinement.clone();
+        let Some(bound) = &outcome.bound else {
+            self.narrator.say("  no skeleton could be refined");
+            return self.finish_iteration("refinement failed".into());
+        };
+        record.estimated_cost = Some(bound.estimate.total);
+        record.cost_terms = bound.estimate.actions.clone();
+        record.chosen = Some(bound.plan.outline());
+        let said = format!(
+            "  refined {} (round {}, {} skeletons tried, {:.0} ms)",
+            bound.plan.outline(),
+            outcome.rounds.len(),
+            record.refinement.skeletons_tried,
+            record.refinement.time_s * 1e3
+        );
+        self.narrator.say(&said);
+        Ok(())
+    }
+
+    fn executed(
+        &mut self,
+        _posed: &PosedProblem,
+        bound: &Bound,
+        execution: &Execution,
+        _exec: &mut dyn Executor,
+    ) -> Result<(), RunError> {
+        if let Some(record) = self.pending.as_mut() {
+            record.executed = bound
+                .plan
+                .actions
+                .iter()
+                .take(execution.started)
+                .map(RefinedActionRecord::from)
+                .collect();
+        }
+        self.finish_iteration(execution.outcome.clone())
     }
 }

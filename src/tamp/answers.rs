@@ -9,6 +9,8 @@ use crate::geometry::collision::CollisionWorld;
 use crate::streams::{RobotContext, StreamContext, StreamParams, StreamSet, Value, ValueTable};
 use crate::task::optimistic::{InstanceAnswers, InstanceQuery, OptimisticProblem};
 
+use super::symbolic_memo::EagerAnswer;
+
 /// Evaluates tests and test predicates on values, in one scene.
 pub struct TestEvaluator<'a> {
     /// The bound streams.
@@ -90,6 +92,8 @@ pub struct EagerTests<'a> {
     pub memo: HashMap<String, bool>,
     /// Keys of the tests found false.
     pub failed: Vec<String>,
+    /// Every test evaluated, with its answer, in the order asked.
+    pub asked: Vec<EagerAnswer>,
 }
 
 impl<'a> EagerTests<'a> {
@@ -107,6 +111,7 @@ impl<'a> EagerTests<'a> {
             judging,
             memo: HashMap::new(),
             failed: Vec::new(),
+            asked: Vec::new(),
         }
     }
 }
@@ -141,6 +146,11 @@ impl InstanceAnswers for EagerTests<'_> {
             .holds(instance.stream, &inputs)
             .unwrap_or(true);
         self.memo.insert(instance.key.to_string(), holds);
+        self.asked.push(EagerAnswer {
+            stream: instance.stream.to_string(),
+            inputs: instance.inputs.to_vec(),
+            holds,
+        });
         if !holds {
             self.failed.push(instance.key.to_string());
         }

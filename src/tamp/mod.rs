@@ -10,17 +10,25 @@
 
 pub mod answers;
 pub mod error;
+pub mod execution;
+pub mod focused;
 pub mod narrator;
 pub mod record;
+pub mod replanning;
 pub mod setup;
 pub mod solver;
+pub mod symbolic_memo;
 pub mod world_binding;
 pub mod world_state;
 
 pub use error::TampError;
+pub use execution::{Done, Execution, ExecutionWatch, Proceed, execute};
+pub use focused::{Bound, PlanOutcome, PlanningInput, PricedRound, plan, price_round};
 pub use narrator::{Narrator, Silent};
 pub use record::{GoalAtomRecord, PhaseTimes, StreamPlanStep, TampIteration, TampRecord};
+pub use replanning::{Application, Engine, Posed, PosedProblem, on_pool, run};
 pub use setup::{TampSetup, merge_stream_files, panda_context, stream_params};
 pub use solver::{UNMOVED_TOLERANCE, solve};
+pub use symbolic_memo::{EagerAnswer, MemoKey, SYMBOLIC_MEMO_CAPACITY, SymbolicMemo, SymbolicPlan};
 pub use world_binding::{WorldBinding, bind_world};
 pub use world_state::WorldState;

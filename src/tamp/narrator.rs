@@ -1,7 +1,7 @@
 //! Narration: what a solve says as it happens.
 
 /// A line of narration, as it happens.
-pub trait Narrator {
+pub trait Narrator: Send {
     /// Says `line`.
     fn say(&mut self, line: &str);
 }

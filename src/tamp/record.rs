@@ -48,6 +48,17 @@ pub struct PhaseTimes {
     pub total_s: f64,
 }
 
+impl PhaseTimes {
+    /// Adds `part`'s planning phases (instantiation to refinement) to these.
+    pub fn add(&mut self, part: &PhaseTimes) {
+        self.instantiation_s += part.instantiation_s;
+        self.grounding_s += part.grounding_s;
+        self.search_s += part.search_s;
+        self.pricing_s += part.pricing_s;
+        self.refinement_s += part.refinement_s;
+    }
+}
+
 /// One planning round of the focused algorithm.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct RoundRecord {

@@ -13,63 +13,53 @@
 //! ([`WorldState`]), and the loop repeats until the goal holds on the world, the replan
 //! budget is spent or the time limit passes.
 
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use hashbrown::HashSet;
-
-use crate::evaluate::{EvaluationProblem, Skeleton, evaluator, infer_pose_fluent};
-use crate::exec::{CaptureSource, ExecError, Executor};
-use crate::geometry::Scene;
+use crate::exec::Executor;
 use crate::geometry::collision::CollisionWorld;
-use crate::refine::{ExecutionPrimitive, RefinedPlan, Refiner, RefinerConfig};
+use crate::geometry::{ObjectId, Scene};
+use crate::refine::RefinedAction;
 use crate::robot::{RobotModel, derive_seed};
-use crate::search::{SearchConfig, search};
-use crate::streams::{RobotContext, StreamParams, ValueTable};
-use crate::task::optimistic::{OptimisticOptions, OptimisticProblem, instantiate_with};
-use crate::task::{GroundTask, Plan, PlanStep, ground, validate};
+use crate::streams::StreamParams;
+use crate::task::{Plan, PlanStep, ground};
 
-use super::answers::{BoundAnswers, EagerTests, TestEvaluator, is_placeholder, judging_tests};
+use super::answers::TestEvaluator;
 use super::error::TampError;
+use super::execution::{Done, Execution, ExecutionWatch, Proceed};
+use super::focused::{Bound, PlanOutcome};
 use super::narrator::Narrator;
 use super::record::{
-    GoalAtomRecord, PhaseTimes, RoundRecord, StreamPlanStep, TampIteration, TampRecord,
+    GoalAtomRecord, PhaseTimes, StreamPlanStep, TampIteration, TampRecord,
 };
+use super::replanning::{Application, Engine, Posed, PosedProblem, run};
 use super::setup::{TampSetup, panda_context, stream_params};
+use super::symbolic_memo::SymbolicMemo;
 use super::world_binding::bind_world;
 use super::world_state::WorldState;
+use crate::evaluate::infer_pose_fluent;
 
 /// Objects a plan does not act on may move this much before the solve counts as a failure,
 /// metres.
 pub const UNMOVED_TOLERANCE: f64 = 0.01;
 
-/// Most planning rounds of one iteration.
-const MAX_ROUNDS: usize = 6;
-/// K never grows past this.
-const MAX_K: usize = 80;
-/// The level never grows past this.
-const MAX_LEVEL: usize = 4;
-
-/// A bound plan and what it was bound in.
-struct Bound {
-    optimistic: OptimisticProblem,
-    task: GroundTask,
-    skeleton: Skeleton,
-    plan: RefinedPlan,
-    estimate: f64,
-    options: OptimisticOptions,
-    pose_fluent: Option<String>,
-}
-
-/// The state of one solve.
-struct Solve<'s> {
+/// The problem-file task as an application of the engine: the user's problem advanced to
+/// the observed state at each iteration, done when its goal holds on the world.
+struct ProblemFileTask<'s> {
     setup: &'s TampSetup,
     narrator: &'s mut dyn Narrator,
     model: RobotModel,
     params: StreamParams,
-    deadline: Instant,
+    world: WorldState,
     times: PhaseTimes,
+    iterations: Vec<TampIteration>,
+    plan_steps: Vec<String>,
+    stream_plan: Vec<StreamPlanStep>,
+    acted_on: Vec<String>,
+    last_goal: Vec<(String, bool)>,
+    joint_travel: f64,
+    motion_time: f64,
     skeletons_tried: usize,
+    executing: Option<Instant>,
 }
 
 /// Solves `setup`'s problem on `exec`, narrating to `narrator`.
@@ -81,19 +71,9 @@ pub fn solve(
     let start = Instant::now();
     let limit = Duration::try_from_secs_f64(setup.params.time_limit_s)
         .map_err(|e| TampError::BadInput(format!("planner.time_limit_s: {e}")))?;
-    let mut solve = Solve {
-        setup,
-        narrator,
-        model: RobotModel::panda(),
-        params: stream_params(&setup.params),
-        deadline: start + limit,
-        times: PhaseTimes::default(),
-        skeletons_tried: 0,
-    };
-    let params = solve.params.clone();
     setup.streams.reset_stats();
     // A first look: a robot's executor knows the movable objects only once perceived.
-    exec.capture(&CaptureSource::Mounted)?;
+    exec.capture(&crate::exec::CaptureSource::Mounted)?;
     let initial_truth = match exec.scene_snapshot() {
         Ok(truth) => truth,
         Err(_) => planning_scene(&setup.scene, &exec.perceived_scene()?),
@@ -107,128 +87,48 @@ pub fn solve(
         &setup.values,
         &joints,
     )?;
-    let mut world = WorldState::new(setup.problem.clone(), binding.values);
-    let mut iterations = Vec::new();
-    let mut plan_steps: Vec<String> = Vec::new();
-    let mut stream_plan: Vec<StreamPlanStep> = Vec::new();
-    let mut acted_on: Vec<String> = Vec::new();
-    let mut ended = String::from("replan budget spent");
-    let mut last_goal: Vec<(String, bool)> = Vec::new();
-    let (mut joint_travel, mut motion_time) = (0.0, 0.0);
-    for iteration in 0..=setup.params.replan_budget {
-        let scene = planning_scene(&setup.scene, &exec.perceived_scene()?);
-        let robot = panda_context(&solve.model, &exec.robot_state()?).map_err(TampError::Engine)?;
-        let collision = CollisionWorld::new(&scene);
-        let seed = derive_seed(setup.params.seed, 1 + iteration as u64);
-        let evaluator = TestEvaluator {
-            streams: &setup.streams,
-            scene: &scene,
-            world: &collision,
-            robot: &robot,
-            params: &params,
-            seed,
-        };
-        let judged = Instant::now();
-        last_goal = world.judge(&setup.domain, &setup.stream_file, &evaluator)?;
-        solve.times.judging_s += judged.elapsed().as_secs_f64();
-        if last_goal.iter().all(|(_, holds)| *holds) {
-            ended = "goal reached".into();
-            break;
-        }
-        if Instant::now() >= solve.deadline {
-            ended = format!("time limit ({} s) reached", setup.params.time_limit_s);
-            break;
-        }
-        let mut record = TampIteration {
-            iteration,
-            rounds: Vec::new(),
-            plan: Vec::new(),
-            estimated_cost: None,
-            executed: 0,
-            outcome: String::new(),
-        };
-        let bound = solve.decide(&world, &scene, &robot, &evaluator, seed, &mut record)?;
-        let Some(bound) = bound else {
-            let why = record
-                .rounds
-                .last()
-                .map_or_else(String::new, |r| r.failure.clone());
-            ended = format!("no plan could be bound: {why}");
-            solve.narrator.say(&format!("  {ended}"));
-            iterations.push(record);
-            break;
-        };
-        record.plan = bound.plan.actions.iter().map(|a| a.pddl.clone()).collect();
-        record.estimated_cost = Some(bound.estimate);
-        solve.narrator.say(&format!(
-            "  refined {} (estimated cost {:.3})",
-            record.plan.join(" "),
-            bound.estimate
-        ));
-        let executing = Instant::now();
-        let (executed, outcome) = execute(&bound.plan, &setup.scene, exec, &mut acted_on)?;
-        for motion in bound
-            .plan
-            .actions
-            .iter()
-            .take(executed)
-            .filter_map(|a| a.motion.as_ref())
-        {
-            joint_travel += motion.joint_path_length();
-            motion_time += motion.duration();
-        }
-        solve.times.execution_s += executing.elapsed().as_secs_f64();
-        record.executed = executed;
-        record.outcome = outcome.clone();
-        solve.narrator.say(&format!("  -> {outcome}"));
-        let steps: Vec<PlanStep> = bound
-            .skeleton
-            .actions
-            .iter()
-            .take(executed)
-            .map(|a| PlanStep::new(a.schema.clone(), a.args.clone()))
-            .collect();
-        plan_steps.extend(
-            bound
-                .plan
-                .actions
-                .iter()
-                .take(executed)
-                .map(|a| a.pddl.clone()),
-        );
-        for p in &bound.optimistic.placeholders {
-            if let Some(v) = bound.plan.bindings.get(&p.name)
-                && steps.iter().any(|s| s.args.contains(&p.name))
-            {
-                stream_plan.push(StreamPlanStep {
-                    output: p.name.clone(),
-                    stream: p.stream.clone(),
-                    inputs: p.inputs.clone(),
-                    kind: v.kind_name(),
-                });
-            }
-        }
-        let observed = planning_scene(&setup.scene, &exec.perceived_scene()?);
-        world.advance(
-            &setup.domain,
-            &setup.stream_file,
-            &bound.optimistic,
-            &bound.options,
-            &Plan::from_steps(steps),
-            &bound.plan.bindings,
-            &evaluator,
-            bound.pose_fluent.as_deref(),
-            &observed,
-        )?;
-        drop(bound.task);
-        iterations.push(record);
-    }
+    let mut task = ProblemFileTask {
+        setup,
+        narrator,
+        model: RobotModel::panda(),
+        params: stream_params(&setup.params),
+        world: WorldState::new(setup.problem.clone(), binding.values),
+        times: PhaseTimes::default(),
+        iterations: Vec::new(),
+        plan_steps: Vec::new(),
+        stream_plan: Vec::new(),
+        acted_on: Vec::new(),
+        last_goal: Vec::new(),
+        joint_travel: 0.0,
+        motion_time: 0.0,
+        skeletons_tried: 0,
+        executing: None,
+    };
+    let memo = SymbolicMemo::new();
+    let engine = Engine {
+        domain: &setup.domain,
+        stream_file: &setup.stream_file,
+        streams: &setup.streams,
+        planner: &setup.params,
+        refiner: &setup.refiner,
+        deadline: Some(start + limit),
+        memo: Some(&memo),
+    };
+    let mut ended = run(&engine, &mut task, exec)?;
+    let ProblemFileTask {
+        mut world,
+        mut times,
+        mut last_goal,
+        ..
+    } = task;
+    let params = stream_params(&setup.params);
     // The goal on the true final state, where the executor knows it.
     let final_scene = match exec.scene_snapshot() {
         Ok(truth) => truth,
         Err(_) => planning_scene(&setup.scene, &exec.perceived_scene()?),
     };
-    let robot = panda_context(&solve.model, &exec.robot_state()?).map_err(TampError::Engine)?;
+    let model = RobotModel::panda();
+    let robot = panda_context(&model, &exec.robot_state()?).map_err(TampError::Engine)?;
     let collision = CollisionWorld::new(&final_scene);
     let evaluator = TestEvaluator {
         streams: &setup.streams,
@@ -244,8 +144,8 @@ pub fn solve(
     if let Ok(goal) = world.judge(&setup.domain, &setup.stream_file, &evaluator) {
         last_goal = goal;
     }
-    solve.times.judging_s += judged.elapsed().as_secs_f64();
-    let disturbed = disturbed(&initial_truth, &final_scene, &acted_on);
+    times.judging_s += judged.elapsed().as_secs_f64();
+    let disturbed = disturbed(&initial_truth, &final_scene, &task.acted_on);
     let goal_reached = !last_goal.is_empty() && last_goal.iter().all(|(_, h)| *h)
         || last_goal.is_empty() && ended == "goal reached";
     if goal_reached && !disturbed.is_empty() {
@@ -258,7 +158,7 @@ pub fn solve(
                 .join(", ")
         );
     }
-    solve.times.total_s = start.elapsed().as_secs_f64();
+    times.total_s = start.elapsed().as_secs_f64();
     let success = goal_reached && disturbed.is_empty();
     Ok(TampRecord {
         problem: setup.problem_path.display().to_string(),
@@ -270,15 +170,15 @@ pub fn solve(
             .into_iter()
             .map(|(atom, holds)| GoalAtomRecord { atom, holds })
             .collect(),
-        plan: plan_steps,
-        stream_plan,
+        plan: task.plan_steps,
+        stream_plan: task.stream_plan,
         disturbed,
-        joint_travel_rad: joint_travel,
-        motion_time_s: motion_time,
-        replans: iterations.len().saturating_sub(1),
-        skeletons_tried: solve.skeletons_tried,
-        times: solve.times,
-        iterations,
+        joint_travel_rad: task.joint_travel,
+        motion_time_s: task.motion_time,
+        replans: task.iterations.len().saturating_sub(1),
+        skeletons_tried: task.skeletons_tried,
+        times,
+        iterations: task.iterations,
         streams: setup.streams.named_stats(),
         streams_never_succeeded: setup.streams.never_succeeded(),
     })
@@ -320,294 +220,183 @@ fn disturbed(before: &Scene, after: &Scene, acted_on: &[String]) -> Vec<(String,
         .collect()
 }
 
-/// Runs `plan` on `exec` (objects named as in `world_file`): each action's motion, then its
-/// primitive. Returns how many actions completed and what happened; names every object
-/// grasped into `acted_on`.
-fn execute(
-    plan: &RefinedPlan,
-    world_file: &Scene,
-    exec: &mut dyn Executor,
-    acted_on: &mut Vec<String>,
-) -> Result<(usize, String), TampError> {
-    for (i, action) in plan.actions.iter().enumerate() {
-        let scene = planning_scene(world_file, &exec.perceived_scene()?);
-        let object = match &action.primitive {
-            ExecutionPrimitive::Grasp { object, .. } | ExecutionPrimitive::Release { object } => {
-                scene.find(object).map(|o| o.id())
-            }
-            _ => None,
-        };
-        let contacts: Vec<_> = object.into_iter().collect();
-        if let Some(motion) = &action.motion {
-            match exec.execute_trajectory(motion, &contacts) {
-                Ok(_) => {}
-                Err(e @ ExecError::Link(_)) => return Err(e.into()),
-                Err(e) => return Ok((i, format!("motion of {} refused: {e}", action.pddl))),
-            }
-        }
-        match &action.primitive {
-            ExecutionPrimitive::Grasp { object: name, .. } => {
-                let Some(id) = object else {
-                    return Ok((i, format!("{}: no object {name} to grasp", action.pddl)));
-                };
-                if let Err(e) = exec.grasp(id) {
-                    return Ok((i, format!("{}: grasp failed: {e}", action.pddl)));
-                }
-                if !acted_on.contains(name) {
-                    acted_on.push(name.clone());
-                }
-            }
-            ExecutionPrimitive::Release { .. } => {
-                if let Err(e) = exec.release() {
-                    return Ok((i, format!("{}: release failed: {e}", action.pddl)));
-                }
-            }
-            ExecutionPrimitive::Sense { .. } => {
-                exec.capture(&CaptureSource::Mounted)?;
-            }
-            ExecutionPrimitive::Move => {}
-        }
-    }
-    Ok((plan.actions.len(), "plan executed".into()))
-}
+impl ExecutionWatch for ProblemFileTask<'_> {
+    type Error = TampError;
 
-impl Solve<'_> {
-    /// Time left before the deadline.
-    fn remaining(&self) -> Duration {
-        self.deadline.saturating_duration_since(Instant::now())
-    }
-
-    /// The rounds of the focused algorithm for one state: a bound plan, or `None` with the
-    /// reason in the last round's record.
-    fn decide(
+    fn object_id(
         &mut self,
-        world: &WorldState,
-        scene: &Scene,
-        robot: &RobotContext,
-        evaluator: &TestEvaluator<'_>,
-        seed: u64,
-        record: &mut TampIteration,
-    ) -> Result<Option<Bound>, TampError> {
-        let setup = self.setup;
-        let mut k = setup.params.k.max(1);
-        let mut level = setup.params.max_level;
-        let mut blocked: HashSet<String> = HashSet::new();
-        let judging = judging_tests(&setup.stream_file);
-        for round in 0..MAX_ROUNDS {
-            let mut round_record = RoundRecord {
-                k,
-                max_level: level,
-                instances: 0,
-                skeletons: 0,
-                feasible: 0,
-                feasible_costs: Vec::new(),
-                refinement: Default::default(),
-                failure: String::new(),
-            };
-            if self.remaining().is_zero() {
-                round_record.failure =
-                    format!("time limit ({} s) reached", setup.params.time_limit_s);
-                record.rounds.push(round_record);
-                return Ok(None);
-            }
-            let options = OptimisticOptions {
-                max_level: level,
-                ..OptimisticOptions::default()
-            };
-            let t = Instant::now();
-            let mut answers = EagerTests::new(evaluator, &world.values, &blocked, &judging);
-            let optimistic = instantiate_with(
-                &setup.domain,
-                &world.problem,
-                &setup.stream_file,
-                &options,
-                &mut answers,
-            )
-            .map_err(|e| TampError::BadInput(e.to_string()))?;
-            self.times.instantiation_s += t.elapsed().as_secs_f64();
-            round_record.instances = optimistic.instances;
-            let t = Instant::now();
-            let task = ground(&setup.domain, &optimistic.problem)
-                .map_err(|e| TampError::BadInput(e.to_string()))?;
-            self.times.grounding_s += t.elapsed().as_secs_f64();
-            let t = Instant::now();
-            let mut config = SearchConfig {
-                heuristic: setup.params.search_heuristic,
-                ..SearchConfig::top_k(k)
-            };
-            config.limits.time_limit = Some(self.remaining());
-            let skeletons: Vec<Skeleton> = match search(&task, &config) {
-                Ok(result) => result
-                    .plans
-                    .iter()
-                    .map(|p| Skeleton::from_plan(p, &task))
-                    .collect(),
-                Err(_) => Vec::new(),
-            };
-            self.times.search_s += t.elapsed().as_secs_f64();
-            round_record.skeletons = skeletons.len();
-            for action in skeletons.iter().flat_map(|s| &s.actions) {
-                let kinds: Vec<Option<&str>> = action
-                    .args
-                    .iter()
-                    .map(|a| {
-                        if is_placeholder(a) {
-                            Some("sampled value")
-                        } else {
-                            world.values.get(a).map(|v| v.kind_name())
-                        }
-                    })
-                    .collect();
-                if let Some(why) = setup
-                    .refiner
-                    .primitives
-                    .misbound_object(&action.schema, &kinds)
-                {
-                    return Err(TampError::BadInput(why));
-                }
-            }
-            self.narrator.say(&format!(
-                "iteration {}, round {}: {} stream instances, {} skeletons (K = {k}, level {level})",
-                record.iteration,
-                round + 1,
-                optimistic.instances,
-                skeletons.len()
-            ));
-            if skeletons.is_empty() {
-                if optimistic.truncated && level < MAX_LEVEL {
-                    round_record.failure = "no skeleton within the level; the level grows".into();
-                    record.rounds.push(round_record);
-                    level += 1;
-                    continue;
-                }
-                round_record.failure = format!(
-                    "no skeleton reaches the goal even with every stream succeeding{}",
-                    idle_note(&optimistic)
-                );
-                record.rounds.push(round_record);
-                return Ok(None);
-            }
-            let pose_fluent = infer_pose_fluent(&task, &world.values);
-            let problem = EvaluationProblem {
-                domain: &setup.domain,
-                task: &task,
-                placeholders: &optimistic.placeholders,
-                streams: &setup.streams,
-                values: &world.values,
-                scene,
-                robot,
-                params: &self.params,
-                pose_fluent: pose_fluent.as_deref().unwrap_or(""),
-                samples_per_action: setup.params.samples_per_action,
-                seed,
-            };
-            let t = Instant::now();
-            let estimates = evaluator_for(setup).evaluate(&skeletons, &problem);
-            self.times.pricing_s += t.elapsed().as_secs_f64();
-            let order = crate::evaluate::feasible_first(&estimates);
-            round_record.feasible = estimates.iter().filter(|e| e.feasible()).count();
-            round_record.feasible_costs = order
-                .iter()
-                .filter_map(|&i| estimates.get(i))
-                .filter(|e| e.feasible())
-                .map(|e| e.total)
-                .collect();
-            super::narrator::say_best_skeletons(self.narrator, &skeletons, &estimates, &order);
-            let failed_tests: Mutex<Vec<String>> = Mutex::new(Vec::new());
-            let accept = |skeleton: &Skeleton, bindings: &ValueTable| -> Result<(), String> {
-                let mut answers =
-                    BoundAnswers::new(evaluator, &world.values, &optimistic, bindings);
-                let bound = instantiate_with(
-                    &setup.domain,
-                    &world.problem,
-                    &setup.stream_file,
-                    &options,
-                    &mut answers,
-                )
-                .map_err(|e| e.to_string())?;
-                if let Ok(mut failed) = failed_tests.lock() {
-                    failed.extend(answers.failed_on_objects.drain(..));
-                }
-                let plan = Plan::from_steps(
-                    skeleton
-                        .actions
-                        .iter()
-                        .map(|a| PlanStep::new(a.schema.clone(), a.args.clone()))
-                        .collect(),
-                );
-                match validate(&setup.domain, &bound.problem, &plan) {
-                    crate::task::ValidationReport::Valid { .. } => Ok(()),
-                    crate::task::ValidationReport::Invalid(f) => {
-                        Err(format!("the bound values do not hold: {f}"))
-                    }
-                }
-            };
-            let refiner_config = RefinerConfig {
-                deadline: Some(self.deadline),
-                ..setup.refiner.clone()
-            };
-            let t = Instant::now();
-            let refiner = Refiner::new(&problem, self.params.clone(), refiner_config)
-                .map_err(|e| TampError::BadInput(e.to_string()))?
-                .with_acceptance(&accept);
-            let (result, report) = refiner.refine_first(&skeletons, &order);
-            self.times.refinement_s += t.elapsed().as_secs_f64();
-            self.skeletons_tried += report.skeletons_tried;
-            round_record.refinement = report;
-            match result {
-                Ok(plan) => {
-                    let estimate = estimates.get(plan.skeleton).map_or(0.0, |e| e.total);
-                    let skeleton = skeletons[plan.skeleton].clone();
-                    record.rounds.push(round_record);
-                    return Ok(Some(Bound {
-                        optimistic,
-                        task,
-                        skeleton,
-                        plan,
-                        estimate,
-                        options,
-                        pose_fluent,
-                    }));
-                }
-                Err(e) => {
-                    round_record.failure = e.to_string();
-                    self.narrator.say(&format!("  {e}"));
-                }
-            }
-            record.rounds.push(round_record);
-            let newly: Vec<String> = failed_tests
-                .into_inner()
-                .unwrap_or_default()
-                .into_iter()
-                .filter(|key| !blocked.contains(key))
-                .collect();
-            if !newly.is_empty() {
-                blocked.extend(newly);
-            } else if k < MAX_K && skeletons.len() >= k {
-                k = (k * 2).min(MAX_K);
-            } else if optimistic.truncated && level < MAX_LEVEL {
-                level += 1;
-            } else {
-                return Ok(None);
-            }
+        name: &str,
+        exec: &mut dyn Executor,
+    ) -> Result<Option<ObjectId>, TampError> {
+        let scene = planning_scene(&self.setup.scene, &exec.perceived_scene()?);
+        Ok(scene.find(name).map(|o| o.id()))
+    }
+
+    fn after_action(
+        &mut self,
+        _action: &RefinedAction,
+        done: Done<'_>,
+        _exec: &mut dyn Executor,
+    ) -> Result<Proceed, TampError> {
+        if let Done::Grasped { object } = done
+            && !self.acted_on.iter().any(|a| a == object)
+        {
+            self.acted_on.push(object.to_string());
         }
-        Ok(None)
+        Ok(Proceed::Next)
     }
 }
 
-fn evaluator_for(setup: &TampSetup) -> Box<dyn crate::evaluate::SkeletonEvaluator> {
-    evaluator(setup.params.method)
-}
+impl Application for ProblemFileTask<'_> {
+    fn narrator(&mut self) -> &mut dyn Narrator {
+        self.narrator
+    }
 
-/// ", and these streams never fired: ..." when some did not.
-fn idle_note(optimistic: &OptimisticProblem) -> String {
-    let idle = crate::task::optimistic::idle_streams(optimistic);
-    if idle.is_empty() {
-        String::new()
-    } else {
-        format!(
-            " (these streams never fired, their domain facts missing from the problem: {})",
-            idle.join(", ")
-        )
+    fn pose(&mut self, iteration: usize, exec: &mut dyn Executor) -> Result<Posed, TampError> {
+        let setup = self.setup;
+        let scene = planning_scene(&setup.scene, &exec.perceived_scene()?);
+        let robot = panda_context(&self.model, &exec.robot_state()?).map_err(TampError::Engine)?;
+        let seed = derive_seed(setup.params.seed, 1 + iteration as u64);
+        let collision = CollisionWorld::new(&scene);
+        let evaluator = TestEvaluator {
+            streams: &setup.streams,
+            scene: &scene,
+            world: &collision,
+            robot: &robot,
+            params: &self.params,
+            seed,
+        };
+        let judged = Instant::now();
+        self.last_goal = self
+            .world
+            .judge(&setup.domain, &setup.stream_file, &evaluator)?;
+        self.times.judging_s += judged.elapsed().as_secs_f64();
+        if self.last_goal.iter().all(|(_, holds)| *holds) {
+            return Ok(Posed::Done("goal reached".into()));
+        }
+        self.narrator.say(&format!("iteration {iteration}:"));
+        drop(collision);
+        Ok(Posed::Plan(Box::new(PosedProblem {
+            problem: self.world.problem.clone(),
+            values: self.world.values.clone(),
+            scene,
+            robot,
+            params: self.params.clone(),
+            seed,
+        })))
+    }
+
+    fn planned(
+        &mut self,
+        iteration: usize,
+        _posed: &PosedProblem,
+        outcome: &PlanOutcome,
+    ) -> Result<(), TampError> {
+        self.times.add(&outcome.times);
+        self.skeletons_tried += outcome.refinement.skeletons_tried;
+        let mut record = TampIteration {
+            iteration,
+            rounds: outcome.rounds.clone(),
+            plan: Vec::new(),
+            estimated_cost: None,
+            executed: 0,
+            outcome: String::new(),
+        };
+        match &outcome.bound {
+            Some(bound) => {
+                record.plan = bound.plan.actions.iter().map(|a| a.pddl.clone()).collect();
+                record.estimated_cost = Some(bound.estimate.total);
+                self.narrator.say(&format!(
+                    "  refined {} (estimated cost {:.3})",
+                    record.plan.join(" "),
+                    bound.estimate.total
+                ));
+                self.executing = Some(Instant::now());
+            }
+            None => {
+                self.narrator
+                    .say(&format!("  no plan could be bound: {}", outcome.failure));
+            }
+        }
+        self.iterations.push(record);
+        Ok(())
+    }
+
+    fn executed(
+        &mut self,
+        posed: &PosedProblem,
+        bound: &Bound,
+        execution: &Execution,
+        exec: &mut dyn Executor,
+    ) -> Result<(), TampError> {
+        let setup = self.setup;
+        if let Some(t) = self.executing.take() {
+            self.times.execution_s += t.elapsed().as_secs_f64();
+        }
+        let executed = execution.completed;
+        for motion in bound
+            .plan
+            .actions
+            .iter()
+            .take(executed)
+            .filter_map(|a| a.motion.as_ref())
+        {
+            self.joint_travel += motion.joint_path_length();
+            self.motion_time += motion.duration();
+        }
+        if let Some(record) = self.iterations.last_mut() {
+            record.executed = executed;
+            record.outcome = execution.outcome.clone();
+        }
+        self.narrator.say(&format!("  -> {}", execution.outcome));
+        let steps: Vec<PlanStep> = bound
+            .skeleton
+            .actions
+            .iter()
+            .take(executed)
+            .map(|a| PlanStep::new(a.schema.clone(), a.args.clone()))
+            .collect();
+        self.plan_steps.extend(
+            bound
+                .plan
+                .actions
+                .iter()
+                .take(executed)
+                .map(|a| a.pddl.clone()),
+        );
+        for p in &bound.symbolic.optimistic.placeholders {
+            if let Some(v) = bound.plan.bindings.get(&p.name)
+                && steps.iter().any(|s| s.args.contains(&p.name))
+            {
+                self.stream_plan.push(StreamPlanStep {
+                    output: p.name.clone(),
+                    stream: p.stream.clone(),
+                    inputs: p.inputs.clone(),
+                    kind: v.kind_name(),
+                });
+            }
+        }
+        let collision = CollisionWorld::new(&posed.scene);
+        let evaluator = TestEvaluator {
+            streams: &setup.streams,
+            scene: &posed.scene,
+            world: &collision,
+            robot: &posed.robot,
+            params: &posed.params,
+            seed: posed.seed,
+        };
+        let observed = planning_scene(&setup.scene, &exec.perceived_scene()?);
+        self.world.advance(
+            &setup.domain,
+            &setup.stream_file,
+            &bound.symbolic.optimistic,
+            &bound.options,
+            &Plan::from_steps(steps),
+            &bound.plan.bindings,
+            &evaluator,
+            bound.pose_fluent.as_deref(),
+            &observed,
+        )?;
+        Ok(())
     }
 }

@@ -1,0 +1,148 @@
+//! Running a refined plan on an executor: each action's arm motion, then its primitive
+//! (close the gripper, open it, capture), with the application watching every step and
+//! deciding whether execution goes on or the loop replans from what was observed.
+
+use crate::exec::{CaptureSource, ExecError, Executor, Observation};
+use crate::geometry::ObjectId;
+use crate::robot::JointTrajectory;
+use crate::refine::{ExecutionPrimitive, RefinedAction, RefinedPlan};
+
+/// What an action's primitive did on the executor.
+#[derive(Debug)]
+pub enum Done<'a> {
+    /// The action was a motion only.
+    Moved,
+    /// The gripper closed on `object`.
+    Grasped {
+        /// The object's name in the plan.
+        object: &'a str,
+    },
+    /// The gripper opened, leaving `object` where the motion put it.
+    Released {
+        /// The object's name in the plan.
+        object: &'a str,
+    },
+    /// The mounted camera captured this.
+    Captured(Observation),
+}
+
+/// What execution does after an action.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Proceed {
+    /// The next action.
+    Next,
+    /// Stop here and replan from what the executor now reports; the reason is the
+    /// iteration's outcome.
+    Replan(String),
+}
+
+/// The application's view of an execution.
+pub trait ExecutionWatch {
+    /// The error that ends the run.
+    type Error: From<ExecError>;
+
+    /// The executor's id of the object the plan names `name`, if it knows one.
+    fn object_id(
+        &mut self,
+        name: &str,
+        exec: &mut dyn Executor,
+    ) -> Result<Option<ObjectId>, Self::Error>;
+
+    /// Called before `action`'s `motion` is sent (to log it, for example).
+    fn before_motion(
+        &mut self,
+        _action: &RefinedAction,
+        _motion: &JointTrajectory,
+        _exec: &mut dyn Executor,
+    ) -> Result<(), Self::Error> {
+        Ok(())
+    }
+
+    /// Called once `action`'s motion and primitive are done: whether to go on.
+    fn after_action(
+        &mut self,
+        action: &RefinedAction,
+        done: Done<'_>,
+        exec: &mut dyn Executor,
+    ) -> Result<Proceed, Self::Error>;
+}
+
+/// What one execution did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Execution {
+    /// Actions begun (the one that failed or stopped execution included).
+    pub started: usize,
+    /// Actions whose motion and primitive both succeeded.
+    pub completed: usize,
+    /// What happened, in words.
+    pub outcome: String,
+}
+
+/// Runs `plan` on `exec` under `watch`: each action's motion, then its primitive. A refused
+/// motion or a failed grasp or release ends execution as an outcome; a lost robot link is an
+/// error.
+pub fn execute<W: ExecutionWatch + ?Sized>(
+    plan: &RefinedPlan,
+    exec: &mut dyn Executor,
+    watch: &mut W,
+) -> Result<Execution, W::Error> {
+    let stopped = |i: usize, outcome: String| Execution {
+        started: i + 1,
+        completed: i,
+        outcome,
+    };
+    for (i, action) in plan.actions.iter().enumerate() {
+        let object = match &action.primitive {
+            ExecutionPrimitive::Grasp { object, .. } | ExecutionPrimitive::Release { object } => {
+                watch.object_id(object, exec)?
+            }
+            _ => None,
+        };
+        let contacts: Vec<ObjectId> = object.into_iter().collect();
+        if let Some(motion) = &action.motion {
+            watch.before_motion(action, motion, exec)?;
+            match exec.execute_trajectory(motion, &contacts) {
+                Ok(_) => {}
+                // A lost robot link ends the run: nothing more can be commanded.
+                Err(e @ ExecError::Link(_)) => return Err(e.into()),
+                Err(e) => return Ok(stopped(i, format!("motion of {} refused: {e}", action.pddl))),
+            }
+        }
+        let done = match &action.primitive {
+            ExecutionPrimitive::Grasp { object: name, .. } => {
+                let Some(id) = object else {
+                    return Ok(stopped(
+                        i,
+                        format!("{}: no object {name} to grasp", action.pddl),
+                    ));
+                };
+                if let Err(e) = exec.grasp(id) {
+                    return Ok(stopped(i, format!("{}: grasp failed: {e}", action.pddl)));
+                }
+                Done::Grasped { object: name }
+            }
+            ExecutionPrimitive::Release { object: name } => {
+                if let Err(e) = exec.release() {
+                    return Ok(stopped(i, format!("{}: release failed: {e}", action.pddl)));
+                }
+                Done::Released { object: name }
+            }
+            ExecutionPrimitive::Sense { .. } => {
+                Done::Captured(exec.capture(&CaptureSource::Mounted)?)
+            }
+            ExecutionPrimitive::Move => Done::Moved,
+        };
+        if let Proceed::Replan(outcome) = watch.after_action(action, done, exec)? {
+            return Ok(Execution {
+                started: i + 1,
+                completed: i + 1,
+                outcome,
+            });
+        }
+    }
+    Ok(Execution {
+        started: plan.actions.len(),
+        completed: plan.actions.len(),
+        outcome: "plan executed".into(),
+    })
+}
