@@ -17,8 +17,8 @@ use imagine_tamp::runner::{
 };
 use imagine_tamp::streams::BuiltinResolver;
 use imagine_tamp::tamp::MemoKey;
-use std::sync::Arc;
 use nalgebra::{Point3, Vector3};
+use std::sync::Arc;
 
 /// What a decision decided: each skeleton's actions and its price.
 fn outline(d: &Decision) -> Vec<String> {
@@ -94,7 +94,10 @@ fn a_problem_posed_again_is_decided_from_the_memo_exactly_as_from_scratch() {
         k: setup.params.k,
         level: setup.params.max_level,
     };
-    assert!(!first.symbolic.eager.is_empty(), "the shelf's cfree tests run at once");
+    assert!(
+        !first.symbolic.eager.is_empty(),
+        "the shelf's cfree tests run at once"
+    );
     let kept = memo.get(&key, |e| e.holds).expect("kept under its text");
     assert!(Arc::ptr_eq(&kept, &first.symbolic));
     assert!(
@@ -103,10 +106,16 @@ fn a_problem_posed_again_is_decided_from_the_memo_exactly_as_from_scratch() {
     );
 
     let again = decide(&input(offers[0], Some(memo))).unwrap();
-    assert!(Arc::ptr_eq(&again.symbolic, &first.symbolic), "taken from the memo");
+    assert!(
+        Arc::ptr_eq(&again.symbolic, &first.symbolic),
+        "taken from the memo"
+    );
     assert_eq!(outline(&again), expected);
     assert_eq!(again.skeletons(), fresh.skeletons());
-    assert_eq!(again.symbolic.task.actions.len(), fresh.symbolic.task.actions.len());
+    assert_eq!(
+        again.symbolic.task.actions.len(),
+        fresh.symbolic.task.actions.len()
+    );
     assert_eq!(memo.len(), 1, "the same problem is kept once");
 
     // Other offers are other problems; beyond the capacity the oldest is forgotten.

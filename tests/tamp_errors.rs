@@ -219,3 +219,38 @@ fn an_action_object_that_stands_for_a_value_is_an_error() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn solve_record_logs_a_problem_file_run_frame_by_frame() {
+    let dir = pick_place_copy("record", |_, text| text);
+    let log = dir.join("run.mcap");
+    let out = Command::new(BIN)
+        .arg("solve")
+        .arg(&dir)
+        .arg("--record")
+        .arg(&log)
+        .output()
+        .expect("solve");
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    assert!(text(&out).contains("run log:"), "{}", text(&out));
+    let bytes = std::fs::read(&log).expect("the run log");
+    let mut topics: std::collections::BTreeMap<String, usize> = Default::default();
+    let mut outcome = serde_json::Value::Null;
+    for message in mcap::MessageStream::new(&bytes).expect("an MCAP file") {
+        let message = message.expect("a readable message");
+        if message.channel.topic == "/planner/outcome" {
+            outcome = serde_json::from_slice(&message.data).expect("JSON event");
+        }
+        *topics.entry(message.channel.topic.clone()).or_default() += 1;
+    }
+    let count = |t: &str| topics.get(t).copied().unwrap_or(0);
+    // pick and place: two motions, one iteration, the first look.
+    assert_eq!(count("/robot/trajectory/joints"), 2, "{topics:?}");
+    assert_eq!(count("/planner/iteration"), 1, "{topics:?}");
+    assert_eq!(count("/cameras/mounted/rgb"), 1, "{topics:?}");
+    // The world before planning, after each action and at the end.
+    assert!(count("/scene/truth") >= 4, "{topics:?}");
+    assert_eq!(outcome["success"], true, "{outcome}");
+    assert_eq!(outcome["goal_atoms"][0]["holds"], true, "{outcome}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -180,12 +180,9 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(EXIT_FAILED));
         }
     };
-    let mut recorder: Box<dyn Recorder> = match &args.record {
-        Some(path) => match McapRecorder::create(path) {
-            Ok(r) => Box::new(r),
-            Err(e) => return bad(format!("--record: {e}")),
-        },
-        None => Box::new(NullRecorder),
+    let mut recorder = match open_log(args.record.as_deref()) {
+        Ok(r) => r,
+        Err(e) => return bad(e),
     };
     if !args.json {
         println!(
@@ -209,10 +206,31 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(EXIT_FAILED));
         }
     };
+    if let Err(code) = say_log(log, args.json) {
+        return Ok(code);
+    }
+    report(args.json, &record, record.success, summary)
+}
+
+/// The run log `--record` asks for (none without it), or the error to report.
+fn open_log(path: Option<&Path>) -> Result<Box<dyn Recorder>, String> {
+    match path {
+        Some(path) => McapRecorder::create(path)
+            .map(|r| Box::new(r) as Box<dyn Recorder>)
+            .map_err(|e| format!("--record: {e}")),
+        None => Ok(Box::new(NullRecorder)),
+    }
+}
+
+/// Says where the finished run log is; a log that could not be finished is an error.
+fn say_log(
+    log: Result<imagine_tamp::record::RecordSummary, imagine_tamp::record::RecordError>,
+    json: bool,
+) -> Result<(), ExitCode> {
     match log {
         Ok(summary) => {
             if let Some(path) = &summary.path
-                && !args.json
+                && !json
             {
                 println!(
                     "run log: {} ({} messages, {} bytes)",
@@ -221,13 +239,13 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
                     summary.bytes
                 );
             }
+            Ok(())
         }
         Err(e) => {
             eprintln!("error: run log: {e}");
-            return Ok(ExitCode::from(EXIT_FAILED));
+            Err(ExitCode::from(EXIT_FAILED))
         }
     }
-    report(args.json, &record, record.success, summary)
 }
 
 /// Solves the config's own problem file with the TAMP engine.
@@ -236,12 +254,6 @@ fn run_tamp(args: &SolveArgs, config: &RunConfig, path: &Path) -> anyhow::Result
         eprintln!("error: {message}");
         Ok(ExitCode::from(EXIT_BAD_INPUT))
     };
-    if args.record.is_some() {
-        return bad(
-            "--record: run logs are written for object-search trials; a task.problem run has none yet"
-                .into(),
-        );
-    }
     if args.semantic.is_some() {
         return bad("--semantic: a task.problem run has no semantic scorer".into());
     }
@@ -272,10 +284,18 @@ fn run_tamp(args: &SolveArgs, config: &RunConfig, path: &Path) -> anyhow::Result
             exec.name()
         );
     }
+    let mut recorder = match open_log(args.record.as_deref()) {
+        Ok(r) => r,
+        Err(e) => return bad(e),
+    };
     let mut stdout = Stdout;
     let mut silent = Silent;
     let narrator: &mut dyn Narrator = if args.json { &mut silent } else { &mut stdout };
-    let record = match imagine_tamp::tamp::solve(&setup, exec.as_mut(), narrator) {
+    let outcome =
+        imagine_tamp::tamp::solve_recorded(&setup, exec.as_mut(), narrator, recorder.as_mut());
+    // The log is closed whatever happened, so a failed run can be looked at too.
+    let log = recorder.finish();
+    let record = match outcome {
         Ok(r) => r,
         Err(TampError::BadInput(e)) => return bad(e),
         Err(e) => {
@@ -283,6 +303,9 @@ fn run_tamp(args: &SolveArgs, config: &RunConfig, path: &Path) -> anyhow::Result
             return Ok(ExitCode::from(EXIT_FAILED));
         }
     };
+    if let Err(code) = say_log(log, args.json) {
+        return Ok(code);
+    }
     report(args.json, &record, record.success, tamp_summary)
 }
 

@@ -24,8 +24,8 @@ use crate::robot::{JointTrajectory, RobotModel};
 use crate::scenario::ScenarioTruth;
 use crate::streams::{RobotContext, StreamParams, StreamSet, Value};
 use crate::tamp::{
-    Application, Bound, Done, Engine, Execution, ExecutionWatch, PlanOutcome, Posed,
-    PosedProblem, Proceed, SymbolicMemo, on_pool,
+    Application, Bound, Done, Engine, Execution, ExecutionWatch, PlanOutcome, Posed, PosedProblem,
+    Proceed, SymbolicMemo, on_pool,
 };
 
 use super::blockers::GraspBlockers;
@@ -514,11 +514,7 @@ impl Trial<'_> {
     }
 
     /// Logs the true and believed scenes, the robot and the belief at the current time.
-    fn log_state(
-        &mut self,
-        ghost: Option<&Pose>,
-        exec: &mut dyn Executor,
-    ) -> Result<(), RunError> {
+    fn log_state(&mut self, ghost: Option<&Pose>, exec: &mut dyn Executor) -> Result<(), RunError> {
         let t = self.clock;
         let rec = |e: crate::record::RecordError| RunError::Record(e.to_string());
         if let Ok(truth) = exec.scene_snapshot() {

@@ -4,8 +4,8 @@
 
 use crate::exec::{CaptureSource, ExecError, Executor, Observation};
 use crate::geometry::ObjectId;
-use crate::robot::JointTrajectory;
 use crate::refine::{ExecutionPrimitive, RefinedAction, RefinedPlan};
+use crate::robot::JointTrajectory;
 
 /// What an action's primitive did on the executor.
 #[derive(Debug)]
@@ -105,7 +105,12 @@ pub fn execute<W: ExecutionWatch + ?Sized>(
                 Ok(_) => {}
                 // A lost robot link ends the run: nothing more can be commanded.
                 Err(e @ ExecError::Link(_)) => return Err(e.into()),
-                Err(e) => return Ok(stopped(i, format!("motion of {} refused: {e}", action.pddl))),
+                Err(e) => {
+                    return Ok(stopped(
+                        i,
+                        format!("motion of {} refused: {e}", action.pddl),
+                    ));
+                }
             }
         }
         let done = match &action.primitive {

@@ -17,7 +17,9 @@ use std::time::Instant;
 use hashbrown::HashSet;
 
 use crate::config::PlannerParams;
-use crate::evaluate::{EvaluationProblem, Skeleton, SkeletonEstimate, evaluator, infer_pose_fluent};
+use crate::evaluate::{
+    EvaluationProblem, Skeleton, SkeletonEstimate, evaluator, infer_pose_fluent,
+};
 use crate::pddl::ast::{Domain, Problem, StreamFile};
 use crate::refine::{RefineError, RefinedPlan, RefinementReport, Refiner, RefinerConfig};
 use crate::search::{SearchConfig, search};
@@ -157,11 +159,7 @@ pub fn price_round(
     let t = Instant::now();
     let kept = memo.and_then(|m| {
         m.get(&key, |e| {
-            let inputs: Vec<Value> = e
-                .inputs
-                .iter()
-                .map(|n| value_of(n, input.values))
-                .collect();
+            let inputs: Vec<Value> = e.inputs.iter().map(|n| value_of(n, input.values)).collect();
             input.world.holds(&e.stream, &inputs).unwrap_or(true)
         })
     });
@@ -228,8 +226,8 @@ pub fn price_round(
         from_memo,
     };
     let t = Instant::now();
-    let estimates =
-        evaluator(input.planner.method).evaluate(&round.symbolic.skeletons, &round.evaluation_problem(input));
+    let estimates = evaluator(input.planner.method)
+        .evaluate(&round.symbolic.skeletons, &round.evaluation_problem(input));
     round.times.pricing_s += t.elapsed().as_secs_f64();
     round.order = crate::evaluate::feasible_first(&estimates);
     round.estimates = estimates;
@@ -306,7 +304,11 @@ pub fn plan(
             round + 1,
             optimistic.instances,
             symbolic.skeletons.len(),
-            if priced.from_memo { ", as posed before" } else { "" },
+            if priced.from_memo {
+                ", as posed before"
+            } else {
+                ""
+            },
             started.elapsed().as_secs_f64() * 1e3,
         ));
         if symbolic.skeletons.is_empty() {
@@ -332,7 +334,12 @@ pub fn plan(
             .filter(|e| e.feasible())
             .map(|e| e.total)
             .collect();
-        say_best_skeletons(narrator, &symbolic.skeletons, &priced.estimates, &priced.order);
+        say_best_skeletons(
+            narrator,
+            &symbolic.skeletons,
+            &priced.estimates,
+            &priced.order,
+        );
         let failed_tests: Mutex<Vec<String>> = Mutex::new(Vec::new());
         let accept = |skeleton: &Skeleton, bindings: &ValueTable| {
             accept_binding(input, &priced, skeleton, bindings, &failed_tests)
@@ -425,7 +432,10 @@ fn skeleton_key(skeleton: &Skeleton, optimistic: &OptimisticProblem) -> Vec<Stri
                 match optimistic.placeholders.iter().position(|p| p.name == *arg) {
                     Some(i) => {
                         let p = &optimistic.placeholders[i];
-                        let made_by = optimistic.placeholder_keys.get(i).map_or("", String::as_str);
+                        let made_by = optimistic
+                            .placeholder_keys
+                            .get(i)
+                            .map_or("", String::as_str);
                         key.push_str(&format!("{made_by}#{}", p.output_index));
                     }
                     None => key.push_str(arg),
@@ -474,8 +484,12 @@ fn accept_binding(
     bindings: &ValueTable,
     failed: &Mutex<Vec<String>>,
 ) -> Result<(), String> {
-    let mut answers =
-        BoundAnswers::new(input.world, input.values, &priced.symbolic.optimistic, bindings);
+    let mut answers = BoundAnswers::new(
+        input.world,
+        input.values,
+        &priced.symbolic.optimistic,
+        bindings,
+    );
     let bound = instantiate_with(
         input.domain,
         input.problem,

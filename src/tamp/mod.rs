@@ -28,7 +28,7 @@ pub use narrator::{Narrator, Silent};
 pub use record::{GoalAtomRecord, PhaseTimes, StreamPlanStep, TampIteration, TampRecord};
 pub use replanning::{Application, Engine, Posed, PosedProblem, on_pool, run};
 pub use setup::{TampSetup, merge_stream_files, panda_context, stream_params};
-pub use solver::{UNMOVED_TOLERANCE, solve};
+pub use solver::{UNMOVED_TOLERANCE, solve, solve_recorded};
 pub use symbolic_memo::{EagerAnswer, MemoKey, SYMBOLIC_MEMO_CAPACITY, SymbolicMemo, SymbolicPlan};
 pub use world_binding::{WorldBinding, bind_world};
 pub use world_state::WorldState;

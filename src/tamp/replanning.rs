@@ -58,8 +58,7 @@ where
     fn narrator(&mut self) -> &mut dyn Narrator;
 
     /// The problem to plan for at `iteration`, or why the run ends.
-    fn pose(&mut self, iteration: usize, exec: &mut dyn Executor)
-    -> Result<Posed, Self::Error>;
+    fn pose(&mut self, iteration: usize, exec: &mut dyn Executor) -> Result<Posed, Self::Error>;
 
     /// What planning for `posed` gave, before anything executes.
     fn planned(
@@ -99,11 +98,7 @@ pub struct Engine<'a> {
 
 /// Runs `app` on `exec` until it is done, no plan can be bound, the replan budget is spent
 /// or the deadline passes; returns why it ended.
-pub fn run<A>(
-    engine: &Engine<'_>,
-    app: &mut A,
-    exec: &mut dyn Executor,
-) -> Result<String, A::Error>
+pub fn run<A>(engine: &Engine<'_>, app: &mut A, exec: &mut dyn Executor) -> Result<String, A::Error>
 where
     A: Application,
     A::Error: From<TampError>,

@@ -15,7 +15,9 @@
 
 use std::time::{Duration, Instant};
 
-use crate::exec::Executor;
+use crate::exec::{Executor, Observation};
+use crate::record::{NullRecorder, RecordError, Recorder};
+use crate::robot::JointTrajectory;
 use crate::geometry::collision::CollisionWorld;
 use crate::geometry::{ObjectId, Scene};
 use crate::refine::RefinedAction;
@@ -28,9 +30,7 @@ use super::error::TampError;
 use super::execution::{Done, Execution, ExecutionWatch, Proceed};
 use super::focused::{Bound, PlanOutcome};
 use super::narrator::Narrator;
-use super::record::{
-    GoalAtomRecord, PhaseTimes, StreamPlanStep, TampIteration, TampRecord,
-};
+use super::record::{GoalAtomRecord, PhaseTimes, StreamPlanStep, TampIteration, TampRecord};
 use super::replanning::{Application, Engine, Posed, PosedProblem, run};
 use super::setup::{TampSetup, panda_context, stream_params};
 use super::symbolic_memo::SymbolicMemo;
@@ -60,7 +60,13 @@ struct ProblemFileTask<'s> {
     motion_time: f64,
     skeletons_tried: usize,
     executing: Option<Instant>,
+    recorder: &'s mut dyn Recorder,
+    /// Run time for the log: executed motion time plus a fixed time per capture, seconds.
+    clock: f64,
 }
+
+/// Log time one capture takes, seconds (as in object search's logs).
+const CAPTURE_TIME: f64 = 0.5;
 
 /// Solves `setup`'s problem on `exec`, narrating to `narrator`.
 pub fn solve(
@@ -68,12 +74,23 @@ pub fn solve(
     exec: &mut dyn Executor,
     narrator: &mut dyn Narrator,
 ) -> Result<TampRecord, TampError> {
+    solve_recorded(setup, exec, narrator, &mut NullRecorder)
+}
+
+/// [`solve`], logging the world, the robot, every executed motion and capture and the
+/// planner's iterations to `recorder` (the caller finishes it).
+pub fn solve_recorded(
+    setup: &TampSetup,
+    exec: &mut dyn Executor,
+    narrator: &mut dyn Narrator,
+    recorder: &mut dyn Recorder,
+) -> Result<TampRecord, TampError> {
     let start = Instant::now();
     let limit = Duration::try_from_secs_f64(setup.params.time_limit_s)
         .map_err(|e| TampError::BadInput(format!("planner.time_limit_s: {e}")))?;
     setup.streams.reset_stats();
     // A first look: a robot's executor knows the movable objects only once perceived.
-    exec.capture(&crate::exec::CaptureSource::Mounted)?;
+    let first = exec.capture(&crate::exec::CaptureSource::Mounted)?;
     let initial_truth = match exec.scene_snapshot() {
         Ok(truth) => truth,
         Err(_) => planning_scene(&setup.scene, &exec.perceived_scene()?),
@@ -103,7 +120,10 @@ pub fn solve(
         motion_time: 0.0,
         skeletons_tried: 0,
         executing: None,
+        recorder,
+        clock: 0.0,
     };
+    task.log_capture(&first)?;
     let memo = SymbolicMemo::new();
     let engine = Engine {
         domain: &setup.domain,
@@ -115,6 +135,7 @@ pub fn solve(
         memo: Some(&memo),
     };
     let mut ended = run(&engine, &mut task, exec)?;
+    task.log_state(exec)?;
     let ProblemFileTask {
         mut world,
         mut times,
@@ -160,16 +181,29 @@ pub fn solve(
     }
     times.total_s = start.elapsed().as_secs_f64();
     let success = goal_reached && disturbed.is_empty();
+    let goal_atoms: Vec<GoalAtomRecord> = last_goal
+        .into_iter()
+        .map(|(atom, holds)| GoalAtomRecord { atom, holds })
+        .collect();
+    task.recorder
+        .event(
+            task.clock,
+            "outcome",
+            &serde_json::json!({
+                "success": success,
+                "ended": ended,
+                "goal_atoms": goal_atoms,
+                "disturbed": disturbed,
+            }),
+        )
+        .map_err(run_log)?;
     Ok(TampRecord {
         problem: setup.problem_path.display().to_string(),
         method: setup.params.method.name().to_string(),
         seed: setup.params.seed,
         success,
         ended,
-        goal_atoms: last_goal
-            .into_iter()
-            .map(|(atom, holds)| GoalAtomRecord { atom, holds })
-            .collect(),
+        goal_atoms,
         plan: task.plan_steps,
         stream_plan: task.stream_plan,
         disturbed,
@@ -220,6 +254,38 @@ fn disturbed(before: &Scene, after: &Scene, acted_on: &[String]) -> Vec<(String,
         .collect()
 }
 
+impl ProblemFileTask<'_> {
+    /// Logs the world as the executor reports it and the robot, at the current time.
+    fn log_state(&mut self, exec: &mut dyn Executor) -> Result<(), TampError> {
+        let truth = match exec.scene_snapshot() {
+            Ok(truth) => truth,
+            Err(_) => planning_scene(&self.setup.scene, &exec.perceived_scene()?),
+        };
+        self.recorder
+            .scene(self.clock, "/scene/truth", &truth)
+            .map_err(run_log)?;
+        let state = exec.robot_state()?;
+        self.recorder
+            .robot(self.clock, &self.model, &state.base, &state.joints)
+            .map_err(run_log)
+    }
+
+    /// Logs a capture of the mounted camera.
+    fn log_capture(&mut self, observation: &Observation) -> Result<(), TampError> {
+        self.clock += CAPTURE_TIME;
+        self.recorder
+            .camera(self.clock, "mounted", &observation.camera)
+            .map_err(run_log)?;
+        self.recorder
+            .observation(self.clock, "mounted", observation)
+            .map_err(run_log)
+    }
+}
+
+fn run_log(e: RecordError) -> TampError {
+    TampError::Engine(format!("run log: {e}"))
+}
+
 impl ExecutionWatch for ProblemFileTask<'_> {
     type Error = TampError;
 
@@ -232,17 +298,36 @@ impl ExecutionWatch for ProblemFileTask<'_> {
         Ok(scene.find(name).map(|o| o.id()))
     }
 
+    fn before_motion(
+        &mut self,
+        _action: &RefinedAction,
+        motion: &JointTrajectory,
+        exec: &mut dyn Executor,
+    ) -> Result<(), TampError> {
+        let base = exec.robot_state()?.base;
+        self.recorder
+            .trajectory(self.clock, &self.model, &base, motion)
+            .map_err(run_log)?;
+        self.clock += motion.duration();
+        Ok(())
+    }
+
     fn after_action(
         &mut self,
         _action: &RefinedAction,
         done: Done<'_>,
-        _exec: &mut dyn Executor,
+        exec: &mut dyn Executor,
     ) -> Result<Proceed, TampError> {
-        if let Done::Grasped { object } = done
-            && !self.acted_on.iter().any(|a| a == object)
-        {
-            self.acted_on.push(object.to_string());
+        match done {
+            Done::Grasped { object } => {
+                if !self.acted_on.iter().any(|a| a == object) {
+                    self.acted_on.push(object.to_string());
+                }
+            }
+            Done::Captured(observation) => self.log_capture(&observation)?,
+            Done::Released { .. } | Done::Moved => {}
         }
+        self.log_state(exec)?;
         Ok(Proceed::Next)
     }
 }
@@ -271,6 +356,7 @@ impl Application for ProblemFileTask<'_> {
             .world
             .judge(&setup.domain, &setup.stream_file, &evaluator)?;
         self.times.judging_s += judged.elapsed().as_secs_f64();
+        self.log_state(exec)?;
         if self.last_goal.iter().all(|(_, holds)| *holds) {
             return Ok(Posed::Done("goal reached".into()));
         }
@@ -347,6 +433,11 @@ impl Application for ProblemFileTask<'_> {
         if let Some(record) = self.iterations.last_mut() {
             record.executed = executed;
             record.outcome = execution.outcome.clone();
+            let event = serde_json::to_value(&*record)
+                .map_err(|e| TampError::Engine(format!("run log: iteration: {e}")))?;
+            self.recorder
+                .event(self.clock, "iteration", &event)
+                .map_err(run_log)?;
         }
         self.narrator.say(&format!("  -> {}", execution.outcome));
         let steps: Vec<PlanStep> = bound
