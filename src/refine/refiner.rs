@@ -79,6 +79,9 @@ impl Default for RefinerConfig {
     }
 }
 
+/// How many skeletons' failures [`RefineError::Exhausted`] spells out.
+const MAX_REASONS_SHOWN: usize = 3;
+
 /// Why no skeleton could be refined.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum RefineError {
@@ -204,10 +207,16 @@ impl<'p, 'a> Refiner<'p, 'a> {
             }
         }
         report.time_s = start.elapsed().as_secs_f64();
+        // The first few reasons say why; dozens of near-identical ones only bury them.
+        let shown = reasons.len().min(MAX_REASONS_SHOWN);
+        let mut said = reasons[..shown].join("; ");
+        if reasons.len() > shown {
+            said.push_str(&format!("; and {} more", reasons.len() - shown));
+        }
         (
             Err(RefineError::Exhausted {
                 tried: report.skeletons_tried,
-                reasons: reasons.join("; "),
+                reasons: said,
             }),
             report,
         )
