@@ -23,7 +23,7 @@ pub enum Done<'a> {
         object: &'a str,
     },
     /// The mounted camera captured this.
-    Captured(Observation),
+    Captured(Box<Observation>),
 }
 
 /// What execution does after an action.
@@ -133,7 +133,7 @@ pub fn execute<W: ExecutionWatch + ?Sized>(
                 Done::Released { object: name }
             }
             ExecutionPrimitive::Sense { .. } => {
-                Done::Captured(exec.capture(&CaptureSource::Mounted)?)
+                Done::Captured(Box::new(exec.capture(&CaptureSource::Mounted)?))
             }
             ExecutionPrimitive::Move => Done::Moved,
         };

@@ -16,11 +16,11 @@
 use std::time::{Duration, Instant};
 
 use crate::exec::{Executor, Observation};
-use crate::record::{NullRecorder, RecordError, Recorder};
-use crate::robot::JointTrajectory;
 use crate::geometry::collision::CollisionWorld;
 use crate::geometry::{ObjectId, Scene};
+use crate::record::{NullRecorder, RecordError, Recorder};
 use crate::refine::RefinedAction;
+use crate::robot::JointTrajectory;
 use crate::robot::{RobotModel, derive_seed};
 use crate::streams::StreamParams;
 use crate::task::{Plan, PlanStep, ground};
