@@ -104,3 +104,32 @@ fn a_closed_pipe_ends_the_program_quietly() {
     assert!(!said.contains("panicked"), "{said}");
     assert_ne!(out.status.code(), Some(101), "{said}");
 }
+
+/// Regression: `plan … --time-limit 1e20` and `bench motion --baseline-seconds 1e20` panicked
+/// in `Duration::from_secs_f64` (exit 101); a duration too long to be meant is bad input.
+#[test]
+fn huge_durations_on_the_command_line_are_errors_not_panics() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let runs: [Vec<String>; 2] = [
+        vec![
+            "plan".into(),
+            format!("{root}/domains/blocksworld/domain.pddl"),
+            format!("{root}/problems/blocksworld/p01-swap.pddl"),
+            "--time-limit".into(),
+            "1e20".into(),
+        ],
+        vec![
+            "bench".into(),
+            "motion".into(),
+            "--baseline-seconds".into(),
+            "1e20".into(),
+        ],
+    ];
+    for args in runs {
+        let out = Command::new(BIN).args(&args).output().unwrap();
+        let said = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {said}");
+        assert!(!said.contains("panicked"), "{args:?}: {said}");
+        assert!(said.contains("86400"), "{args:?}: {said}");
+    }
+}

@@ -82,6 +82,20 @@ fn plugin_bindings_resolve_against_the_config_folder() {
 
 /// Each bad config, the exact message it must give.
 const BAD: &[(&str, &str)] = &[
+    // Regressions: a timeout of 1e300 s became 10 s for a plugin and panicked for the VLM
+    // client (`Duration::from_secs_f64`).
+    (
+        "[task]\ndomain = \"d\"\n[streams]\nprior = { plugin = \"p.so\", timeout_s = 1e300 }\n",
+        "run.toml:4:40: `streams.prior.timeout_s`: 1e300 is not a number of seconds in (0, 86400]",
+    ),
+    (
+        "[task]\ndomain = \"d\"\n[semantic]\nscorer = \"openai\"\nendpoint = \"http://x\"\nmodel = \"m\"\ntimeout_s = 1e300\n",
+        "run.toml:7:13: `semantic.timeout_s`: 1e300 is not a number of seconds in (0, 86400]",
+    ),
+    (
+        "[task]\ndomain = \"d\"\n[executor]\nkind = \"hardware\"\n[executor.hardware]\naddress = \"h:1\"\ncommand_timeout_s = 1e20\n",
+        "run.toml:7:21: `executor.hardware.command_timeout_s`: 1e20 is not a number of seconds in (0, 86400]",
+    ),
     (
         "[task]\n",
         "run.toml:1:1: `task.domain`: the run config needs `task.domain`",

@@ -346,8 +346,14 @@ fn motion(args: &MotionArgs) -> anyhow::Result<ExitCode> {
         }
         config.scenes = scenes;
     }
-    if !(args.baseline_seconds.is_finite() && args.baseline_seconds > 0.0) {
-        eprintln!("error: --baseline-seconds must be a positive number");
+    if !(args.baseline_seconds.is_finite()
+        && args.baseline_seconds > 0.0
+        && args.baseline_seconds <= imagine_tamp::config::MAX_TIME_LIMIT_S)
+    {
+        eprintln!(
+            "error: --baseline-seconds must be a number of seconds in (0, {}]",
+            imagine_tamp::config::MAX_TIME_LIMIT_S
+        );
         return Ok(ExitCode::from(EXIT_BAD_INPUT));
     }
     if let Some(seeds) = args.seeds {

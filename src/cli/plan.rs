@@ -10,6 +10,7 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use imagine_tamp::config::MAX_TIME_LIMIT_S;
 use imagine_tamp::pddl::ast::{Domain, Problem};
 use imagine_tamp::pddl::{
     Diagnostic, Severity, SourceFile, check_problem, lower_domain, lower_problem, lower_stream,
@@ -67,9 +68,13 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     let start = Instant::now();
     let time_limit = match args.time_limit {
         None => None,
-        Some(s) if s.is_finite() && s >= 0.0 => Some(Duration::from_secs_f64(s)),
+        Some(s) if s.is_finite() && (0.0..=MAX_TIME_LIMIT_S).contains(&s) => {
+            Some(Duration::from_secs_f64(s))
+        }
         Some(s) => {
-            eprintln!("error: --time-limit must be a non-negative number of seconds, got {s}");
+            eprintln!(
+                "error: --time-limit must be a number of seconds in [0, {MAX_TIME_LIMIT_S}], got {s}"
+            );
             return Ok(ExitCode::from(EXIT_BAD_INPUT));
         }
     };

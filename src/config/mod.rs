@@ -13,7 +13,8 @@ pub use error::ConfigError;
 pub use executor_config::{ExecutorConfig, HardwareConfig, SimConfig};
 pub use planner_params::{Method, PlannerParams};
 pub use run_config::{
-    ActionBinding, ConfigOverride, PrimitiveKind, RunConfig, ValueBinding, ValueSpec,
+    ActionBinding, ConfigOverride, MAX_TIME_LIMIT_S, PrimitiveKind, RunConfig, ValueBinding,
+    ValueSpec,
 };
 pub use semantic_config::{ImaginationKind, SemanticConfig};
 pub use task_files::{TaskFiles, TaskFilesError};

@@ -480,7 +480,7 @@ fn build(raw: RawConfig, base: &Path) -> Check<RunConfig> {
                     return Err(invalid(&path.key("plugin"), "the plugin path is empty"));
                 }
                 if let Some(t) = p.timeout_s {
-                    stream_timeouts.insert(name.clone(), positive(&path.key("timeout_s"), t)?);
+                    stream_timeouts.insert(name.clone(), seconds(&path.key("timeout_s"), t)?);
                 }
                 bindings.insert(
                     name.clone(),
@@ -663,10 +663,10 @@ fn executor(path: &KeyPath, raw: &RawExecutor) -> Check<ExecutorConfig> {
                 .ok_or_else(|| invalid(&hp.key("address"), "the robot's address is required"))?;
             let mut hw = HardwareConfig::new(address);
             if let Some(t) = h.connect_timeout_s {
-                hw.connect_timeout_s = positive(&hp.key("connect_timeout_s"), t)?;
+                hw.connect_timeout_s = seconds(&hp.key("connect_timeout_s"), t)?;
             }
             if let Some(t) = h.command_timeout_s {
-                hw.command_timeout_s = positive(&hp.key("command_timeout_s"), t)?;
+                hw.command_timeout_s = seconds(&hp.key("command_timeout_s"), t)?;
             }
             Ok(ExecutorConfig::Hardware(hw))
         }
@@ -808,7 +808,7 @@ fn semantic(path: &KeyPath, raw: &RawSemantic) -> Check<SemanticConfig> {
                 .clone()
                 .ok_or_else(|| invalid(&path.key("model"), "the openai scorer needs `model`"))?;
             let timeout_s = match raw.timeout_s {
-                Some(t) => positive(&path.key("timeout_s"), t)?,
+                Some(t) => seconds(&path.key("timeout_s"), t)?,
                 None => 30.0,
             };
             let retries = match raw.retries {
@@ -831,7 +831,7 @@ fn semantic(path: &KeyPath, raw: &RawSemantic) -> Check<SemanticConfig> {
 }
 
 /// The longest time limit a run config may set, seconds (a day).
-const MAX_TIME_LIMIT_S: f64 = 86_400.0;
+pub const MAX_TIME_LIMIT_S: f64 = 86_400.0;
 /// The deepest optimistic level a run config may ask for.
 const MAX_LEVEL: usize = 8;
 
@@ -842,11 +842,39 @@ fn count(path: &KeyPath, value: i64, min: usize) -> Check<usize> {
         .ok_or_else(|| invalid(path, format!("{value} is not an integer ≥ {min}")))
 }
 
+/// A timeout or time limit: positive, finite and at most [`MAX_TIME_LIMIT_S`], so that a
+/// deadline computed from it never overflows and a typo never waits for centuries.
+fn seconds(path: &KeyPath, value: f64) -> Check<f64> {
+    if value.is_finite() && value > 0.0 && value <= MAX_TIME_LIMIT_S {
+        Ok(value)
+    } else {
+        Err(invalid(
+            path,
+            format!(
+                "{} is not a number of seconds in (0, {MAX_TIME_LIMIT_S}]",
+                shown(value)
+            ),
+        ))
+    }
+}
+
+/// `value` as a user would write it: `1e300`, not three hundred digits.
+fn shown(value: f64) -> String {
+    if value != 0.0 && value.is_finite() && !(1e-4..1e9).contains(&value.abs()) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
 fn positive(path: &KeyPath, value: f64) -> Check<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(invalid(path, format!("{value} is not a positive number")))
+        Err(invalid(
+            path,
+            format!("{} is not a positive number", shown(value)),
+        ))
     }
 }
 

@@ -103,7 +103,8 @@ pub fn semantic_scorer(
                 base_url: endpoint.clone(),
                 model: model.clone(),
                 api_key,
-                timeout: std::time::Duration::from_secs_f64(*timeout_s),
+                timeout: std::time::Duration::try_from_secs_f64(*timeout_s)
+                    .map_err(|e| RunError::Setup(format!("semantic.timeout_s: {e}")))?,
                 retries: u32::try_from(*retries).unwrap_or(u32::MAX),
                 ..OpenAiConfig::default()
             };
