@@ -70,9 +70,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     let mut failed = false;
     for (path, file) in &lowered {
         let report = report(path, file, &domains, domain_files, &problems);
-        for d in &report.diagnostics {
-            eprintln!("{d}\n");
-        }
+        super::print_diagnostics(&report.diagnostics);
         match &report.summary {
             Ok(summary) => println!("ok    {} ({summary})", report.path),
             Err(summary) => {

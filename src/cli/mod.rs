@@ -77,6 +77,26 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 
 /// The shipped default run config: `problems/object-search/shelf.toml` under the current
 /// folder when present (a checkout), else in the source tree this binary was built from.
+/// Most diagnostics printed for one input: past them a generated file with one mistake
+/// repeated would bury the first ones (200,000 type errors for a 100,000-object problem).
+pub(crate) const MAX_DIAGNOSTICS_SHOWN: usize = 20;
+
+/// Prints `diagnostics` to stderr, each followed by a blank line, at most
+/// [`MAX_DIAGNOSTICS_SHOWN`] of them and then how many more there were.
+pub(crate) fn print_diagnostics<T: std::fmt::Display>(diagnostics: impl IntoIterator<Item = T>) {
+    let mut more = 0usize;
+    for (i, d) in diagnostics.into_iter().enumerate() {
+        if i < MAX_DIAGNOSTICS_SHOWN {
+            eprintln!("{d}\n");
+        } else {
+            more += 1;
+        }
+    }
+    if more > 0 {
+        eprintln!("… and {more} more\n");
+    }
+}
+
 pub(crate) fn default_config() -> std::path::PathBuf {
     let relative = std::path::Path::new("problems/object-search/shelf.toml");
     if relative.exists() {

@@ -21,7 +21,9 @@ use imagine_tamp::search::{
 };
 use imagine_tamp::task::optimistic::{OptimisticOptions, idle_streams, instantiate};
 use imagine_tamp::task::validate::format_cost;
-use imagine_tamp::task::{GroundTask, explain_unsolvable, ground};
+use imagine_tamp::task::{
+    GroundError, GroundLimits, GroundTask, explain_unsolvable, ground_within,
+};
 use serde_json::{Value, json};
 
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
@@ -78,13 +80,20 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(EXIT_BAD_INPUT));
         }
     };
-    let loaded = match load(&args) {
+    // The limit covers reading, instantiation and grounding as well as the search.
+    let deadline = time_limit.map(|t| start + t);
+    let loaded = match load(&args, deadline) {
         Ok(l) => l,
         Err(failures) => {
-            for f in failures {
-                eprintln!("{f}\n");
-            }
-            return Ok(ExitCode::from(EXIT_BAD_INPUT));
+            let timed_out = failures
+                .iter()
+                .any(|f| matches!(f, LoadFailure::TimeLimit(_)));
+            super::print_diagnostics(failures);
+            return Ok(ExitCode::from(if timed_out {
+                EXIT_FAILED
+            } else {
+                EXIT_BAD_INPUT
+            }));
         }
     };
     let heuristic = HeuristicChoice::parse(&args.heuristic).unwrap_or_default();
@@ -240,19 +249,22 @@ fn json_report(loaded: &Loaded, result: &SearchResult, total: Duration) -> Value
 enum LoadFailure {
     Diagnostic(Diagnostic),
     Message(String),
+    /// The time limit passed before the task was ground (not the input's fault).
+    TimeLimit(String),
 }
 
 impl std::fmt::Display for LoadFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             LoadFailure::Diagnostic(d) => write!(f, "{d}"),
+            LoadFailure::TimeLimit(m) => write!(f, "{m}"),
             LoadFailure::Message(m) => write!(f, "error: {m}"),
         }
     }
 }
 
 /// Reads, lowers and grounds the inputs; warnings are printed, errors returned.
-fn load(args: &PlanArgs) -> Result<Loaded, Vec<LoadFailure>> {
+fn load(args: &PlanArgs, deadline: Option<Instant>) -> Result<Loaded, Vec<LoadFailure>> {
     let read = |path: &Path| -> Result<Arc<SourceFile>, Vec<LoadFailure>> {
         read_source(path).map_err(|e| vec![LoadFailure::Message(e.to_string())])
     };
@@ -260,9 +272,7 @@ fn load(args: &PlanArgs) -> Result<Loaded, Vec<LoadFailure>> {
         ds.into_iter().map(LoadFailure::Diagnostic).collect()
     };
     let warn = |ds: &[Diagnostic]| {
-        for d in ds.iter().filter(|d| d.severity == Severity::Warning) {
-            eprintln!("{d}\n");
-        }
+        super::print_diagnostics(ds.iter().filter(|d| d.severity == Severity::Warning));
     };
     let dfile = read(&args.domain)?;
     let pfile = read(&args.problem)?;
@@ -290,8 +300,20 @@ fn load(args: &PlanArgs) -> Result<Loaded, Vec<LoadFailure>> {
         problem = optimistic.problem;
     }
     let t = Instant::now();
-    let task =
-        ground(&domain, &problem).map_err(|e| vec![LoadFailure::Diagnostic(e.to_diagnostic())])?;
+    let limits = GroundLimits {
+        deadline,
+        ..GroundLimits::default()
+    };
+    let task = ground_within(&domain, &problem, &limits).map_err(|e| {
+        vec![match e {
+            GroundError::TimeLimit { .. } => LoadFailure::TimeLimit(format!(
+                "error: --time-limit ({:.3} s) was reached while grounding, after {:.3} s of it",
+                args.time_limit.unwrap_or_default(),
+                t.elapsed().as_secs_f64()
+            )),
+            e => LoadFailure::Diagnostic(e.to_diagnostic()),
+        }]
+    })?;
     Ok(Loaded {
         domain,
         problem,

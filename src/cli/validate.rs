@@ -33,9 +33,7 @@ pub fn run(args: ValidateArgs) -> anyhow::Result<ExitCode> {
     let (domain, problem, plan) = match load(&args) {
         Ok(inputs) => inputs,
         Err(diagnostics) => {
-            for d in diagnostics {
-                eprintln!("{d}\n");
-            }
+            super::print_diagnostics(diagnostics);
             return Ok(ExitCode::from(EXIT_BAD_INPUT));
         }
     };
@@ -79,9 +77,7 @@ fn load(args: &ValidateArgs) -> Result<(Domain, Problem, Plan), Vec<LoadFailure>
         ds.into_iter().map(LoadFailure::Diagnostic).collect()
     };
     let warn = |ds: &[Diagnostic]| {
-        for d in ds.iter().filter(|d| d.severity == Severity::Warning) {
-            eprintln!("{d}\n");
-        }
+        super::print_diagnostics(ds.iter().filter(|d| d.severity == Severity::Warning));
     };
     let dfile = read(&args.domain)?;
     let pfile = read(&args.problem)?;

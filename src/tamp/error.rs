@@ -12,6 +12,9 @@ pub enum TampError {
     /// The executor failed in a way that ends the run (a lost robot link).
     #[error(transparent)]
     Exec(#[from] ExecError),
+    /// The time limit passed during this phase (planning reports it as an outcome).
+    #[error("the time limit was reached while {0}")]
+    TimeLimit(String),
     /// Something the engine needs could not be computed.
     #[error("{0}")]
     Engine(String),

@@ -25,7 +25,9 @@ use crate::refine::{RefineError, RefinedPlan, RefinementReport, Refiner, Refiner
 use crate::search::{SearchConfig, search};
 use crate::streams::{Value, ValueTable};
 use crate::task::optimistic::{OptimisticOptions, OptimisticProblem, instantiate_with};
-use crate::task::{Plan, PlanStep, ValidationReport, ground, simulate, validate};
+use crate::task::{
+    GroundError, GroundLimits, Plan, PlanStep, ValidationReport, ground_within, simulate, validate,
+};
 
 use super::answers::{BoundAnswers, EagerTests, TestEvaluator, is_placeholder, judging_tests};
 use super::error::TampError;
@@ -183,8 +185,15 @@ pub fn price_round(
             let eager = std::mem::take(&mut answers.asked);
             times.instantiation_s += t.elapsed().as_secs_f64();
             let t = Instant::now();
-            let task = ground(input.domain, &optimistic.problem)
-                .map_err(|e| TampError::BadInput(e.to_string()))?;
+            let limits = GroundLimits {
+                deadline: input.deadline,
+                ..GroundLimits::default()
+            };
+            let task =
+                ground_within(input.domain, &optimistic.problem, &limits).map_err(|e| match e {
+                    GroundError::TimeLimit { .. } => TampError::TimeLimit("grounding".into()),
+                    e => TampError::BadInput(e.to_string()),
+                })?;
             times.grounding_s += t.elapsed().as_secs_f64();
             let t = Instant::now();
             let mut config = SearchConfig {
@@ -288,7 +297,19 @@ pub fn plan(
             return Ok(outcome);
         }
         let started = Instant::now();
-        let priced = price_round(input, k, level, &blocked)?;
+        let priced = match price_round(input, k, level, &blocked) {
+            Ok(priced) => priced,
+            Err(TampError::TimeLimit(phase)) => {
+                record.failure = format!(
+                    "time limit ({} s) reached while {phase}",
+                    input.planner.time_limit_s
+                );
+                outcome.failure = record.failure.clone();
+                outcome.rounds.push(record);
+                return Ok(outcome);
+            }
+            Err(e) => return Err(e),
+        };
         outcome.times.add(&priced.times);
         if round == 0 {
             outcome.decision_time_s = started.elapsed().as_secs_f64();

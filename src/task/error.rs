@@ -99,6 +99,24 @@ pub enum GroundError {
         /// The construct that blew up.
         location: Location,
     },
+    /// Grounding would take more memory than its budget.
+    #[error(
+        "{}: grounding the reachable facts and actions would take more than {} MiB",
+        .location.describe(),
+        .bytes >> 20
+    )]
+    MemoryBudget {
+        /// The budget, bytes.
+        bytes: usize,
+        /// The problem.
+        location: Location,
+    },
+    /// The time limit passed while grounding.
+    #[error("{}: the time limit was reached while grounding", .location.describe())]
+    TimeLimit {
+        /// The problem.
+        location: Location,
+    },
 }
 
 impl GroundError {
@@ -113,7 +131,9 @@ impl GroundError {
             | GroundError::MissingCostValue { location, .. }
             | GroundError::NegativeCost { location, .. }
             | GroundError::ConditionalCost { location, .. }
-            | GroundError::TooManyInstances { location, .. } => location,
+            | GroundError::TooManyInstances { location, .. }
+            | GroundError::MemoryBudget { location, .. }
+            | GroundError::TimeLimit { location, .. } => location,
         }
     }
 

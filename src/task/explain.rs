@@ -315,7 +315,9 @@ fn matches_prefix(facts: &super::reachability::FactTable, rule: &Rule, k: usize)
     let mut remaining: Vec<usize> = (0..prefix.body.len()).collect();
     let mut found = false;
     join_atoms(facts, &prefix, &mut binding, &mut remaining, &mut |_| {
-        found = true
+        found = true;
+        // One match answers the question.
+        false
     });
     found
 }

@@ -16,7 +16,7 @@ use super::error::GroundError;
 use super::ground_task::GroundTask;
 use super::instantiate::{RuleMap, build_task};
 use super::normalize::{LiftedAtom, NormalTask, PredKind, normalize};
-use super::reachability::{Exploration, FACT_LIMIT, Rule, explore};
+use super::reachability::{Exploration, ExploreLimits, LimitExceeded, Rule, explore_within};
 
 /// Grounds `domain` bound to `problem`.
 ///
@@ -32,6 +32,38 @@ use super::reachability::{Exploration, FACT_LIMIT, Rule, explore};
 /// the built-in limits.
 pub fn ground(domain: &Domain, problem: &Problem) -> Result<GroundTask, GroundError> {
     Ok(analyse(domain, problem)?.task)
+}
+
+/// Bounds grounding checks while it works.
+#[derive(Clone, Copy, Debug)]
+pub struct GroundLimits {
+    /// Most reachable facts, and most ground actions and axioms (default 20 million).
+    pub max_instances: usize,
+    /// Most memory by grounding's own estimate, bytes (default 1 GiB).
+    pub memory_bytes: usize,
+    /// When to give up (default: never).
+    pub deadline: Option<std::time::Instant>,
+}
+
+impl Default for GroundLimits {
+    fn default() -> Self {
+        let explore = ExploreLimits::default();
+        GroundLimits {
+            max_instances: explore.max_facts,
+            memory_bytes: explore.memory,
+            deadline: None,
+        }
+    }
+}
+
+/// [`ground`] within `limits`: the relaxed exploration stops at the binding that reaches
+/// one, so a task too large to ground costs a bounded amount of work and memory.
+pub fn ground_within(
+    domain: &Domain,
+    problem: &Problem,
+    limits: &GroundLimits,
+) -> Result<GroundTask, GroundError> {
+    Ok(analyse_within(domain, problem, limits)?.task)
 }
 
 /// Everything grounding computed, kept for explanations.
@@ -51,6 +83,15 @@ pub(crate) struct Analysis {
 
 /// Runs the whole grounding pipeline and keeps the intermediate results.
 pub(crate) fn analyse(domain: &Domain, problem: &Problem) -> Result<Analysis, GroundError> {
+    analyse_within(domain, problem, &GroundLimits::default())
+}
+
+/// [`analyse`] within `limits`.
+pub(crate) fn analyse_within(
+    domain: &Domain,
+    problem: &Problem,
+    limits: &GroundLimits,
+) -> Result<Analysis, GroundError> {
     let normal = normalize(domain, problem)?;
     let strata = stratify(&normal)?;
     let (rules, map) = build_rules(&normal);
@@ -60,12 +101,27 @@ pub(crate) fn analyse(domain: &Domain, problem: &Problem) -> Result<Analysis, Gr
         key.extend_from_slice(args);
         key
     });
-    let exploration = explore(&rules, init).map_err(|_| GroundError::TooManyInstances {
-        what: "the reachable facts and actions".to_string(),
-        limit: FACT_LIMIT,
-        location: Location {
-            file: Arc::clone(&problem.file),
-            span: problem.name.span,
+    let explore_limits = ExploreLimits {
+        max_facts: limits.max_instances,
+        memory: limits.memory_bytes,
+        deadline: limits.deadline,
+    };
+    let location = || Location {
+        file: Arc::clone(&problem.file),
+        span: problem.name.span,
+    };
+    let exploration = explore_within(&rules, init, &explore_limits).map_err(|cut| match cut {
+        LimitExceeded::Instances => GroundError::TooManyInstances {
+            what: "the reachable facts and actions".to_string(),
+            limit: limits.max_instances,
+            location: location(),
+        },
+        LimitExceeded::Memory => GroundError::MemoryBudget {
+            bytes: limits.memory_bytes,
+            location: location(),
+        },
+        LimitExceeded::Time => GroundError::TimeLimit {
+            location: location(),
         },
     })?;
     let task = build_task(&normal, &rules, &map, &exploration, &strata)?;

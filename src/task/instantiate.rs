@@ -337,7 +337,10 @@ impl Grounder<'_> {
                         rule,
                         &mut binding,
                         &mut remaining,
-                        &mut |b| bindings.push(b.to_vec()),
+                        &mut |b| {
+                            bindings.push(b.to_vec());
+                            true
+                        },
                     );
                 }
                 None => bindings.push(params.to_vec()),

@@ -15,7 +15,7 @@ pub mod validate;
 
 pub use error::GroundError;
 pub use explain::{Blocker, DeadAction, Explanation, explain_unsolvable};
-pub use ground::ground;
+pub use ground::{GroundLimits, ground, ground_within};
 pub use ground_task::{
     ActionId, AtomId, Axiom, CondEffect, Conjunction, GroundAction, GroundAtom, GroundTask,
 };

@@ -10,6 +10,7 @@
 
 use std::collections::VecDeque;
 use std::sync::Arc;
+use std::time::Instant;
 
 // Faster hashing than std's SipHash; iteration order is never observed (records are
 // sorted, facts keep insertion order in `keys`).
@@ -22,6 +23,39 @@ pub(crate) const UNBOUND: u32 = u32::MAX;
 
 /// The most facts or recorded instances an exploration may produce.
 pub(crate) const FACT_LIMIT: usize = 20_000_000;
+
+/// The memory an exploration may take by its own estimate (facts, indexes, records and
+/// the bindings of the join under way), bytes.
+pub(crate) const MEMORY_BUDGET: usize = 1 << 30;
+
+/// Estimated bytes of one fact: its key twice (list and map), the map entry and the
+/// predicate and argument index entries, for the arities of typical domains.
+const BYTES_PER_FACT: usize = 160;
+/// Estimated bytes of one recorded instance.
+const BYTES_PER_RECORD: usize = 64;
+/// How many bindings pass between two looks at the clock.
+const CLOCK_EVERY: usize = 1 << 16;
+
+/// Bounds an exploration checks while it works.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ExploreLimits {
+    /// Most facts, and most recorded instances.
+    pub max_facts: usize,
+    /// Most bytes by the exploration's estimate.
+    pub memory: usize,
+    /// When to give up.
+    pub deadline: Option<Instant>,
+}
+
+impl Default for ExploreLimits {
+    fn default() -> Self {
+        ExploreLimits {
+            max_facts: FACT_LIMIT,
+            memory: MEMORY_BUDGET,
+            deadline: None,
+        }
+    }
+}
 
 /// A Datalog rule: when the body holds for a binding of `vars`, the heads are reachable.
 #[derive(Clone, Debug)]
@@ -122,13 +156,69 @@ pub(crate) struct Exploration {
 }
 
 /// Why exploration stopped early.
-#[derive(Debug)]
-pub(crate) struct LimitExceeded;
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum LimitExceeded {
+    /// More facts or instances than [`ExploreLimits::max_facts`].
+    Instances,
+    /// More memory than [`ExploreLimits::memory`].
+    Memory,
+    /// The deadline passed.
+    Time,
+}
+
+/// The bindings one join produced, flat (`stride` values each), and whether it was cut.
+struct Fired {
+    values: Vec<u32>,
+    stride: usize,
+    count: usize,
+    cut: Option<LimitExceeded>,
+}
+
+impl Fired {
+    /// Keeps `binding` unless a limit is reached (`false`: stop the join).
+    fn push(&mut self, binding: &[u32], limits: &ExploreLimits, used: usize) -> bool {
+        if self.count >= limits.max_facts {
+            self.cut = Some(LimitExceeded::Instances);
+            return false;
+        }
+        let needed = self.values.len() + binding.len();
+        if needed > self.values.capacity() {
+            // Growing doubles the buffer, and both live while it is copied: the budget must
+            // allow the old and the doubled one together.
+            let grown = needed.max(2 * self.values.capacity());
+            if used + 4 * (grown + self.values.capacity()) > limits.memory {
+                self.cut = Some(LimitExceeded::Memory);
+                return false;
+            }
+            self.values.reserve_exact(grown - self.values.len());
+        }
+        if self.count % CLOCK_EVERY == CLOCK_EVERY - 1
+            && limits.deadline.is_some_and(|d| Instant::now() >= d)
+        {
+            self.cut = Some(LimitExceeded::Time);
+            return false;
+        }
+        self.values.extend_from_slice(binding);
+        self.count += 1;
+        true
+    }
+}
 
 /// Runs the rules from `init` (keys `[pred, args...]`) to the fixpoint.
+#[cfg(test)]
 pub(crate) fn explore(
     rules: &[Rule],
     init: impl IntoIterator<Item = Vec<u32>>,
+) -> Result<Exploration, LimitExceeded> {
+    explore_within(rules, init, &ExploreLimits::default())
+}
+
+/// Runs the rules from `init` (keys `[pred, args...]`) to the fixpoint, or stops as soon as
+/// a limit is reached: every join stops at the binding that reaches one.
+pub(crate) fn explore_within(
+    rules: &[Rule],
+    init: impl IntoIterator<Item = Vec<u32>>,
+    limits: &ExploreLimits,
 ) -> Result<Exploration, LimitExceeded> {
     let mut facts = FactTable::default();
     let mut queue = VecDeque::new();
@@ -145,34 +235,54 @@ pub(crate) fn explore(
     }
     let mut recorded: Vec<HashSet<Box<[u32]>>> = vec![HashSet::new(); rules.len()];
     let mut n_records = 0usize;
-    let mut fired: Vec<(usize, Vec<u32>)> = Vec::new();
+    let used = |facts: &FactTable, n_records: usize| {
+        facts.keys.len() * BYTES_PER_FACT + n_records * BYTES_PER_RECORD
+    };
+    let mut fired = Fired {
+        values: Vec::new(),
+        stride: 0,
+        count: 0,
+        cut: None,
+    };
 
-    let mut fire = |facts: &mut FactTable,
-                    queue: &mut VecDeque<u32>,
-                    recorded: &mut Vec<HashSet<Box<[u32]>>>,
-                    fired: &mut Vec<(usize, Vec<u32>)>|
+    let fire = |r: usize,
+                facts: &mut FactTable,
+                queue: &mut VecDeque<u32>,
+                recorded: &mut Vec<HashSet<Box<[u32]>>>,
+                n_records: &mut usize,
+                fired: &mut Fired|
      -> Result<(), LimitExceeded> {
-        // One join producing more bindings than the limit was cut short: give up.
-        if fired.len() > FACT_LIMIT {
-            return Err(LimitExceeded);
+        // A join cut short by a limit: give up.
+        if let Some(cut) = fired.cut {
+            return Err(cut);
         }
-        for (r, binding) in fired.drain(..) {
-            let Some(rule) = rules.get(r) else { continue };
+        let Some(rule) = rules.get(r) else {
+            return Ok(());
+        };
+        for binding in fired.values.chunks(fired.stride.max(1)) {
             if let (Some(n), Some(set)) = (rule.record, recorded.get_mut(r)) {
-                let key: Box<[u32]> = binding.get(..n).unwrap_or(&binding).into();
+                let key: Box<[u32]> = binding.get(..n).unwrap_or(binding).into();
                 if set.insert(key) {
-                    n_records += 1;
+                    *n_records += 1;
                 }
             }
             for head in &rule.heads {
-                let key = ground_key(head, &binding);
+                let key = ground_key(head, binding);
                 if let Some(id) = facts.insert(&key) {
                     queue.push_back(id);
                 }
             }
         }
-        if facts.keys.len() > FACT_LIMIT || n_records > FACT_LIMIT {
-            return Err(LimitExceeded);
+        fired.values.clear();
+        fired.count = 0;
+        if facts.keys.len() > limits.max_facts || *n_records > limits.max_facts {
+            return Err(LimitExceeded::Instances);
+        }
+        if used(facts, *n_records) > limits.memory {
+            return Err(LimitExceeded::Memory);
+        }
+        if limits.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Err(LimitExceeded::Time);
         }
         Ok(())
     };
@@ -181,12 +291,19 @@ pub(crate) fn explore(
         if rule.body.is_empty() {
             let mut binding = vec![UNBOUND; rule.vars.len()];
             let mut remaining = Vec::new();
+            fired.stride = rule.vars.len();
+            let budget = used(&facts, n_records);
             join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
-                if fired.len() <= FACT_LIMIT {
-                    fired.push((r, b.to_vec()))
-                }
+                fired.push(b, limits, budget)
             });
-            fire(&mut facts, &mut queue, &mut recorded, &mut fired)?;
+            fire(
+                r,
+                &mut facts,
+                &mut queue,
+                &mut recorded,
+                &mut n_records,
+                &mut fired,
+            )?;
         }
     }
 
@@ -216,12 +333,19 @@ pub(crate) fn explore(
             }
             remaining.clear();
             remaining.extend((0..rule.body.len()).filter(|&j| j != i));
+            fired.stride = rule.vars.len();
+            let budget = used(&facts, n_records);
             join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
-                if fired.len() <= FACT_LIMIT {
-                    fired.push((r, b.to_vec()))
-                }
+                fired.push(b, limits, budget)
             });
-            fire(&mut facts, &mut queue, &mut recorded, &mut fired)?;
+            fire(
+                r,
+                &mut facts,
+                &mut queue,
+                &mut recorded,
+                &mut n_records,
+                &mut fired,
+            )?;
         }
     }
 
@@ -326,13 +450,14 @@ fn constraints_ok(rule: &Rule, binding: &[u32]) -> bool {
 type ArgKey = (u32, u32);
 
 /// Calls `emit` with every complete binding extending `binding` that satisfies the body
-/// atoms listed in `remaining` (against processed facts), the constraints and the types.
+/// atoms listed in `remaining` (against processed facts), the constraints and the types,
+/// until `emit` returns `false`.
 pub(crate) fn join(
     facts: &FactTable,
     rule: &Rule,
     binding: &mut [u32],
     remaining: &mut Vec<usize>,
-    emit: &mut dyn FnMut(&[u32]),
+    emit: &mut dyn FnMut(&[u32]) -> bool,
 ) {
     join_with(facts, rule, binding, remaining, emit, true);
 }
@@ -344,26 +469,26 @@ pub(crate) fn join_atoms(
     rule: &Rule,
     binding: &mut [u32],
     remaining: &mut Vec<usize>,
-    emit: &mut dyn FnMut(&[u32]),
+    emit: &mut dyn FnMut(&[u32]) -> bool,
 ) {
     join_with(facts, rule, binding, remaining, emit, false);
 }
 
+/// The join; `false` once `emit` asked to stop.
 fn join_with(
     facts: &FactTable,
     rule: &Rule,
     binding: &mut [u32],
     remaining: &mut Vec<usize>,
-    emit: &mut dyn FnMut(&[u32]),
+    emit: &mut dyn FnMut(&[u32]) -> bool,
     enumerate: bool,
-) {
+) -> bool {
     if remaining.is_empty() {
-        if enumerate {
-            enumerate_free(facts, rule, binding, 0, emit);
+        return if enumerate {
+            enumerate_free(facts, rule, binding, 0, emit)
         } else {
-            emit(binding);
-        }
-        return;
+            emit(binding)
+        };
     }
     // The most constrained atom next: most bound arguments, then fewest candidates.
     // (slot in `remaining`, candidate count, index key (position, object) to scan).
@@ -390,7 +515,7 @@ fn join_with(
         }
         let candidates = smallest.map_or_else(|| facts.count_of(atom.pred), |(l, _)| l);
         if candidates == 0 {
-            return;
+            return true;
         }
         let better = match best {
             None => true,
@@ -409,14 +534,15 @@ fn join_with(
         }
     }
     let Some((slot, _, key)) = best else {
-        return;
+        return true;
     };
     let i = remaining.swap_remove(slot);
+    let mut go_on = true;
     if let Some(atom) = rule.body.get(i) {
         let all_bound = atom.args.iter().all(|a| resolve(*a, binding) != UNBOUND);
         if all_bound {
             if holds_ground(facts, atom, binding) {
-                join_with(facts, rule, binding, remaining, emit, enumerate);
+                go_on = join_with(facts, rule, binding, remaining, emit, enumerate);
             }
         } else {
             let list: &[u32] = match key {
@@ -434,12 +560,15 @@ fn join_with(
                 undo.clear();
                 if unify(rule, atom, facts.args_of(id), binding, &mut undo) {
                     if constraints_ok(rule, binding) {
-                        join_with(facts, rule, binding, remaining, emit, enumerate);
+                        go_on = join_with(facts, rule, binding, remaining, emit, enumerate);
                     }
                     for &v in &undo {
                         if let Some(slot) = binding.get_mut(v as usize) {
                             *slot = UNBOUND;
                         }
+                    }
+                    if !go_on {
+                        break;
                     }
                 }
             }
@@ -449,16 +578,18 @@ fn join_with(
     remaining.push(i);
     let last = remaining.len() - 1;
     remaining.swap(slot, last);
+    go_on
 }
 
-/// Enumerates the still-unbound variables from index `from` over their objects.
+/// Enumerates the still-unbound variables from index `from` over their objects; `false`
+/// once `emit` asked to stop.
 fn enumerate_free(
     facts: &FactTable,
     rule: &Rule,
     binding: &mut [u32],
     from: usize,
-    emit: &mut dyn FnMut(&[u32]),
-) {
+    emit: &mut dyn FnMut(&[u32]) -> bool,
+) -> bool {
     let next = (from..binding.len()).find(|&v| binding.get(v) == Some(&UNBOUND));
     let Some(v) = next else {
         let allowed = rule
@@ -466,22 +597,25 @@ fn enumerate_free(
             .iter()
             .all(|a| !holds_ground(facts, a, binding));
         if allowed && constraints_ok(rule, binding) {
-            emit(binding);
+            return emit(binding);
         }
-        return;
+        return true;
     };
     let Some(domain) = rule.vars.get(v) else {
-        return;
+        return true;
     };
+    let mut go_on = true;
     for &o in &domain.list {
         if let Some(slot) = binding.get_mut(v) {
             *slot = o;
         }
-        if constraints_ok(rule, binding) {
-            enumerate_free(facts, rule, binding, v + 1, emit);
+        if constraints_ok(rule, binding) && !enumerate_free(facts, rule, binding, v + 1, emit) {
+            go_on = false;
+            break;
         }
     }
     if let Some(slot) = binding.get_mut(v) {
         *slot = UNBOUND;
     }
+    go_on
 }
