@@ -769,6 +769,12 @@ impl Application for Trial<'_> {
         Ok(())
     }
 
+    /// A refinement that failed on this iteration's samples may succeed on the next one's,
+    /// and a plan the search cannot reach at all will not appear by waiting.
+    fn replan_without_plan(&mut self, outcome: &PlanOutcome) -> bool {
+        !outcome.rounds.is_empty() && !outcome.failure.starts_with("no skeleton reaches the goal")
+    }
+
     fn executed(
         &mut self,
         _posed: &PosedProblem,

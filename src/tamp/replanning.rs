@@ -68,6 +68,14 @@ where
         outcome: &PlanOutcome,
     ) -> Result<(), Self::Error>;
 
+    /// Whether the loop goes on when planning bound no plan (`outcome.failure` says why):
+    /// by default the run ends. An application whose next iteration poses something else
+    /// (new samples from the next iteration's seed, a changed belief) may ask for it,
+    /// within the replan budget.
+    fn replan_without_plan(&mut self, _outcome: &PlanOutcome) -> bool {
+        false
+    }
+
     /// What executing `bound` did.
     fn executed(
         &mut self,
@@ -103,6 +111,8 @@ where
     A: Application,
     A::Error: From<TampError>,
 {
+    // Why the last iteration bound no plan, when it did not and the loop went on.
+    let mut last_failure: Option<String> = None;
     for iteration in 0..=engine.planner.replan_budget {
         let posed = match app.pose(iteration, exec)? {
             Posed::Plan(p) => p,
@@ -137,12 +147,21 @@ where
         let outcome = on_pool(|| plan(&input, engine.refiner, narrator))?;
         app.planned(iteration, &posed, &outcome)?;
         let Some(bound) = &outcome.bound else {
-            return Ok(format!("no plan could be bound: {}", outcome.failure));
+            let ended = format!("no plan could be bound: {}", outcome.failure);
+            if iteration < engine.planner.replan_budget && app.replan_without_plan(&outcome) {
+                last_failure = Some(ended);
+                continue;
+            }
+            return Ok(ended);
         };
+        last_failure = None;
         let execution = execute(&bound.plan, exec, app)?;
         app.executed(&posed, bound, &execution, exec)?;
     }
-    Ok("replan budget spent".into())
+    Ok(last_failure.map_or_else(
+        || "replan budget spent".into(),
+        |why| format!("replan budget spent; {why}"),
+    ))
 }
 
 /// Runs `work` on a thread of the rayon pool, the caller waiting, and returns its result;

@@ -259,7 +259,11 @@ pub(crate) fn explore_within(
         let Some(rule) = rules.get(r) else {
             return Ok(());
         };
-        for binding in fired.values.chunks(fired.stride.max(1)) {
+        // By count, not by chunks: a rule without variables fires empty bindings.
+        for k in 0..fired.count {
+            let Some(binding) = fired.values.get(k * fired.stride..(k + 1) * fired.stride) else {
+                continue;
+            };
             if let (Some(n), Some(set)) = (rule.record, recorded.get_mut(r)) {
                 let key: Box<[u32]> = binding.get(..n).unwrap_or(binding).into();
                 if set.insert(key) {
