@@ -781,3 +781,98 @@ fn an_aborted_motion_stops_the_robot_and_closes_the_link() {
         ]
     );
 }
+
+/// A raw `hello` of this protocol with `id`.
+fn raw_hello(stream: &mut TcpStream, id: u64) {
+    let frame = RequestFrame {
+        id,
+        timeout_ms: 1000,
+        body: Request::Hello {
+            protocol: PROTOCOL_NAME.into(),
+            version: imagine_tamp::exec::hardware::messages::PROTOCOL_VERSION,
+            token: None,
+            client: "test".into(),
+        },
+    };
+    write_frame(stream, &serde_json::to_vec(&frame).expect("encode"), LIMIT).expect("send");
+}
+
+/// Regression: `serve-sim` served one connection at a time and a second client waited,
+/// unanswered, for as long as the first stayed.
+#[test]
+fn a_second_client_is_answered_busy_while_a_session_runs() {
+    let served = serve(shipped_sim(), ServerOptions::default());
+    let mut first = connect(&served, Duration::from_secs(30));
+    first.robot_state().expect("the first session works");
+    let mut second = TcpStream::connect(&served.address).expect("connect");
+    second
+        .set_read_timeout(Some(Duration::from_secs(20)))
+        .expect("timeout");
+    raw_hello(&mut second, 5);
+    let answer: ReplyFrame =
+        serde_json::from_slice(&read_frame(&mut second, LIMIT).expect("an answer at once"))
+            .expect("reply frame");
+    assert_eq!(answer.id, 5);
+    assert!(
+        matches!(
+            answer.body,
+            Reply::Error {
+                code: ErrorCode::Busy,
+                ..
+            }
+        ),
+        "{:?}",
+        answer.body
+    );
+    assert!(read_frame(&mut second, LIMIT).is_err(), "closed after busy");
+    first.robot_state().expect("the first session is untouched");
+    drop(first);
+    let log = served.finish();
+    assert!(log.iter().any(|l| l.contains("answered busy")), "{log:?}");
+}
+
+/// Regression: a client that sent a length header announcing 16 MiB and then nothing (or a
+/// hello and then silence) held the server for ever.
+#[test]
+fn a_client_that_stalls_mid_frame_loses_its_session() {
+    let served = serve(
+        shipped_sim(),
+        ServerOptions {
+            idle_timeout: Duration::from_millis(300),
+            ..ServerOptions::default()
+        },
+    );
+    let mut stalled = TcpStream::connect(&served.address).expect("connect");
+    stalled
+        .set_read_timeout(Some(Duration::from_secs(30)))
+        .expect("timeout");
+    stalled
+        .write_all(&(16u32 << 20).to_be_bytes())
+        .expect("header");
+    // The server gives up on the frame and closes the connection.
+    assert!(read_frame(&mut stalled, LIMIT).is_err());
+    let log = served.finish();
+    assert!(log.iter().any(|l| l.contains("timed out")), "{log:?}");
+}
+
+/// Regression: with `--pace 1`, a valid zero-motion trajectory with `times: [0, 1e308]`
+/// held the server for up to an hour.
+#[test]
+fn a_trajectory_longer_than_the_servers_bound_is_refused() {
+    let served = serve(
+        shipped_sim(),
+        ServerOptions {
+            pace: Some(1.0),
+            ..ServerOptions::default()
+        },
+    );
+    let mut robot = connect(&served, Duration::from_secs(30));
+    let q = robot.robot_state().expect("state").joints;
+    let endless = JointTrajectory::new(vec![q.clone(), q], vec![0.0, 1e308]).expect("valid");
+    let err = robot
+        .execute_trajectory(&endless, &[])
+        .expect_err("refused");
+    assert!(err.to_string().contains("longer than"), "{err}");
+    drop(robot);
+    served.finish();
+}

@@ -5,6 +5,7 @@
 use std::net::{SocketAddr, TcpListener, ToSocketAddrs};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
 use imagine_tamp::config::{ConfigOverride, RunConfig};
 use imagine_tamp::exec::hardware::{RobotServer, ServerOptions};
@@ -38,6 +39,12 @@ pub struct ServeSimArgs {
     /// Exit once the first client disconnects.
     #[arg(long)]
     once: bool,
+    /// Close a session that sends no whole frame for this long, seconds.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0)]
+    idle_timeout: f64,
+    /// Refuse trajectories longer than this, seconds of robot time.
+    #[arg(long, value_name = "SECONDS", default_value_t = 600.0)]
+    max_trajectory: f64,
 }
 
 /// The simulator `input` describes.
@@ -108,6 +115,25 @@ pub fn run(args: ServeSimArgs) -> anyhow::Result<ExitCode> {
     {
         return bad(format!("--pace must be a finite number ≥ 0, got {p}"));
     }
+    let limit = imagine_tamp::config::MAX_TIME_LIMIT_S;
+    let idle_timeout = match Some(args.idle_timeout)
+        .filter(|t| t.is_finite() && *t > 0.0 && *t <= limit)
+        .and_then(|t| Duration::try_from_secs_f64(t).ok())
+    {
+        Some(t) => t,
+        None => {
+            return bad(format!(
+                "--idle-timeout must be a number of seconds in (0, {limit}], got {}",
+                args.idle_timeout
+            ));
+        }
+    };
+    if !(args.max_trajectory.is_finite() && args.max_trajectory > 0.0) {
+        return bad(format!(
+            "--max-trajectory must be a positive number of seconds, got {}",
+            args.max_trajectory
+        ));
+    }
     let address = match listen_address(&args) {
         Ok(a) => a,
         Err(e) => return bad(e),
@@ -132,6 +158,8 @@ pub fn run(args: ServeSimArgs) -> anyhow::Result<ExitCode> {
     let options = ServerOptions {
         token: args.token.clone(),
         pace: args.pace.filter(|p| *p > 0.0),
+        idle_timeout,
+        max_trajectory_s: args.max_trajectory,
         ..ServerOptions::default()
     };
     let mut server = RobotServer::new(&mut exec, joint_names, options);

@@ -204,15 +204,6 @@ impl Fired {
     }
 }
 
-/// Runs the rules from `init` (keys `[pred, args...]`) to the fixpoint.
-#[cfg(test)]
-pub(crate) fn explore(
-    rules: &[Rule],
-    init: impl IntoIterator<Item = Vec<u32>>,
-) -> Result<Exploration, LimitExceeded> {
-    explore_within(rules, init, &ExploreLimits::default())
-}
-
 /// Runs the rules from `init` (keys `[pred, args...]`) to the fixpoint, or stops as soon as
 /// a limit is reached: every join stops at the binding that reaches one.
 pub(crate) fn explore_within(

@@ -177,6 +177,9 @@ pub enum ErrorCode {
     Aborted,
     /// The server does not implement this request.
     Unsupported,
+    /// Another session controls the robot (the connection is closed); try again once it
+    /// has ended.
+    Busy,
     /// Anything else that went wrong on the robot side.
     Internal,
 }
@@ -191,6 +194,7 @@ impl ErrorCode {
             ErrorCode::Refused => "refused",
             ErrorCode::Aborted => "aborted",
             ErrorCode::Unsupported => "unsupported",
+            ErrorCode::Busy => "busy",
             ErrorCode::Internal => "internal",
         }
     }

@@ -1,13 +1,21 @@
 //! The robot side of the protocol for any [`Executor`]: `imagine-tamp serve-sim` serves the
 //! simulator with it, so the hardware path runs end to end over a real socket.
 //!
-//! One connection is served at a time, one request at a time, in order. The first request
-//! must be a matching `hello` (and carry the token when one is set); a malformed frame, a
-//! wrong version or a wrong token is answered with a typed error and the connection closed.
+//! One session controls the robot at a time, one request at a time, in order; a client that
+//! connects meanwhile is answered `busy` at once and closed. The first request must be a
+//! matching `hello` (and carry the token when one is set); a malformed frame, a wrong
+//! version or a wrong token is answered with a typed error and the connection closed. Every
+//! frame must arrive within the idle timeout of the previous reply, so a client that stalls
+//! (a length header and then nothing, or a hello and then silence) loses its session instead
+//! of holding the robot.
 
+use std::cell::Cell;
 use std::io::{Read, Write};
-use std::net::TcpListener;
-use std::time::Duration;
+use std::net::{TcpListener, TcpStream};
+use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, mpsc};
+use std::time::{Duration, Instant};
 
 use nalgebra::Point3;
 
@@ -53,7 +61,20 @@ pub struct ServerOptions {
     /// Seconds of wall time each second of trajectory takes before the reply (`None`: reply
     /// at once). 1 behaves like a robot moving in real time.
     pub pace: Option<f64>,
+    /// How long a session may take to send its next whole frame after the last reply
+    /// (or, for the first, after connecting) before it is closed.
+    pub idle_timeout: Duration,
+    /// The longest trajectory accepted, seconds of robot time; longer ones are refused.
+    pub max_trajectory_s: f64,
 }
+
+/// Default [`ServerOptions::idle_timeout`].
+pub const DEFAULT_IDLE_TIMEOUT: Duration = Duration::from_secs(60);
+/// Default [`ServerOptions::max_trajectory_s`].
+pub const DEFAULT_MAX_TRAJECTORY_S: f64 = 600.0;
+/// How long a client turned away as `busy` may take to send its `hello` (whose id the
+/// answer carries).
+const BUSY_HELLO_WAIT: Duration = Duration::from_secs(1);
 
 impl Default for ServerOptions {
     fn default() -> Self {
@@ -62,7 +83,43 @@ impl Default for ServerOptions {
             max_frame_bytes: MAX_FRAME_BYTES,
             name: format!("imagine-tamp serve-sim {}", env!("CARGO_PKG_VERSION")),
             pace: None,
+            idle_timeout: DEFAULT_IDLE_TIMEOUT,
+            max_trajectory_s: DEFAULT_MAX_TRAJECTORY_S,
         }
+    }
+}
+
+/// A TCP stream whose reads fail once the deadline of the frame being read has passed,
+/// however slowly the bytes trickle in.
+struct DeadlineStream {
+    inner: TcpStream,
+    deadline: Rc<Cell<Instant>>,
+}
+
+impl Read for DeadlineStream {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let left = self
+            .deadline
+            .get()
+            .saturating_duration_since(Instant::now());
+        if left.is_zero() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::TimedOut,
+                "the client sent no whole frame within the idle timeout",
+            ));
+        }
+        self.inner.set_read_timeout(Some(left))?;
+        self.inner.read(buf)
+    }
+}
+
+impl Write for DeadlineStream {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.inner.write(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
     }
 }
 
@@ -88,21 +145,63 @@ impl<'e> RobotServer<'e> {
         }
     }
 
-    /// Serves connections from `listener` one after another, forever (or only the first
-    /// when `once`); `log` hears one line per request and per connection.
+    /// Serves sessions from `listener` one after another, forever (or only the first when
+    /// `once`); a client connecting while a session runs is answered `busy` and closed.
+    /// `log` hears one line per request and per connection.
     pub fn serve(
         &mut self,
         listener: &TcpListener,
         once: bool,
         log: &mut dyn FnMut(&str),
     ) -> Result<(), ServerError> {
+        let acceptor = listener.try_clone().map_err(ServerError::Accept)?;
+        // Set by the acceptor when it hands a connection over, cleared when its session ends.
+        let in_session = Arc::new(AtomicBool::new(false));
+        let (handover, sessions) = mpsc::channel::<(TcpStream, std::net::SocketAddr)>();
+        let (turned_away, refusals) = mpsc::channel::<String>();
+        let max_frame_bytes = self.options.max_frame_bytes;
+        let busy = Arc::clone(&in_session);
+        std::thread::spawn(move || {
+            loop {
+                let Ok((stream, peer)) = acceptor.accept() else {
+                    // Out of descriptors, say: wait instead of spinning.
+                    std::thread::sleep(Duration::from_millis(50));
+                    continue;
+                };
+                if busy.swap(true, Ordering::SeqCst) {
+                    answer_busy(stream, max_frame_bytes);
+                    let _ = turned_away.send(format!(
+                        "{peer}: answered busy (another session controls the robot)"
+                    ));
+                } else if handover.send((stream, peer)).is_err() {
+                    // The server is gone.
+                    return;
+                }
+            }
+        });
         loop {
-            let (stream, peer) = listener.accept().map_err(ServerError::Accept)?;
+            let (stream, peer) = sessions
+                .recv()
+                .map_err(|e| ServerError::Accept(std::io::Error::other(e)))?;
+            for line in refusals.try_iter() {
+                log(&line);
+            }
             let _ = stream.set_nodelay(true);
             log(&format!("connection from {peer}"));
-            match self.serve_connection(stream, log) {
+            let deadline = Rc::new(Cell::new(Instant::now() + self.options.idle_timeout));
+            let stream = DeadlineStream {
+                inner: stream,
+                deadline: Rc::clone(&deadline),
+            };
+            let idle = self.options.idle_timeout;
+            let mut next_frame = || deadline.set(Instant::now() + idle);
+            match self.serve_session(stream, log, &mut next_frame) {
                 Ok(()) => log(&format!("{peer} disconnected")),
                 Err(e) => log(&format!("{peer}: {e}")),
+            }
+            in_session.store(false, Ordering::SeqCst);
+            for line in refusals.try_iter() {
+                log(&line);
             }
             if once {
                 return Ok(());
@@ -113,12 +212,24 @@ impl<'e> RobotServer<'e> {
     /// Serves one connection until the client closes it or breaks the protocol.
     pub fn serve_connection<S: Read + Write>(
         &mut self,
+        stream: S,
+        log: &mut dyn FnMut(&str),
+    ) -> Result<(), ServerError> {
+        self.serve_session(stream, log, &mut || {})
+    }
+
+    /// [`Self::serve_connection`], calling `next_frame` after each reply (and so before each
+    /// frame is read).
+    fn serve_session<S: Read + Write>(
+        &mut self,
         mut stream: S,
         log: &mut dyn FnMut(&str),
+        next_frame: &mut dyn FnMut(),
     ) -> Result<(), ServerError> {
         let options = &self.options;
         let mut greeted = false;
         loop {
+            next_frame();
             let bytes = match read_frame(&mut stream, options.max_frame_bytes) {
                 Ok(b) => b,
                 Err(FrameError::Closed) => return Ok(()),
@@ -173,6 +284,25 @@ impl<'e> RobotServer<'e> {
             send(&mut stream, id, reply, options)?;
         }
     }
+}
+
+/// Answers a client that connected while a session runs: `busy`, with the id of its
+/// `hello` when it sends one within [`BUSY_HELLO_WAIT`], then closes.
+fn answer_busy(mut stream: TcpStream, max_frame_bytes: usize) {
+    let _ = stream.set_read_timeout(Some(BUSY_HELLO_WAIT));
+    let _ = stream.set_write_timeout(Some(BUSY_HELLO_WAIT));
+    let id = read_frame(&mut stream, max_frame_bytes.min(64 * 1024))
+        .map_or(0, |bytes| request_id(&bytes));
+    let options = ServerOptions::default();
+    let _ = send(
+        &mut stream,
+        id,
+        error(
+            ErrorCode::Busy,
+            "another session controls the robot; try again when it has ended",
+        ),
+        &options,
+    );
 }
 
 fn send<S: Write>(
@@ -382,6 +512,19 @@ fn execute(
             ));
         }
     };
+    // A safety bound as much as a sanity check: `times: [0, 1e308]` is a valid trajectory
+    // that would hold a paced robot for ever.
+    let duration = trajectory.duration();
+    if duration.is_nan() || duration > options.max_trajectory_s {
+        return Ok(error(
+            ErrorCode::Refused,
+            &format!(
+                "the trajectory lasts {:e} s, longer than this server's bound of {} s",
+                trajectory.duration(),
+                options.max_trajectory_s
+            ),
+        ));
+    }
     let mut allowed = Vec::new();
     for name in &t.allowed_contacts {
         match find(names, name) {
