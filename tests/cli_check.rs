@@ -133,3 +133,26 @@ fn huge_durations_on_the_command_line_are_errors_not_panics() {
         assert!(said.contains("86400"), "{args:?}: {said}");
     }
 }
+
+/// Regression: `generate --seed 18446744073709551615` wrote a config that `solve` rejected
+/// (`planner.seed` is a TOML integer): every seed flag takes 0 to 2⁶³ − 1.
+#[test]
+fn a_seed_past_the_toml_integer_range_is_refused_by_every_command() {
+    for args in [
+        vec![
+            "generate",
+            "shelf",
+            "--seed",
+            "18446744073709551615",
+            "--out",
+            "/nonexistent/x",
+        ],
+        vec!["solve", "--seed", "9223372036854775808"],
+        vec!["bench", "tamp", "--seed=-1"],
+    ] {
+        let out = Command::new(BIN).args(&args).output().unwrap();
+        let said = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {said}");
+        assert!(said.contains("is not a seed"), "{args:?}: {said}");
+    }
+}

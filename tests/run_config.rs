@@ -53,7 +53,7 @@ fn overrides_replace_file_values_and_are_validated() {
         RunConfig::load(&example(), &[ConfigOverride::parse("planner.k=0").unwrap()]).unwrap_err();
     assert_eq!(
         err.to_string(),
-        "command-line override `planner.k`: 0 is not an integer ≥ 1"
+        "command-line override `planner.k`: 0 is not an integer in [1, 10000]"
     );
     let err = RunConfig::load(
         &example(),
@@ -82,6 +82,15 @@ fn plugin_bindings_resolve_against_the_config_folder() {
 
 /// Each bad config, the exact message it must give.
 const BAD: &[(&str, &str)] = &[
+    // Regressions: counts too large to be meant failed only at run time, without the key.
+    (
+        "[task]\ndomain = \"d\"\n[planner]\nparticles = 1000000000\n",
+        "run.toml:4:13: `planner.particles`: 1000000000 is not an integer in [1, 1000000]",
+    ),
+    (
+        "[task]\ndomain = \"d\"\n[executor.sim]\nimage_size = 100000\n",
+        "run.toml:4:14: `executor.sim.image_size`: 100000 is not an integer in [8, 4096]",
+    ),
     // Regressions: a timeout of 1e300 s became 10 s for a plugin and panicked for the VLM
     // client (`Duration::from_secs_f64`).
     (
@@ -114,7 +123,7 @@ const BAD: &[(&str, &str)] = &[
     ),
     (
         "[task]\ndomain = \"d\"\n[planner]\nk = -2\n",
-        "run.toml:4:5: `planner.k`: -2 is not an integer ≥ 1",
+        "run.toml:4:5: `planner.k`: -2 is not an integer in [1, 10000]",
     ),
     (
         "[task]\ndomain = \"d\"\n[planner]\np_det = 1.5\n",

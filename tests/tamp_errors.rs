@@ -254,3 +254,52 @@ fn solve_record_logs_a_problem_file_run_frame_by_frame() {
     assert_eq!(outcome["goal_atoms"][0]["holds"], true, "{outcome}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Regression: a scene's `[robot] urdf` was never read: `/nonexistent.urdf` still solved
+/// with the built-in Panda.
+#[test]
+fn a_scene_robot_urdf_that_is_missing_or_of_another_robot_is_an_error() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let cases = [
+        ("/nonexistent.urdf".to_string(), "cannot read URDF"),
+        (
+            root.join("tests/data/urdf/iiwa_description/urdf/iiwa14.urdf")
+                .display()
+                .to_string(),
+            "plans for the built-in Panda",
+        ),
+    ];
+    for (i, (urdf, expected)) in cases.iter().enumerate() {
+        let dir = pick_place_copy(&format!("urdf-{i}"), |file, text| {
+            if file == "scene.toml" {
+                text.replacen("[robot]\n", &format!("[robot]\nurdf = \"{urdf}\"\n"), 1)
+            } else {
+                text
+            }
+        });
+        let out = solve(&dir);
+        assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+        let said = text(&out);
+        assert!(
+            said.contains("[robot] urdf") && said.contains(expected),
+            "{said}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    // The Panda's own URDF is accepted.
+    let panda = root.join("assets/robots/panda/panda.urdf");
+    let dir = pick_place_copy("urdf-panda", |file, text| {
+        if file == "scene.toml" {
+            text.replacen(
+                "[robot]\n",
+                &format!("[robot]\nurdf = \"{}\"\n", panda.display()),
+                1,
+            )
+        } else {
+            text
+        }
+    });
+    let out = solve(&dir);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -79,7 +79,7 @@ pub struct TampArgs {
     #[arg(long, value_name = "P", default_value_t = DEFAULT_PROBLEMS)]
     problems: usize,
     /// Benchmark seed: problem i uses a seed derived from it and i.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(long, value_name = "S", default_value_t = 0, value_parser = super::parse_seed)]
     seed: u64,
     /// Print the results as one JSON object instead of the Markdown summary.
     #[arg(long)]
@@ -101,7 +101,7 @@ pub struct StudyArgs {
     #[arg(long, value_name = "N")]
     trials: Option<usize>,
     /// Study seed: scene i uses a seed derived from it and i.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(long, value_name = "S", default_value_t = 0, value_parser = super::parse_seed)]
     seed: u64,
     /// Methods to compare, comma-separated (uc, effort, mc).
     #[arg(long, value_name = "LIST")]
@@ -169,7 +169,7 @@ pub struct MotionArgs {
     #[arg(long, default_value_t = 200)]
     problems: usize,
     /// Seed of the problems and the planner.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::parse_seed)]
     seed: u64,
     /// Scene files to use instead of the shipped shelf and tabletop (repeatable).
     #[arg(long, value_name = "FILE")]

@@ -62,7 +62,7 @@ pub struct GenerateArgs {
     #[arg(long, value_name = "M")]
     obstructions: Option<usize>,
     /// Seed of every random choice: the same seed writes the same files.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    #[arg(long, value_name = "S", default_value_t = 0, value_parser = super::parse_seed)]
     seed: u64,
     /// Output folder (created if missing; must be empty unless --force).
     #[arg(long, value_name = "DIR")]

@@ -77,6 +77,15 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
 
 /// The shipped default run config: `problems/object-search/shelf.toml` under the current
 /// folder when present (a checkout), else in the source tree this binary was built from.
+/// A seed from the command line: 0 to 2⁶³ − 1, the range of a TOML integer, so that every
+/// seed `generate` writes into a run config, `solve` reads back.
+pub(crate) fn parse_seed(text: &str) -> Result<u64, String> {
+    text.parse::<u64>()
+        .ok()
+        .filter(|&s| i64::try_from(s).is_ok())
+        .ok_or_else(|| format!("`{text}` is not a seed: an integer from 0 to {}", i64::MAX))
+}
+
 /// Most diagnostics printed for one input: past them a generated file with one mistake
 /// repeated would bury the first ones (200,000 type errors for a 100,000-object problem).
 pub(crate) const MAX_DIAGNOSTICS_SHOWN: usize = 20;

@@ -43,7 +43,7 @@ pub struct RobotArgs {
     #[arg(long, value_name = "NAME")]
     link: Option<String>,
     /// Seed of the IK restarts.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::parse_seed)]
     seed: u64,
     /// Match the target position only.
     #[arg(long)]

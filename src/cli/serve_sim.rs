@@ -28,7 +28,7 @@ pub struct ServeSimArgs {
     #[arg(long, value_name = "TOKEN")]
     token: Option<String>,
     /// Seed of the simulator (a config's planner.seed otherwise), as `solve --seed`.
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_seed)]
     seed: Option<u64>,
     /// Override a config value, e.g. `--set executor.sim.image_size=128`.
     #[arg(long = "set", value_name = "KEY=VALUE")]

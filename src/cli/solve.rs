@@ -28,7 +28,7 @@ pub struct SolveArgs {
     #[arg(long, value_name = "SCORER")]
     semantic: Option<String>,
     /// Seed of every random choice.
-    #[arg(long)]
+    #[arg(long, value_parser = super::parse_seed)]
     seed: Option<u64>,
     /// Write a run log (MCAP) viewable in Foxglove.
     #[arg(long, value_name = "FILE")]

@@ -637,13 +637,13 @@ fn executor(path: &KeyPath, raw: &RawExecutor) -> Check<ExecutorConfig> {
             let mut sim = SimConfig::default();
             if let Some(s) = &raw.sim {
                 if let Some(n) = s.settle_steps {
-                    sim.settle_steps = count(&path.key("sim").key("settle_steps"), n, 1)?;
+                    sim.settle_steps =
+                        count_in(&path.key("sim").key("settle_steps"), n, 1, 100_000)?;
                 }
                 if let Some(n) = s.image_size {
-                    sim.image_size =
-                        u32::try_from(count(&path.key("sim").key("image_size"), n, 8)?).map_err(
-                            |_| invalid(&path.key("sim").key("image_size"), "too large"),
-                        )?;
+                    let key = path.key("sim").key("image_size");
+                    sim.image_size = u32::try_from(count_in(&key, n, 8, 4096)?)
+                        .map_err(|_| invalid(&key, "too large"))?;
                 }
             }
             Ok(ExecutorConfig::Sim(sim))
@@ -688,7 +688,7 @@ fn planner(path: &KeyPath, raw: &RawPlanner) -> Check<PlannerParams> {
         })?;
     }
     if let Some(k) = raw.k {
-        p.k = count(&path.key("k"), k, 1)?;
+        p.k = count_in(&path.key("k"), k, 1, 10_000)?;
     }
     if let Some(h) = &raw.search_heuristic {
         p.search_heuristic = HeuristicChoice::parse(h).ok_or_else(|| {
@@ -733,16 +733,16 @@ fn planner(path: &KeyPath, raw: &RawPlanner) -> Check<PlannerParams> {
         p.p_det = v;
     }
     if let Some(n) = raw.particles {
-        p.particles = count(&path.key("particles"), n, 1)?;
+        p.particles = count_in(&path.key("particles"), n, 1, 1_000_000)?;
     }
     if let Some(n) = raw.replan_budget {
-        p.replan_budget = count(&path.key("replan_budget"), n, 0)?;
+        p.replan_budget = count_in(&path.key("replan_budget"), n, 0, 100_000)?;
     }
     if let Some(n) = raw.min_target_pixels {
-        p.min_target_pixels = count(&path.key("min_target_pixels"), n, 1)?;
+        p.min_target_pixels = count_in(&path.key("min_target_pixels"), n, 1, 1 << 24)?;
     }
     if let Some(n) = raw.samples_per_action {
-        p.samples_per_action = count(&path.key("samples_per_action"), n, 1)?;
+        p.samples_per_action = count_in(&path.key("samples_per_action"), n, 1, 10_000)?;
     }
     if let Some(s) = raw.seed {
         p.seed = u64::try_from(s)
@@ -812,7 +812,7 @@ fn semantic(path: &KeyPath, raw: &RawSemantic) -> Check<SemanticConfig> {
                 None => 30.0,
             };
             let retries = match raw.retries {
-                Some(n) => count(&path.key("retries"), n, 0)?,
+                Some(n) => count_in(&path.key("retries"), n, 0, 100)?,
                 None => 2,
             };
             Ok(SemanticConfig::OpenAi {
@@ -834,6 +834,15 @@ fn semantic(path: &KeyPath, raw: &RawSemantic) -> Check<SemanticConfig> {
 pub const MAX_TIME_LIMIT_S: f64 = 86_400.0;
 /// The deepest optimistic level a run config may ask for.
 const MAX_LEVEL: usize = 8;
+
+/// A count in `[min, max]`: the upper bounds keep a typo (`particles = 1000000000`) from
+/// failing at run time, far from its key, or exhausting memory.
+fn count_in(path: &KeyPath, value: i64, min: usize, max: usize) -> Check<usize> {
+    usize::try_from(value)
+        .ok()
+        .filter(|v| (min..=max).contains(v))
+        .ok_or_else(|| invalid(path, format!("{value} is not an integer in [{min}, {max}]")))
+}
 
 fn count(path: &KeyPath, value: i64, min: usize) -> Check<usize> {
     usize::try_from(value)

@@ -128,6 +128,35 @@ pub fn simulator_for_config(config: &RunConfig) -> Result<SimExecutor, RunError>
 }
 
 /// The config's scene (which must name a target) and the truth file beside it, if any.
+/// A scene's `[robot] urdf` must load and describe the robot the planner plans for, the
+/// built-in Panda (same active joints, in order): a file that is missing, malformed or of
+/// another robot is an error naming it, not a key silently ignored.
+pub fn check_robot_urdf(scene: &Scene, scene_path: &Path) -> Result<(), String> {
+    let Some(urdf) = scene.robot_urdf() else {
+        return Ok(());
+    };
+    let what = || format!("{}: [robot] urdf", scene_path.display());
+    // Only the kinematic tree is compared: meshes it cannot find do not matter here.
+    let loaded = crate::robot::UrdfLoader::new()
+        .mesh_policy(crate::robot::MeshPolicy::FallbackToPrimitive)
+        .load_file(urdf)
+        .map_err(|e| format!("{}: {e}", what()))?;
+    let panda = RobotModel::panda();
+    let (given, expected) = (
+        loaded.model.active_joint_names(),
+        panda.active_joint_names(),
+    );
+    if given != expected {
+        return Err(format!(
+            "{}: the robot has the joints [{}]; imagine-tamp plans for the built-in Panda ([{}]) only",
+            what(),
+            given.join(", "),
+            expected.join(", ")
+        ));
+    }
+    Ok(())
+}
+
 fn load_world(config: &RunConfig) -> Result<(Scene, Option<ScenarioTruth>), RunError> {
     let scene_path = config.scene.as_ref().ok_or_else(|| {
         RunError::Setup(format!(
@@ -139,6 +168,7 @@ fn load_world(config: &RunConfig) -> Result<(Scene, Option<ScenarioTruth>), RunE
         ))
     })?;
     let scene = Scene::load(scene_path).map_err(|e| RunError::Setup(e.to_string()))?;
+    check_robot_urdf(&scene, scene_path).map_err(RunError::Setup)?;
     // A run of the user's own problem (`task.problem`) searches for nothing.
     if scene.target().is_none() && config.problem.is_none() {
         return Err(RunError::Setup(format!(

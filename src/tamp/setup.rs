@@ -95,6 +95,7 @@ impl TampSetup {
             ))
         })?;
         let scene = Scene::load(scene_path).map_err(|e| bad(e.to_string()))?;
+        crate::runner::setup::check_robot_urdf(&scene, scene_path).map_err(bad)?;
         let primitives =
             ActionPrimitives::from_config(&config.actions, &files.domain).map_err(bad)?;
         Ok(TampSetup {
