@@ -302,3 +302,82 @@ fn solve_without_a_server_fails_clearly() {
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("cannot connect to the robot"), "{stderr}");
 }
+
+/// Starts `solve --connect` against `server` with a run log at `log`.
+fn spawn_solve(scene: &Path, server: &Server, log: &Path) -> Child {
+    Command::new(BIN)
+        .arg("solve")
+        .arg(scene)
+        .args([
+            "--seed",
+            SEED,
+            "--json",
+            "--connect",
+            &server.address,
+            "--record",
+        ])
+        .arg(log)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("solve runs")
+}
+
+/// Regression: SIGINT or SIGTERM during `solve --record` left 232 bytes (an open chunk) from
+/// which no reader recovered a message, and SIGKILL lost the whole run.
+#[test]
+fn an_interrupted_run_finishes_its_log_and_a_killed_one_keeps_all_but_the_last_second() {
+    let dir = scratch("interrupted");
+    let scene = generate(&dir);
+    for (signal, code) in [(libc::SIGINT, 130), (libc::SIGTERM, 143)] {
+        // Paced: each motion takes its real duration, so the run is still going when the
+        // signal arrives.
+        let server = Server::start(&scene, &["--pace", "1"]);
+        let log = dir.join(format!("run-{signal}.mcap"));
+        let child = spawn_solve(&scene, &server, &log);
+        server.wait_for("execute_trajectory", Duration::from_secs(120));
+        // SAFETY: signalling a child process this test started.
+        unsafe { libc::kill(child.id() as libc::pid_t, signal) };
+        let out = child.wait_with_output().expect("solve ends");
+        assert_eq!(
+            out.status.code(),
+            Some(code),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r = record(&out);
+        assert_eq!(r["interrupted"], true, "{r}");
+        assert_eq!(r["ended"], "interrupted");
+        let bytes = std::fs::read(&log).expect("the run log");
+        let summary = mcap::Summary::read(&bytes)
+            .expect("a finished MCAP")
+            .expect("with its summary");
+        assert!(summary.stats.is_some_and(|s| s.message_count > 0));
+        let outcomes = mcap::MessageStream::new(&bytes)
+            .expect("readable")
+            .filter_map(Result::ok)
+            .filter(|m| m.channel.topic == "/planner/outcome")
+            .count();
+        assert_eq!(outcomes, 1);
+    }
+    // SIGKILL: no chance to finish; the chunks written each second survive.
+    let server = Server::start(&scene, &["--pace", "1"]);
+    let log = dir.join("run-killed.mcap");
+    let mut child = spawn_solve(&scene, &server, &log);
+    // The recorder writes its chunk out before each motion is sent, so by the time the
+    // server hears of the motion the log on disk holds everything before it.
+    server.wait_for("execute_trajectory", Duration::from_secs(120));
+    child.kill().expect("SIGKILL");
+    let _ = child.wait();
+    let bytes = std::fs::read(&log).expect("the run log");
+    let recovered = mcap::MessageStream::new(&bytes)
+        .expect("a readable start")
+        .map_while(Result::ok)
+        .count();
+    assert!(
+        recovered > 0,
+        "no message survived the kill ({} bytes)",
+        bytes.len()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

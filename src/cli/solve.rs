@@ -143,6 +143,7 @@ fn flag_overrides(args: &SolveArgs) -> Result<Vec<ConfigOverride>, String> {
 
 /// Runs `solve`.
 pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
+    stop_on_signals();
     let bad = |message: String| {
         eprintln!("error: {message}");
         Ok(ExitCode::from(EXIT_BAD_INPUT))
@@ -321,8 +322,38 @@ fn report<R: serde::Serialize>(
     } else {
         summary(record);
     }
+    // Interrupted: the shell's convention, 128 + the signal (130 for SIGINT, 143 for SIGTERM).
+    if let Some(signal) = imagine_tamp::tamp::interrupt::requested() {
+        return Ok(ExitCode::from(
+            u8::try_from(128 + signal.clamp(1, 127)).unwrap_or(EXIT_FAILED),
+        ));
+    }
     Ok(ExitCode::from(if success { EXIT_OK } else { EXIT_FAILED }))
 }
+
+/// SIGINT and SIGTERM ask the run to stop ([`imagine_tamp::tamp::interrupt`]): the loop ends
+/// at its next check and the records and run log are finished; a second signal ends the
+/// program at once.
+#[cfg(unix)]
+fn stop_on_signals() {
+    extern "C" fn on_signal(signal: libc::c_int) {
+        if imagine_tamp::tamp::interrupt::requested().is_some() {
+            // SAFETY: `_exit` is async-signal-safe; the user asked twice.
+            unsafe { libc::_exit(128 + signal) };
+        }
+        imagine_tamp::tamp::interrupt::request(signal);
+    }
+    let handler = on_signal as extern "C" fn(libc::c_int) as libc::sighandler_t;
+    // SAFETY: the handler only performs an atomic store (or `_exit`), both
+    // async-signal-safe.
+    unsafe {
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+#[cfg(not(unix))]
+fn stop_on_signals() {}
 
 fn tamp_summary(r: &TampRecord) {
     println!(

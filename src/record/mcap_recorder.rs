@@ -48,7 +48,8 @@ struct Topic {
 ///
 /// Each recorder has its own Foxglove context, so recorders in one process (parallel runs,
 /// tests) never see each other's channels. Messages are written as they are recorded, in
-/// zstd-compressed chunks; [`Recorder::finish`] (or dropping the recorder) writes the index.
+/// zstd-compressed chunks, each written out once it spans a second of run or wall time;
+/// [`Recorder::finish`] (or dropping the recorder) writes the index.
 pub struct McapRecorder {
     path: PathBuf,
     context: Arc<Context>,
@@ -60,7 +61,13 @@ pub struct McapRecorder {
     robots_drawn: HashSet<String>,
     frustum_depth: f64,
     tool_link: Option<String>,
+    /// Log time (ns) and wall time of the last chunk written out.
+    flushed: (u64, std::time::Instant),
 }
+
+/// A chunk is written out once it holds this much run time or wall time, so a run killed
+/// outright (SIGKILL, power loss) loses at most about a second of its log.
+const FLUSH_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
 
 impl std::fmt::Debug for McapRecorder {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -108,6 +115,7 @@ impl McapRecorder {
             robots_drawn: HashSet::new(),
             frustum_depth: DEFAULT_FRUSTUM_DEPTH,
             tool_link: None,
+            flushed: (0, std::time::Instant::now()),
         })
     }
 
@@ -219,6 +227,22 @@ impl McapRecorder {
     fn write_buffer(&mut self, channel: &RawChannel, log_time: u64) {
         channel.log_with_meta(&self.buffer, PartialMetadata::with_log_time(log_time));
         *self.counts.entry(channel.topic().to_owned()).or_insert(0) += 1;
+        let every = FLUSH_EVERY.as_nanos() as u64;
+        if log_time.saturating_sub(self.flushed.0) >= every
+            || self.flushed.1.elapsed() >= FLUSH_EVERY
+        {
+            self.write_out();
+            self.flushed.0 = log_time;
+        }
+    }
+
+    /// Ends the current chunk and writes it to the file.
+    fn write_out(&mut self) {
+        // A failed flush shows again, as an error, when the log is finished.
+        if let Some(writer) = &self.writer {
+            let _ = writer.flush();
+        }
+        self.flushed.1 = std::time::Instant::now();
     }
 
     /// Logs a well-known Foxglove message.
@@ -402,7 +426,11 @@ impl Recorder for McapRecorder {
             TRAJECTORY_SCHEMA,
             log_time,
             &TrajectoryMessage::new(model, tool, trajectory),
-        )
+        )?;
+        // The robot is about to move, and nothing is logged while it does: what the log
+        // holds so far goes to the file before the wait.
+        self.write_out();
+        Ok(())
     }
 
     fn event(&mut self, t: f64, topic: &str, event: &serde_json::Value) -> Result<(), RecordError> {

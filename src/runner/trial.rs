@@ -315,6 +315,7 @@ impl Trial<'_> {
             skeletons_tried,
             candidates_tried,
             detections: self.detections,
+            interrupted: ended == crate::tamp::replanning::INTERRUPTED,
             ended,
             iterations,
             streams: self.setup.streams.named_stats(),

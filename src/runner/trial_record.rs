@@ -75,6 +75,8 @@ pub struct TrialRecord {
     pub detections: usize,
     /// Why the trial ended.
     pub ended: String,
+    /// The run was asked to stop (SIGINT or SIGTERM) before it ended on its own.
+    pub interrupted: bool,
     /// Per iteration.
     pub iterations: Vec<IterationRecord>,
     /// Per stream: calls, successes, failures, time.

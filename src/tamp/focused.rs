@@ -268,7 +268,10 @@ pub fn plan(
         refinement: RefinementReport::default(),
         failure: String::new(),
     };
-    let time_up = || input.deadline.is_some_and(|d| Instant::now() >= d);
+    let time_up = || {
+        input.deadline.is_some_and(|d| Instant::now() >= d)
+            || super::interrupt::requested().is_some()
+    };
     let refiner = RefinerConfig {
         deadline: refiner.deadline.or(input.deadline),
         ..refiner.clone()
@@ -291,7 +294,11 @@ pub fn plan(
             failure: String::new(),
         };
         if time_up() {
-            record.failure = format!("time limit ({} s) reached", input.planner.time_limit_s);
+            record.failure = if super::interrupt::requested().is_some() {
+                super::replanning::INTERRUPTED.to_string()
+            } else {
+                format!("time limit ({} s) reached", input.planner.time_limit_s)
+            };
             outcome.failure = record.failure.clone();
             outcome.rounds.push(record);
             return Ok(outcome);

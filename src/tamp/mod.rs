@@ -12,6 +12,7 @@ pub mod answers;
 pub mod error;
 pub mod execution;
 pub mod focused;
+pub mod interrupt;
 pub mod narrator;
 pub mod record;
 pub mod replanning;

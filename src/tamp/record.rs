@@ -111,6 +111,8 @@ pub struct TampRecord {
     pub success: bool,
     /// Why the solve ended.
     pub ended: String,
+    /// The run was asked to stop (SIGINT or SIGTERM) before it ended on its own.
+    pub interrupted: bool,
     /// Each goal conjunct on the final world state.
     pub goal_atoms: Vec<GoalAtomRecord>,
     /// The executed actions, in order, over all iterations.

@@ -25,6 +25,9 @@ use super::focused::{Bound, PlanOutcome, PlanningInput, plan};
 use super::narrator::Narrator;
 use super::symbolic_memo::SymbolicMemo;
 
+/// How a run that was asked to stop ([`super::interrupt`]) ended.
+pub const INTERRUPTED: &str = "interrupted";
+
 /// The problem of one iteration, in the world as the application sees it now.
 pub struct PosedProblem {
     /// The problem.
@@ -118,6 +121,9 @@ where
             Posed::Plan(p) => p,
             Posed::Done(why) => return Ok(why),
         };
+        if super::interrupt::requested().is_some() {
+            return Ok(INTERRUPTED.into());
+        }
         if engine.deadline.is_some_and(|d| Instant::now() >= d) {
             return Ok(format!(
                 "time limit ({} s) reached",
@@ -146,6 +152,9 @@ where
         let narrator = app.narrator();
         let outcome = on_pool(|| plan(&input, engine.refiner, narrator))?;
         app.planned(iteration, &posed, &outcome)?;
+        if outcome.bound.is_none() && super::interrupt::requested().is_some() {
+            return Ok(INTERRUPTED.into());
+        }
         let Some(bound) = &outcome.bound else {
             let ended = format!("no plan could be bound: {}", outcome.failure);
             if iteration < engine.planner.replan_budget && app.replan_without_plan(&outcome) {

@@ -202,6 +202,7 @@ pub fn solve_recorded(
         method: setup.params.method.name().to_string(),
         seed: setup.params.seed,
         success,
+        interrupted: ended == super::replanning::INTERRUPTED,
         ended,
         goal_atoms,
         plan: task.plan_steps,
