@@ -239,6 +239,30 @@ fn a_server_killed_mid_trajectory_ends_the_run_with_a_complete_log() {
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert!(logged_messages(&log) > 0);
+    // Regression: protocol.md promised that the failed command is the iteration's outcome,
+    // but `--json` printed nothing and the log had no `/planner/*` event.
+    let r = record(&output);
+    assert_eq!(r["success"], false);
+    let ended = r["ended"].as_str().unwrap_or_default();
+    assert!(ended.starts_with("robot link lost"), "{ended}");
+    let last = r["iterations"]
+        .as_array()
+        .and_then(|i| i.last())
+        .expect("an iteration");
+    assert_eq!(last["outcome"], r["ended"], "{last}");
+    let bytes = std::fs::read(&log).expect("the run log");
+    let mut events = std::collections::BTreeMap::<String, usize>::new();
+    for m in mcap::MessageStream::new(&bytes).expect("a finished log") {
+        let m = m.expect("readable");
+        if m.channel.topic.starts_with("/planner/") {
+            *events.entry(m.channel.topic.clone()).or_default() += 1;
+        }
+    }
+    assert_eq!(events.get("/planner/outcome"), Some(&1), "{events:?}");
+    assert!(
+        events.get("/planner/iteration").is_some_and(|&n| n >= 1),
+        "{events:?}"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -355,7 +355,7 @@ fn bad_arguments_exit_2_with_a_message() {
                 "--out",
                 out,
             ],
-            "--seed must be at most",
+            "is not a seed",
         ),
         (
             &["generate", "rearrange", "--objects", "9", "--out", out],

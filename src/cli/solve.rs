@@ -210,7 +210,7 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     if let Err(code) = say_log(log, args.json) {
         return Ok(code);
     }
-    report(args.json, &record, record.success, summary)
+    report(args.json, &record, (record.success, &record.ended), summary)
 }
 
 /// The run log `--record` asks for (none without it), or the error to report.
@@ -307,16 +307,25 @@ fn run_tamp(args: &SolveArgs, config: &RunConfig, path: &Path) -> anyhow::Result
     if let Err(code) = say_log(log, args.json) {
         return Ok(code);
     }
-    report(args.json, &record, record.success, tamp_summary)
+    report(
+        args.json,
+        &record,
+        (record.success, &record.ended),
+        tamp_summary,
+    )
 }
 
 /// Prints `record` as JSON or through `summary`, and the exit code its verdict gives.
 fn report<R: serde::Serialize>(
     json: bool,
     record: &R,
-    success: bool,
+    (success, ended): (bool, &str),
     summary: fn(&R),
 ) -> anyhow::Result<ExitCode> {
+    // A lost robot link is an error as well as an outcome: say it where errors go.
+    if ended.starts_with(imagine_tamp::tamp::LINK_LOST) {
+        eprintln!("error: {ended}");
+    }
     if json {
         println!("{}", serde_json::to_string_pretty(record)?);
     } else {

@@ -527,10 +527,12 @@ impl Trial<'_> {
         self.recorder
             .scene(t, "/scene/imagined", self.memory.scene())
             .map_err(rec)?;
-        let state = exec.robot_state()?;
-        self.recorder
-            .robot(t, &self.model, &state.base, &state.joints)
-            .map_err(rec)?;
+        // After a lost link the robot cannot say where it is; the log goes on without it.
+        if let Ok(state) = exec.robot_state() {
+            self.recorder
+                .robot(t, &self.model, &state.base, &state.joints)
+                .map_err(rec)?;
+        }
         self.recorder.ghost(t, &self.target, ghost).map_err(rec)?;
         self.recorder.particles(t, &self.belief).map_err(rec)
     }

@@ -76,11 +76,17 @@ pub struct Execution {
     pub completed: usize,
     /// What happened, in words.
     pub outcome: String,
+    /// The robot link failed: nothing more can be commanded, and the run ends with this
+    /// execution as its last outcome.
+    pub link_lost: bool,
 }
 
+/// How the outcome of an execution that lost the robot link begins.
+pub const LINK_LOST: &str = "robot link lost";
+
 /// Runs `plan` on `exec` under `watch`: each action's motion, then its primitive. A refused
-/// motion or a failed grasp or release ends execution as an outcome; a lost robot link is an
-/// error.
+/// motion, a failed grasp or release, and a lost robot link ([`Execution::link_lost`]) end
+/// execution as an outcome.
 pub fn execute<W: ExecutionWatch + ?Sized>(
     plan: &RefinedPlan,
     exec: &mut dyn Executor,
@@ -90,6 +96,13 @@ pub fn execute<W: ExecutionWatch + ?Sized>(
         started: i + 1,
         completed: i,
         outcome,
+        link_lost: false,
+    };
+    let lost = |i: usize, action: &RefinedAction, e: ExecError| Execution {
+        started: i + 1,
+        completed: i,
+        outcome: format!("{LINK_LOST} during {}: {e}", action.pddl),
+        link_lost: true,
     };
     for (i, action) in plan.actions.iter().enumerate() {
         let object = match &action.primitive {
@@ -104,7 +117,7 @@ pub fn execute<W: ExecutionWatch + ?Sized>(
             match exec.execute_trajectory(motion, &contacts) {
                 Ok(_) => {}
                 // A lost robot link ends the run: nothing more can be commanded.
-                Err(e @ ExecError::Link(_)) => return Err(e.into()),
+                Err(e @ ExecError::Link(_)) => return Ok(lost(i, action, e)),
                 Err(e) => {
                     return Ok(stopped(
                         i,
@@ -121,20 +134,30 @@ pub fn execute<W: ExecutionWatch + ?Sized>(
                         format!("{}: no object {name} to grasp", action.pddl),
                     ));
                 };
-                if let Err(e) = exec.grasp(id) {
-                    return Ok(stopped(i, format!("{}: grasp failed: {e}", action.pddl)));
+                match exec.grasp(id) {
+                    Ok(_) => {}
+                    Err(e @ ExecError::Link(_)) => return Ok(lost(i, action, e)),
+                    Err(e) => {
+                        return Ok(stopped(i, format!("{}: grasp failed: {e}", action.pddl)));
+                    }
                 }
                 Done::Grasped { object: name }
             }
             ExecutionPrimitive::Release { object: name } => {
-                if let Err(e) = exec.release() {
-                    return Ok(stopped(i, format!("{}: release failed: {e}", action.pddl)));
+                match exec.release() {
+                    Ok(_) => {}
+                    Err(e @ ExecError::Link(_)) => return Ok(lost(i, action, e)),
+                    Err(e) => {
+                        return Ok(stopped(i, format!("{}: release failed: {e}", action.pddl)));
+                    }
                 }
                 Done::Released { object: name }
             }
-            ExecutionPrimitive::Sense { .. } => {
-                Done::Captured(Box::new(exec.capture(&CaptureSource::Mounted)?))
-            }
+            ExecutionPrimitive::Sense { .. } => match exec.capture(&CaptureSource::Mounted) {
+                Ok(observation) => Done::Captured(Box::new(observation)),
+                Err(e @ ExecError::Link(_)) => return Ok(lost(i, action, e)),
+                Err(e) => return Err(e.into()),
+            },
             ExecutionPrimitive::Move => Done::Moved,
         };
         if let Proceed::Replan(outcome) = watch.after_action(action, done, exec)? {
@@ -142,6 +165,7 @@ pub fn execute<W: ExecutionWatch + ?Sized>(
                 started: i + 1,
                 completed: i + 1,
                 outcome,
+                link_lost: false,
             });
         }
     }
@@ -149,5 +173,6 @@ pub fn execute<W: ExecutionWatch + ?Sized>(
         started: plan.actions.len(),
         completed: plan.actions.len(),
         outcome: "plan executed".into(),
+        link_lost: false,
     })
 }

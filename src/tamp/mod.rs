@@ -23,7 +23,7 @@ pub mod world_binding;
 pub mod world_state;
 
 pub use error::TampError;
-pub use execution::{Done, Execution, ExecutionWatch, Proceed, execute};
+pub use execution::{Done, Execution, ExecutionWatch, LINK_LOST, Proceed, execute};
 pub use focused::{Bound, PlanOutcome, PlanningInput, PricedRound, plan, price_round};
 pub use narrator::{Narrator, Silent};
 pub use record::{GoalAtomRecord, PhaseTimes, StreamPlanStep, TampIteration, TampRecord};

@@ -166,6 +166,10 @@ where
         last_failure = None;
         let execution = execute(&bound.plan, exec, app)?;
         app.executed(&posed, bound, &execution, exec)?;
+        if execution.link_lost {
+            // Nothing more can be commanded; the failed command is the run's last outcome.
+            return Ok(execution.outcome);
+        }
     }
     Ok(last_failure.map_or_else(
         || "replan budget spent".into(),

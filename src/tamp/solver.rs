@@ -135,7 +135,12 @@ pub fn solve_recorded(
         memo: Some(&memo),
     };
     let mut ended = run(&engine, &mut task, exec)?;
-    task.log_state(exec)?;
+    // After a lost link the robot side cannot be asked anything: the verdict rests on the
+    // last judged state, and the run fails.
+    let link_lost = ended.starts_with(super::execution::LINK_LOST);
+    if !link_lost {
+        task.log_state(exec)?;
+    }
     let ProblemFileTask {
         mut world,
         mut times,
@@ -143,32 +148,36 @@ pub fn solve_recorded(
         ..
     } = task;
     let params = stream_params(&setup.params);
-    // The goal on the true final state, where the executor knows it.
-    let final_scene = match exec.scene_snapshot() {
-        Ok(truth) => truth,
-        Err(_) => planning_scene(&setup.scene, &exec.perceived_scene()?),
-    };
-    let model = RobotModel::panda();
-    let robot = panda_context(&model, &exec.robot_state()?).map_err(TampError::Engine)?;
-    let collision = CollisionWorld::new(&final_scene);
-    let evaluator = TestEvaluator {
-        streams: &setup.streams,
-        scene: &final_scene,
-        world: &collision,
-        robot: &robot,
-        params: &params,
-        seed: setup.params.seed,
-    };
-    let pose_fluent = pose_fluent_of(&setup.domain, &world);
-    world.observe(&setup.stream_file, pose_fluent.as_deref(), &final_scene);
-    let judged = Instant::now();
-    if let Ok(goal) = world.judge(&setup.domain, &setup.stream_file, &evaluator) {
-        last_goal = goal;
+    let mut disturbed = Vec::new();
+    if !link_lost {
+        // The goal on the true final state, where the executor knows it.
+        let final_scene = match exec.scene_snapshot() {
+            Ok(truth) => truth,
+            Err(_) => planning_scene(&setup.scene, &exec.perceived_scene()?),
+        };
+        let model = RobotModel::panda();
+        let robot = panda_context(&model, &exec.robot_state()?).map_err(TampError::Engine)?;
+        let collision = CollisionWorld::new(&final_scene);
+        let evaluator = TestEvaluator {
+            streams: &setup.streams,
+            scene: &final_scene,
+            world: &collision,
+            robot: &robot,
+            params: &params,
+            seed: setup.params.seed,
+        };
+        let pose_fluent = pose_fluent_of(&setup.domain, &world);
+        world.observe(&setup.stream_file, pose_fluent.as_deref(), &final_scene);
+        let judged = Instant::now();
+        if let Ok(goal) = world.judge(&setup.domain, &setup.stream_file, &evaluator) {
+            last_goal = goal;
+        }
+        times.judging_s += judged.elapsed().as_secs_f64();
+        disturbed = self::disturbed(&initial_truth, &final_scene, &task.acted_on);
     }
-    times.judging_s += judged.elapsed().as_secs_f64();
-    let disturbed = disturbed(&initial_truth, &final_scene, &task.acted_on);
-    let goal_reached = !last_goal.is_empty() && last_goal.iter().all(|(_, h)| *h)
-        || last_goal.is_empty() && ended == "goal reached";
+    let goal_reached = !link_lost
+        && (!last_goal.is_empty() && last_goal.iter().all(|(_, h)| *h)
+            || last_goal.is_empty() && ended == "goal reached");
     if goal_reached && !disturbed.is_empty() {
         ended = format!(
             "goal reached, but {} moved though the plan did not act on it",
