@@ -5,6 +5,7 @@
 //! ([`geometry`], [`robot`], [`render`]) serves the cost and refinement streams.
 
 pub mod belief;
+pub mod bounded_read;
 pub mod config;
 pub mod evaluate;
 pub mod exec;

@@ -156,3 +156,56 @@ fn a_seed_past_the_toml_integer_range_is_refused_by_every_command() {
         assert!(said.contains("is not a seed"), "{args:?}: {said}");
     }
 }
+
+/// Regression: a FIFO as any input file hung for ever, and `/dev/zero` as a scene or run
+/// config grew to gigabytes.
+#[cfg(unix)]
+#[test]
+fn fifos_devices_and_huge_inputs_are_refused_naming_the_file() {
+    let dir = std::env::temp_dir().join(format!("imt-unbounded-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("config.toml");
+    let c_path = std::ffi::CString::new(fifo.display().to_string()).unwrap();
+    // SAFETY: creating a FIFO at a path this test owns.
+    assert_eq!(unsafe { libc::mkfifo(c_path.as_ptr(), 0o600) }, 0);
+    let huge = dir.join("huge.toml");
+    std::fs::write(&huge, vec![b'#'; 17 << 20]).unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let zero_scene = dir.join("zero.toml");
+    std::fs::write(
+        &zero_scene,
+        format!(
+            "[task]\ndomain = \"{root}/domains/pick-and-place/domain.pddl\"\nstreams = \"{root}/streams/pick-and-place.pddl\"\nproblem = \"{root}/problems/pick-place/problem.pddl\"\nscene = \"/dev/zero\"\n"
+        ),
+    )
+    .unwrap();
+    for (args, expected) in [
+        (
+            vec!["solve".to_string(), fifo.display().to_string()],
+            "not a regular file",
+        ),
+        (
+            vec!["check".to_string(), fifo.display().to_string()],
+            "not a regular file",
+        ),
+        (
+            vec!["solve".to_string(), huge.display().to_string()],
+            "limit of 16 MiB",
+        ),
+        (
+            vec!["solve".to_string(), zero_scene.display().to_string()],
+            "not a regular file",
+        ),
+    ] {
+        let out = Command::new(BIN).args(&args).output().unwrap();
+        let said = format!(
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {said}");
+        assert!(said.contains(expected), "{args:?}: {said}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

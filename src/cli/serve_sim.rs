@@ -55,7 +55,11 @@ fn simulator(args: &ServeSimArgs) -> Result<SimExecutor, String> {
     } else {
         input
     };
-    let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let text = imagine_tamp::bounded_read::read_bounded_string(
+        &path,
+        imagine_tamp::bounded_read::MAX_TEXT_BYTES,
+    )
+    .map_err(|e| format!("{}: {e}", path.display()))?;
     // A scene file has [[object]] tables; a run config has a [task] table.
     let is_config = text
         .parse::<toml::Table>()

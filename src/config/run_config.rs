@@ -332,10 +332,12 @@ struct RawImagination {
 impl RunConfig {
     /// Reads and validates the config file at `path`, then applies `overrides` in order.
     pub fn load(path: &Path, overrides: &[ConfigOverride]) -> Result<RunConfig, ConfigError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
-            path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text =
+            crate::bounded_read::read_bounded_string(path, crate::bounded_read::MAX_TEXT_BYTES)
+                .map_err(|e| ConfigError::Io {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })?;
         let base = path.parent().unwrap_or(Path::new("."));
         let mut config = Self::from_toml_str(&text, &path.display().to_string(), base, overrides)?;
         config.source = Some(path.to_path_buf());

@@ -178,10 +178,11 @@ impl ConvexMesh {
 
 /// Reads the vertex positions of an OBJ (`v x y z` lines) or STL (ASCII or binary) file.
 pub fn read_mesh_vertices(path: &Path) -> Result<Vec<Point3<f64>>, MeshError> {
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Io {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes = crate::bounded_read::read_bounded(path, crate::bounded_read::MAX_MESH_BYTES)
+        .map_err(|source| MeshError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let extension = path
         .extension()
         .and_then(|e| e.to_str())

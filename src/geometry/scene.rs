@@ -42,10 +42,12 @@ impl Scene {
 
     /// Reads a scene file; mesh paths are relative to the file's folder.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            crate::bounded_read::read_bounded_string(path, crate::bounded_read::MAX_TEXT_BYTES)
+                .map_err(|source| SceneError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })?;
         let base = path.parent().unwrap_or_else(|| Path::new("."));
         let mut scene = super::scene_file::parse_scene(&text, &path.display().to_string(), base)?;
         scene.source = Some(path.to_path_buf());

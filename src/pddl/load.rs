@@ -42,6 +42,7 @@ pub fn read_source(path: &Path) -> Result<Arc<SourceFile>, LoadError> {
         path: path.to_path_buf(),
         source,
     };
+    crate::bounded_read::require_regular_file(path).map_err(io)?;
     let file = std::fs::File::open(path).map_err(io)?;
     if file.metadata().map_err(io)?.len() > MAX_FILE_BYTES {
         return Err(LoadError::TooLarge {

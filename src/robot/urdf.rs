@@ -65,10 +65,12 @@ impl UrdfLoader {
     /// Reads and converts a URDF file; meshes resolve against its directory and ancestors.
     pub fn load_file(&self, path: impl AsRef<Path>) -> Result<LoadedRobot, RobotError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
-            file: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            crate::bounded_read::read_bounded_string(path, crate::bounded_read::MAX_TEXT_BYTES)
+                .map_err(|source| RobotError::Io {
+                    file: path.to_path_buf(),
+                    source,
+                })?;
         self.load_str(&text, &path.display().to_string(), path.parent())
     }
 

@@ -90,10 +90,12 @@ impl ScenarioTruth {
 
     /// Reads a `truth.toml` file.
     pub fn load(path: &Path) -> Result<ScenarioTruth, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text =
+            crate::bounded_read::read_bounded_string(path, crate::bounded_read::MAX_TEXT_BYTES)
+                .map_err(|source| ScenarioError::Io {
+                    path: path.to_path_buf(),
+                    source,
+                })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
