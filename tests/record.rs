@@ -443,3 +443,25 @@ fn the_null_recorder_keeps_nothing() {
     assert!(summary.messages.is_empty());
     assert_eq!(summary.bytes, 0);
 }
+
+/// Regression: two `solve --record same.mcap` runs at once both exited 0 and left a corrupt
+/// file.
+#[test]
+fn a_second_recorder_on_the_same_file_is_refused_and_leaves_the_first_intact() {
+    let path = std::env::temp_dir().join(format!("imt-lock-{}.mcap", std::process::id()));
+    let mut first = McapRecorder::create(&path).expect("first");
+    first
+        .event(0.0, "iteration", &serde_json::json!({"n": 1}))
+        .expect("event");
+    let err = McapRecorder::create(&path).expect_err("second refused");
+    assert!(
+        err.to_string().contains("another run is writing it"),
+        "{err}"
+    );
+    first.finish().expect("finish");
+    let bytes = std::fs::read(&path).expect("log");
+    assert!(mcap::Summary::read(&bytes).expect("valid").is_some());
+    // Once the first has finished, the file is free again.
+    McapRecorder::create(&path).expect("free after finish");
+    let _ = std::fs::remove_file(&path);
+}

@@ -303,3 +303,22 @@ fn a_scene_robot_urdf_that_is_missing_or_of_another_robot_is_an_error() {
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Regression: `--record` pointed at the run's own `scene.toml` overwrote it.
+#[test]
+fn solve_refuses_to_record_over_one_of_its_inputs() {
+    let dir = pick_place_copy("record-over-input", |_, text| text);
+    let scene = dir.join("scene.toml");
+    let before = std::fs::read(&scene).expect("scene");
+    let out = Command::new(BIN)
+        .arg("solve")
+        .arg(&dir)
+        .arg("--record")
+        .arg(&scene)
+        .output()
+        .expect("solve");
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out));
+    assert!(text(&out).contains("input of this run"), "{}", text(&out));
+    assert_eq!(std::fs::read(&scene).expect("scene"), before, "untouched");
+    let _ = std::fs::remove_dir_all(&dir);
+}

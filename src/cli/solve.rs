@@ -181,7 +181,7 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(EXIT_FAILED));
         }
     };
-    let mut recorder = match open_log(args.record.as_deref()) {
+    let mut recorder = match open_log(args.record.as_deref(), &config) {
         Ok(r) => r,
         Err(e) => return bad(e),
     };
@@ -213,8 +213,27 @@ pub fn run(args: SolveArgs) -> anyhow::Result<ExitCode> {
     report(args.json, &record, (record.success, &record.ended), summary)
 }
 
-/// The run log `--record` asks for (none without it), or the error to report.
-fn open_log(path: Option<&Path>) -> Result<Box<dyn Recorder>, String> {
+/// The run log `--record` asks for (none without it), or the error to report; a path that
+/// names one of the run's input files is refused.
+fn open_log(path: Option<&Path>, config: &RunConfig) -> Result<Box<dyn Recorder>, String> {
+    if let Some(log) = path.and_then(|p| std::fs::canonicalize(p).ok()) {
+        let inputs = config
+            .source
+            .iter()
+            .chain(std::iter::once(&config.domain))
+            .chain(&config.streams)
+            .chain(config.problem.iter())
+            .chain(config.scene.iter());
+        for input in inputs {
+            if std::fs::canonicalize(input).is_ok_and(|i| i == log) {
+                return Err(format!(
+                    "--record {}: that is an input of this run ({}); it would be overwritten",
+                    log.display(),
+                    input.display()
+                ));
+            }
+        }
+    }
     match path {
         Some(path) => McapRecorder::create(path)
             .map(|r| Box::new(r) as Box<dyn Recorder>)
@@ -285,7 +304,7 @@ fn run_tamp(args: &SolveArgs, config: &RunConfig, path: &Path) -> anyhow::Result
             exec.name()
         );
     }
-    let mut recorder = match open_log(args.record.as_deref()) {
+    let mut recorder = match open_log(args.record.as_deref(), &config) {
         Ok(r) => r,
         Err(e) => return bad(e),
     };

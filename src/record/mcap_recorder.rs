@@ -81,11 +81,29 @@ impl std::fmt::Debug for McapRecorder {
 
 impl McapRecorder {
     /// Creates (or truncates) the MCAP file at `path`.
+    ///
+    /// The file is locked for the recorder's life: a second run pointed at the same file is
+    /// refused instead of both writing into it.
     pub fn create(path: &Path) -> Result<Self, RecordError> {
-        let file = File::create(path).map_err(|source| RecordError::Create {
+        let create = |source| RecordError::Create {
             path: path.to_path_buf(),
             source,
+        };
+        // Not truncated before the lock is held: a refused run leaves the other's log intact.
+        let file = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .map_err(create)?;
+        file.try_lock().map_err(|e| match e {
+            std::fs::TryLockError::WouldBlock => create(std::io::Error::new(
+                std::io::ErrorKind::ResourceBusy,
+                "another run is writing it",
+            )),
+            std::fs::TryLockError::Error(e) => create(e),
         })?;
+        file.set_len(0).map_err(create)?;
         let context = Context::new();
         let writer = context
             .mcap_writer()
