@@ -304,7 +304,7 @@ fn run_tamp(args: &SolveArgs, config: &RunConfig, path: &Path) -> anyhow::Result
             exec.name()
         );
     }
-    let mut recorder = match open_log(args.record.as_deref(), &config) {
+    let mut recorder = match open_log(args.record.as_deref(), config) {
         Ok(r) => r,
         Err(e) => return bad(e),
     };

@@ -65,6 +65,29 @@ pub struct McapRecorder {
     flushed: (u64, std::time::Instant),
 }
 
+/// Takes an exclusive advisory lock on `file` without waiting: `false` when another open
+/// file holds one. (`File::try_lock` needs a newer Rust than the crate's minimum.)
+#[cfg(unix)]
+fn lock_exclusive(file: &File) -> std::io::Result<bool> {
+    use std::os::unix::io::AsRawFd;
+    // SAFETY: `flock` on a descriptor this function borrows for the call's duration.
+    let rc = unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) };
+    if rc == 0 {
+        return Ok(true);
+    }
+    let e = std::io::Error::last_os_error();
+    if e.raw_os_error() == Some(libc::EWOULDBLOCK) {
+        Ok(false)
+    } else {
+        Err(e)
+    }
+}
+
+#[cfg(not(unix))]
+fn lock_exclusive(_file: &File) -> std::io::Result<bool> {
+    Ok(true)
+}
+
 /// A chunk is written out once it holds this much run time or wall time, so a run killed
 /// outright (SIGKILL, power loss) loses at most about a second of its log.
 const FLUSH_EVERY: std::time::Duration = std::time::Duration::from_secs(1);
@@ -96,13 +119,12 @@ impl McapRecorder {
             .truncate(false)
             .open(path)
             .map_err(create)?;
-        file.try_lock().map_err(|e| match e {
-            std::fs::TryLockError::WouldBlock => create(std::io::Error::new(
+        if !lock_exclusive(&file).map_err(create)? {
+            return Err(create(std::io::Error::new(
                 std::io::ErrorKind::ResourceBusy,
                 "another run is writing it",
-            )),
-            std::fs::TryLockError::Error(e) => create(e),
-        })?;
+            )));
+        }
         file.set_len(0).map_err(create)?;
         let context = Context::new();
         let writer = context
