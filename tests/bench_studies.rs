@@ -245,6 +245,7 @@ fn synthetic(kind: StudyKind, trials: usize) -> StudyResults {
                 success,
                 detected: success,
                 replans: if success { 2 } else { 20 },
+                replans_to_detection: success.then_some(1),
                 occluders_removed: t.variant,
                 trajectory_length_m: 1.0 + t.variant as f64,
                 decision_time_s: 0.5,
@@ -292,7 +293,7 @@ fn the_tables_follow_the_papers_layout() {
     );
     assert!(
         t1.contains("Target detected within the budget")
-            && t1.contains("Unit-Cost 50.0 % [35,65]; Effort-Only 50.0 % [35,65]; Motion-Cost 100.0 % [91,100]."),
+            && t1.contains("Unit-Cost 50.0 % [35,65] after 1.00 replans; Effort-Only 50.0 % [35,65] after 1.00 replans; Motion-Cost 100.0 % [91,100] after 1.00 replans."),
         "{t1}"
     );
     let t2 = render(&synthetic(StudyKind::OccluderSweep, 4));

@@ -202,6 +202,24 @@ fn solve_json_prints_the_per_trial_record() {
     assert_eq!(record["seed"], 4);
     let success = record["success"].as_bool().unwrap();
     assert_eq!(out.status.code(), Some(if success { 0 } else { 1 }));
+    // Replans to detection: the iteration whose capture saw the target, whose outcome says
+    // so (or the first look, 0, when it saw it already).
+    let iterations = record["iterations"].as_array().unwrap();
+    match record["replans_to_detection"].as_u64() {
+        Some(n) => {
+            assert!(n as usize <= iterations.len(), "{text}");
+            if n > 0 {
+                let outcome = iterations[n as usize]["outcome"].as_str().unwrap();
+                assert!(outcome.contains("target seen"), "{outcome}");
+            }
+        }
+        None => assert!(
+            iterations
+                .iter()
+                .all(|i| !i["outcome"].as_str().unwrap_or("").contains("target seen")),
+            "{text}"
+        ),
+    }
 }
 
 #[test]

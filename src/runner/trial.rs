@@ -178,6 +178,8 @@ struct Trial<'s> {
     detections: usize,
     /// The record of the iteration under way.
     pending: Option<IterationRecord>,
+    /// The iteration whose capture first detected the target (0 for the first look).
+    detected_at: Option<usize>,
     iterations: Vec<IterationRecord>,
 }
 
@@ -232,6 +234,7 @@ pub fn run_trial(
         occluders_removed: 0,
         detections: 0,
         pending: None,
+        detected_at: None,
         iterations: Vec::new(),
     };
     trial.run(exec)
@@ -306,6 +309,7 @@ impl Trial<'_> {
             detected: self.located.is_some() || grasped,
             grasped,
             replans: iterations.len().saturating_sub(1),
+            replans_to_detection: self.detected_at,
             occluders_removed: self.occluders_removed,
             trajectory_length_m: self.trajectory_length,
             decision_time_s: decision_times.iter().sum(),
@@ -351,6 +355,9 @@ impl Trial<'_> {
         if let Some(pose) = observation.detected {
             self.belief.observe_detection(pose);
             self.located = Some(pose);
+            if self.detected_at.is_none() {
+                self.detected_at = Some(self.pending.as_ref().map_or(0, |r| r.iteration));
+            }
             return Ok(format!(
                 "target seen at ({:.3}, {:.3}, {:.3})",
                 pose.translation.x, pose.translation.y, pose.translation.z

@@ -55,6 +55,9 @@ pub struct TrialRecord {
     pub grasped: bool,
     /// Replans: iterations after the first.
     pub replans: usize,
+    /// Replans before the iteration whose capture detected the target (`None`: never
+    /// detected by a capture).
+    pub replans_to_detection: Option<usize>,
     /// Occluders moved.
     pub occluders_removed: usize,
     /// Cumulative planar distance to sensing poses and manipulated objects, metres.

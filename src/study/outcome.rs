@@ -55,6 +55,10 @@ pub struct TrialOutcome {
     pub detected: bool,
     /// Replans (iterations after the first).
     pub replans: usize,
+    /// Replans before the iteration whose capture detected the target (the paper's
+    /// "replans" under its success criterion); `None` when it was never detected.
+    #[serde(default)]
+    pub replans_to_detection: Option<usize>,
     /// Occluders moved.
     pub occluders_removed: usize,
     /// Cumulative planar distance to sensing poses and manipulated objects, metres.

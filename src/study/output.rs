@@ -24,7 +24,7 @@ pub const RESULTS_CSV: &str = "results.csv";
 pub const TABLE_MD: &str = "table.md";
 
 /// The columns of results.csv, in order.
-pub const CSV_COLUMNS: [&str; 32] = [
+pub const CSV_COLUMNS: [&str; 33] = [
     "trial",
     "scene",
     "level",
@@ -38,6 +38,7 @@ pub const CSV_COLUMNS: [&str; 32] = [
     "success",
     "detected",
     "replans",
+    "replans_to_detection",
     "occluders_removed",
     "trajectory_length_m",
     "decision_time_s",
@@ -109,6 +110,7 @@ pub fn csv(results: &StudyResults) -> String {
             o.success.to_string(),
             o.detected.to_string(),
             o.replans.to_string(),
+            opt(o.replans_to_detection),
             o.occluders_removed.to_string(),
             format!("{:.6}", o.trajectory_length_m),
             format!("{:.6}", o.decision_time_s),

@@ -296,6 +296,7 @@ fn blank_outcome(
         success: false,
         detected: false,
         replans: 0,
+        replans_to_detection: None,
         occluders_removed: 0,
         trajectory_length_m: 0.0,
         decision_time_s: 0.0,
@@ -400,6 +401,7 @@ fn fill(outcome: &mut TrialOutcome, record: &TrialRecord) {
     outcome.success = record.success;
     outcome.detected = record.detected;
     outcome.replans = record.replans;
+    outcome.replans_to_detection = record.replans_to_detection;
     outcome.occluders_removed = record.occluders_removed;
     outcome.trajectory_length_m = record.trajectory_length_m;
     outcome.decision_time_s = record.decision_time_s;

@@ -31,6 +31,8 @@ pub struct VariantSummary {
     pub trajectory_length_m: Option<f64>,
     /// Mean replans.
     pub replans: Option<f64>,
+    /// Mean replans to detection, over the trials that detected the target.
+    pub replans_to_detection: Option<f64>,
     /// Mean occluders removed.
     pub occluders_removed: Option<f64>,
     /// Mean per-decision task-level decision time, seconds.
@@ -115,6 +117,10 @@ pub fn summarise<'a>(
         ),
         trajectory_length_m: mean(ran.iter().map(|o| o.trajectory_length_m)),
         replans: mean(ran.iter().map(|o| o.replans as f64)),
+        replans_to_detection: mean(
+            ran.iter()
+                .filter_map(|o| o.replans_to_detection.map(|r| r as f64)),
+        ),
         occluders_removed: mean(ran.iter().map(|o| o.occluders_removed as f64)),
         decision_time_s: mean(ran.iter().map(|o| o.mean_decision_time_s)),
         cluster_accuracy: share(&|o| o.cluster_correct),
@@ -176,6 +182,7 @@ mod tests {
             success,
             detected: success,
             replans: if success { 2 } else { 20 },
+            replans_to_detection: success.then_some(1),
             occluders_removed: 1,
             trajectory_length_m: 1.5,
             decision_time_s: 1.0,

@@ -308,17 +308,20 @@ fn notes(out: &mut String, results: &StudyResults, rows: &[VariantSummary]) {
         .map(|r| {
             let level = level_name(results, r);
             format!(
-                "{}{level} {:.1} % [{:.0},{:.0}]",
+                "{}{level} {:.1} % [{:.0},{:.0}]{}",
                 r.label,
                 100.0 * r.detected.rate,
                 100.0 * r.detected.lower,
-                100.0 * r.detected.upper
+                100.0 * r.detected.upper,
+                r.replans_to_detection
+                    .map(|m| format!(" after {m:.2} replans"))
+                    .unwrap_or_default()
             )
         })
         .collect();
     let _ = writeln!(
         out,
-        "\nTarget detected within the budget (the paper's success criterion; success above requires the grasp): {}.",
+        "\nTarget detected within the budget (the paper's success criterion; success above requires the grasp), with the mean replans to detection over the trials that detected it: {}.",
         detected.join("; ")
     );
     // The paper's p-values are on detection: the same test on it, first vs last variant.
