@@ -876,3 +876,42 @@ fn a_trajectory_longer_than_the_servers_bound_is_refused() {
     drop(robot);
     served.finish();
 }
+
+/// Regression: the client accepted a joint value of 1e308 (finite, so "valid") and object
+/// poses at 1e308 from a broken server.
+#[test]
+fn a_robot_state_outside_the_robots_limits_is_a_named_protocol_error() {
+    let good = shipped_sim().robot_state().expect("state");
+    for (what, edit) in [
+        (
+            "outside the robot's limits",
+            Box::new(|w: &mut WireRobotState| w.joints[3] = 1e308)
+                as Box<dyn Fn(&mut WireRobotState) + Send>,
+        ),
+        (
+            "within 1000 m of the origin",
+            Box::new(|w: &mut WireRobotState| w.tcp.position[0] = 1e308),
+        ),
+        (
+            "gripper opening",
+            Box::new(|w: &mut WireRobotState| w.gripper_opening = 1e308),
+        ),
+    ] {
+        let st = good.clone();
+        let (address, thread) = fake_server(move |mut s| {
+            if let Some(r) = read_request(&mut s) {
+                reply(&mut s, r.id, hello(PROTOCOL_VERSION));
+            }
+            if let Some(r) = read_request(&mut s) {
+                let mut wire = wire_state(&st);
+                edit(&mut wire);
+                reply(&mut s, r.id, Reply::RobotState(wire));
+            }
+            // The client hangs up (after a `stop`, perhaps).
+            while read_request(&mut s).is_some() {}
+        });
+        let err = connect_to(&address, Duration::from_secs(5)).expect_err("refused");
+        assert!(err.to_string().contains(what), "{what}: {err}");
+        thread.join().expect("fake server");
+    }
+}

@@ -19,6 +19,12 @@ use super::messages::{
 use super::safety::{CheckFrom, SafetyCheck};
 use super::world::KnownWorld;
 
+/// How far outside its joint limits a reported configuration may be, radians.
+const REPORTED_JOINT_TOLERANCE: f64 = 0.05;
+/// The widest gripper opening a robot may report, metres.
+const MAX_REPORTED_OPENING: f64 = 0.5;
+/// How far from the world origin a reported pose may be, metres.
+const MAX_REPORTED_DISTANCE: f64 = 1000.0;
 /// Largest distance between the robot base the server reports and the world file's, metres.
 const BASE_TOLERANCE: f64 = 1e-3;
 
@@ -134,7 +140,15 @@ impl HardwareExecutor {
 
     fn pose(command: &'static str, what: &str, pose: &WirePose) -> Result<Pose, ExecError> {
         pose.to_pose()
-            .ok_or_else(|| Self::malformed(command, format!("{what} is not a valid pose")))
+            .filter(|p| p.translation.vector.amax() <= MAX_REPORTED_DISTANCE)
+            .ok_or_else(|| {
+                Self::malformed(
+                    command,
+                    format!(
+                        "{what} is not a valid pose within {MAX_REPORTED_DISTANCE} m of the origin"
+                    ),
+                )
+            })
     }
 
     fn state_from_wire(
@@ -152,8 +166,35 @@ impl HardwareExecutor {
                 ),
             ));
         }
-        if !wire.gripper_opening.is_finite() {
-            return Err(Self::malformed(command, "gripper opening is not finite"));
+        // A robot reports joints inside its limits (to encoder noise); 1e308 is a broken
+        // server, not a configuration.
+        if !self
+            .safety
+            .model()
+            .within_limits(&wire.joints, REPORTED_JOINT_TOLERANCE)
+        {
+            return Err(Self::malformed(
+                command,
+                format!(
+                    "robot state reports joints [{}] outside the robot's limits",
+                    wire.joints
+                        .iter()
+                        .map(|v| format!("{v:.4}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ));
+        }
+        if !(wire.gripper_opening.is_finite()
+            && (0.0..=MAX_REPORTED_OPENING).contains(&wire.gripper_opening))
+        {
+            return Err(Self::malformed(
+                command,
+                format!(
+                    "gripper opening {} is not in [0, {MAX_REPORTED_OPENING}] m",
+                    wire.gripper_opening
+                ),
+            ));
         }
         Ok(RobotState {
             joints: wire.joints.clone(),
