@@ -14,6 +14,12 @@ pub fn request(signal: i32) {
     REQUESTED.store(signal.max(1), Ordering::SeqCst);
 }
 
+/// Withdraws a request, for a library user who runs another solve after an interrupted
+/// one in the same process (the request otherwise stays for the process's life).
+pub fn clear() {
+    REQUESTED.store(0, Ordering::SeqCst);
+}
+
 /// The signal that asked to stop, if one did.
 pub fn requested() -> Option<i32> {
     match REQUESTED.load(Ordering::SeqCst) {
