@@ -713,6 +713,8 @@ fn png_exports_round_trip_with_distinct_label_colours_and_shading() {
 
     let missing = temp_path("no-such-dir").join("x").join("out.png");
     assert!(shaded.write_png(&missing).is_err());
+    // The only test writing there: leave nothing behind in the temporary folder.
+    let _ = std::fs::remove_dir_all(temp_path(""));
 }
 
 #[test]

@@ -267,12 +267,36 @@ fn binary() -> Command {
     cmd
 }
 
-fn write_plan(name: &str, text: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("imagine-tamp-validate-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
+/// A plan file in the temporary folder, removed when the value is dropped (tests run in
+/// parallel, so each keeps its own file and none removes a shared folder).
+struct PlanFile(std::path::PathBuf);
+
+impl std::ops::Deref for PlanFile {
+    type Target = std::path::Path;
+    fn deref(&self) -> &std::path::Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for PlanFile {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+impl Drop for PlanFile {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+fn write_plan(name: &str, text: &str) -> PlanFile {
+    let path = std::env::temp_dir().join(format!(
+        "imagine-tamp-validate-{}-{name}",
+        std::process::id()
+    ));
     std::fs::write(&path, text).unwrap();
-    path
+    PlanFile(path)
 }
 
 #[test]
