@@ -212,22 +212,7 @@ fn a_server_killed_mid_trajectory_ends_the_run_with_a_complete_log() {
     // Real-time pacing keeps the server inside the trajectory long enough to kill it there.
     let mut server = Server::start(&scene, &["--pace", "1"]);
     let log = dir.join("run.mcap");
-    let solver = Command::new(BIN)
-        .arg("solve")
-        .arg(&scene)
-        .args([
-            "--seed",
-            SEED,
-            "--json",
-            "--connect",
-            &server.address,
-            "--record",
-        ])
-        .arg(&log)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("solve starts");
+    let solver = spawn_solve(&scene, &server, &log);
     server.wait_for("execute_trajectory", Duration::from_secs(600));
     server.child.kill().expect("kill serve-sim");
     let output = solver.wait_with_output().expect("solve ends");

@@ -204,6 +204,79 @@ impl Fired {
     }
 }
 
+/// The state of one exploration.
+struct Explorer<'e> {
+    rules: &'e [Rule],
+    limits: &'e ExploreLimits,
+    facts: FactTable,
+    queue: VecDeque<u32>,
+    /// Per rule, its recorded bindings.
+    recorded: Vec<HashSet<Box<[u32]>>>,
+    n_records: usize,
+    fired: Fired,
+}
+
+impl Explorer<'_> {
+    /// Memory taken so far, by estimate.
+    fn used(&self) -> usize {
+        self.facts.keys.len() * BYTES_PER_FACT + self.n_records * BYTES_PER_RECORD
+    }
+
+    /// Joins rule `r`'s remaining body atoms from `binding` and fires every binding found:
+    /// its instance recorded, its heads made facts; stops at the first limit reached.
+    fn join_and_fire(
+        &mut self,
+        r: usize,
+        binding: &mut [u32],
+        remaining: &mut Vec<usize>,
+    ) -> Result<(), LimitExceeded> {
+        let Some(rule) = self.rules.get(r) else {
+            return Ok(());
+        };
+        self.fired.stride = rule.vars.len();
+        let budget = self.used();
+        let (limits, fired) = (self.limits, &mut self.fired);
+        join(&self.facts, rule, binding, remaining, &mut |b| {
+            fired.push(b, limits, budget)
+        });
+        // A join cut short by a limit: give up.
+        if let Some(cut) = self.fired.cut {
+            return Err(cut);
+        }
+        // By count, not by chunks: a rule without variables fires empty bindings.
+        let stride = self.fired.stride;
+        for k in 0..self.fired.count {
+            let Some(binding) = self.fired.values.get(k * stride..(k + 1) * stride) else {
+                continue;
+            };
+            if let (Some(n), Some(set)) = (rule.record, self.recorded.get_mut(r)) {
+                let key: Box<[u32]> = binding.get(..n).unwrap_or(binding).into();
+                if set.insert(key) {
+                    self.n_records += 1;
+                }
+            }
+            for head in &rule.heads {
+                let key = ground_key(head, binding);
+                if let Some(id) = self.facts.insert(&key) {
+                    self.queue.push_back(id);
+                }
+            }
+        }
+        self.fired.values.clear();
+        self.fired.count = 0;
+        if self.facts.keys.len() > self.limits.max_facts || self.n_records > self.limits.max_facts {
+            return Err(LimitExceeded::Instances);
+        }
+        if self.used() > self.limits.memory {
+            return Err(LimitExceeded::Memory);
+        }
+        if self.limits.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Err(LimitExceeded::Time);
+        }
+        Ok(())
+    }
+}
+
 /// Runs the rules from `init` (keys `[pred, args...]`) to the fixpoint, or stops as soon as
 /// a limit is reached: every join stops at the binding that reaches one.
 pub(crate) fn explore_within(
@@ -224,90 +297,33 @@ pub(crate) fn explore_within(
             triggers.entry(atom.pred).or_default().push((r, i));
         }
     }
-    let mut recorded: Vec<HashSet<Box<[u32]>>> = vec![HashSet::new(); rules.len()];
-    let mut n_records = 0usize;
-    let used = |facts: &FactTable, n_records: usize| {
-        facts.keys.len() * BYTES_PER_FACT + n_records * BYTES_PER_RECORD
+    let mut explorer = Explorer {
+        rules,
+        limits,
+        facts,
+        queue,
+        recorded: vec![HashSet::new(); rules.len()],
+        n_records: 0,
+        fired: Fired {
+            values: Vec::new(),
+            stride: 0,
+            count: 0,
+            cut: None,
+        },
     };
-    let mut fired = Fired {
-        values: Vec::new(),
-        stride: 0,
-        count: 0,
-        cut: None,
-    };
-
-    let fire = |r: usize,
-                facts: &mut FactTable,
-                queue: &mut VecDeque<u32>,
-                recorded: &mut Vec<HashSet<Box<[u32]>>>,
-                n_records: &mut usize,
-                fired: &mut Fired|
-     -> Result<(), LimitExceeded> {
-        // A join cut short by a limit: give up.
-        if let Some(cut) = fired.cut {
-            return Err(cut);
-        }
-        let Some(rule) = rules.get(r) else {
-            return Ok(());
-        };
-        // By count, not by chunks: a rule without variables fires empty bindings.
-        for k in 0..fired.count {
-            let Some(binding) = fired.values.get(k * fired.stride..(k + 1) * fired.stride) else {
-                continue;
-            };
-            if let (Some(n), Some(set)) = (rule.record, recorded.get_mut(r)) {
-                let key: Box<[u32]> = binding.get(..n).unwrap_or(binding).into();
-                if set.insert(key) {
-                    *n_records += 1;
-                }
-            }
-            for head in &rule.heads {
-                let key = ground_key(head, binding);
-                if let Some(id) = facts.insert(&key) {
-                    queue.push_back(id);
-                }
-            }
-        }
-        fired.values.clear();
-        fired.count = 0;
-        if facts.keys.len() > limits.max_facts || *n_records > limits.max_facts {
-            return Err(LimitExceeded::Instances);
-        }
-        if used(facts, *n_records) > limits.memory {
-            return Err(LimitExceeded::Memory);
-        }
-        if limits.deadline.is_some_and(|d| Instant::now() >= d) {
-            return Err(LimitExceeded::Time);
-        }
-        Ok(())
-    };
-
     for (r, rule) in rules.iter().enumerate() {
         if rule.body.is_empty() {
             let mut binding = vec![UNBOUND; rule.vars.len()];
-            let mut remaining = Vec::new();
-            fired.stride = rule.vars.len();
-            let budget = used(&facts, n_records);
-            join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
-                fired.push(b, limits, budget)
-            });
-            fire(
-                r,
-                &mut facts,
-                &mut queue,
-                &mut recorded,
-                &mut n_records,
-                &mut fired,
-            )?;
+            explorer.join_and_fire(r, &mut binding, &mut Vec::new())?;
         }
     }
 
     let mut binding: Vec<u32> = Vec::new();
     let mut undo: Vec<u32> = Vec::new();
     let mut remaining: Vec<usize> = Vec::new();
-    while let Some(id) = queue.pop_front() {
-        facts.process(id);
-        let Some(&pred) = facts.keys.get(id as usize).and_then(|k| k.first()) else {
+    while let Some(id) = explorer.queue.pop_front() {
+        explorer.facts.process(id);
+        let Some(&pred) = explorer.facts.keys.get(id as usize).and_then(|k| k.first()) else {
             continue;
         };
         let Some(list) = triggers.get(&pred) else {
@@ -321,29 +337,25 @@ pub(crate) fn explore_within(
             binding.clear();
             binding.resize(rule.vars.len(), UNBOUND);
             undo.clear();
-            if !unify(rule, atom, facts.args_of(id), &mut binding, &mut undo)
-                || !constraints_ok(rule, &binding)
+            if !unify(
+                rule,
+                atom,
+                explorer.facts.args_of(id),
+                &mut binding,
+                &mut undo,
+            ) || !constraints_ok(rule, &binding)
             {
                 continue;
             }
             remaining.clear();
             remaining.extend((0..rule.body.len()).filter(|&j| j != i));
-            fired.stride = rule.vars.len();
-            let budget = used(&facts, n_records);
-            join(&facts, rule, &mut binding, &mut remaining, &mut |b| {
-                fired.push(b, limits, budget)
-            });
-            fire(
-                r,
-                &mut facts,
-                &mut queue,
-                &mut recorded,
-                &mut n_records,
-                &mut fired,
-            )?;
+            explorer.join_and_fire(r, &mut binding, &mut remaining)?;
         }
     }
 
+    let Explorer {
+        facts, recorded, ..
+    } = explorer;
     let records = recorded
         .into_iter()
         .map(|set| {
