@@ -71,12 +71,12 @@ fn decision(c: &mut Criterion) {
             .unwrap()
     }));
     let target_name = target.name().to_string();
-    let mut blockers = GraspBlockers::new(&setup.scene).unwrap();
+    let mut blockers = GraspBlockers::new(&setup.streams, &stream_params).unwrap();
     let offer = |blockers: &mut GraspBlockers| {
         let occluders = occluders_of_target(&setup.scene, &cameras, MAX_OCCLUDERS);
-        blockers.obstructions(&setup.scene, &target_name, &occluders, MAX_OFFERED)
+        blockers.obstructions(&setup.scene, &robot, &target_name, &occluders, MAX_OFFERED)
     };
-    let offered = on_pool(|| offer(&mut blockers));
+    let obstructions = on_pool(|| offer(&mut blockers));
     let mut group = c.benchmark_group("decision/shelf-15");
     group.sample_size(20);
     for method in [Method::Uc, Method::Effort, Method::Mc] {
@@ -94,7 +94,8 @@ fn decision(c: &mut Criterion) {
             held: None,
             cameras: &cameras,
             max_occluders: MAX_OCCLUDERS,
-            offered: Some(&offered),
+            offered: Some(&obstructions.offered),
+            grasp_options: &obstructions.options,
             seed: 1,
             // Every iteration decides afresh: the bench measures a decision that grounds.
             memo: None,
@@ -105,7 +106,7 @@ fn decision(c: &mut Criterion) {
             "{}: {} skeletons, offered {:?}, {:.2} ms",
             method.name(),
             first.skeletons().len(),
-            offered,
+            obstructions,
             first.time_s * 1e3
         );
         for (skeleton, estimate) in first.skeletons().iter().zip(&first.estimates) {

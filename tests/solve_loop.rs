@@ -114,6 +114,7 @@ fn the_iteration_problem_offers_the_objects_hiding_the_ghost_as_occluders() {
             target_located: false,
             occluders: &occluders,
             held: None,
+            grasp_options: &[],
         },
     )
     .unwrap();

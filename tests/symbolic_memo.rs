@@ -77,6 +77,7 @@ fn a_problem_posed_again_is_decided_from_the_memo_exactly_as_from_scratch() {
         cameras: &cameras,
         max_occluders: 4,
         offered: Some(offered),
+        grasp_options: &[],
         seed: 7,
         memo,
     };

@@ -6,6 +6,9 @@
 ; Each planning iteration builds a problem from the current scene hypothesis: observed
 ; objects are `located`; `pickable` marks the target and the occluders whose removal could
 ; expose it; `occluder` marks the latter, which may be placed in a `region` out of the way.
+; An object no grasp reaches as things stand is `constrained`; each `option` to clear it is a
+; set of objects that `blocks` it where they rest now, and a pick of it waits until every
+; object of one of its options has been moved.
 ; Continuous values (poses, grasps, configurations, viewpoints) come from the streams of
 ; streams/object-search.pddl; arm motions between consecutive actions are refined by the
 ; plan-motion stream and are not part of the symbolic skeleton.
@@ -18,6 +21,9 @@
     (occluder ?o)
     (pickable ?o)
     (region ?r)
+    (constrained ?o)
+    (option ?o ?k)
+    (blocks ?b ?p ?o ?k)
     ; Certified by streams.
     (pose ?o ?p)
     (grasp ?o ?g)
@@ -34,7 +40,9 @@
     (located ?o)
     (held ?o)
     ; Derived.
-    (unsafe-pose ?o ?p))
+    (unsafe-pose ?o ?p)
+    (option-blocked ?o ?k)
+    (graspable ?o))
   (:functions
     (total-cost)
     (view-cost ?o ?p ?v)
@@ -51,7 +59,7 @@
   (:action pick
     :parameters (?o ?p ?g ?q)
     :precondition (and (pickable ?o) (located ?o) (at-pose ?o ?p) (kin ?o ?p ?g ?q)
-                       (hand-empty))
+                       (hand-empty) (graspable ?o))
     :effect (and (holding ?o ?g) (held ?o) (not (at-pose ?o ?p)) (not (hand-empty))
                  (increase (total-cost) (effort ?q))))
 
@@ -62,6 +70,15 @@
                        (kin ?o ?p ?g ?q) (not (unsafe-pose ?o ?p)))
     :effect (and (at-pose ?o ?p) (hand-empty) (not (holding ?o ?g))
                  (increase (total-cost) (effort ?q))))
+
+  ; An object rests in the way of this option of clearing ?o.
+  (:derived (option-blocked ?o ?k)
+    (exists (?b ?p) (and (blocks ?b ?p ?o ?k) (at-pose ?b ?p))))
+
+  ; A grasp of ?o is within reach: nothing is known to block it, or one option is clear.
+  (:derived (graspable ?o)
+    (or (not (constrained ?o))
+        (exists (?k) (and (option ?o ?k) (not (option-blocked ?o ?k))))))
 
   ; A placement is unsafe when it collides with an object resting where it rests now.
   (:derived (unsafe-pose ?o ?p)

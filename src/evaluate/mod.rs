@@ -22,4 +22,5 @@ pub use evaluator::{
     SkeletonEvaluator, UnitCostEvaluator, cheapest, evaluator, feasible_first,
 };
 pub use problem::{EvaluationProblem, infer_pose_fluent};
+pub use propagation::parked;
 pub use skeleton::{Skeleton, SkeletonAction};

@@ -50,6 +50,10 @@ impl Hypothesis {
     }
 }
 
+/// When none of an action's |Θ| sampled values completes, its sampler is asked for this many
+/// times |Θ| in all before the action counts as infeasible.
+pub(crate) const EXTRA_DRAWS_FACTOR: usize = 8;
+
 /// How many candidates an action's sampler is asked for.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Draw {
@@ -132,7 +136,11 @@ impl<'p, 'a> Stepper<'p, 'a> {
     }
 
     /// Candidate bindings of `free`: the first sampler draws `samples` values (|Θ|), later
-    /// streams one per candidate; outputs of one instance bind all its placeholders together.
+    /// streams one per candidate. When none of them completes (every grasp's IK fails, say)
+    /// and the sampler had more to give, it is asked for up to
+    /// [`EXTRA_DRAWS_FACTOR`]` × samples` in all, and the values beyond the first `samples`
+    /// are tried: a sampler's best-first order is a guess, and a feasible value further down
+    /// is what refinement would otherwise never see.
     fn candidates(
         &self,
         free: &[&'a Placeholder],
@@ -140,13 +148,34 @@ impl<'p, 'a> Stepper<'p, 'a> {
         ctx: &StreamContext<'_>,
         samples: usize,
     ) -> Vec<ValueTable> {
+        let samples = samples.max(1);
+        let (found, drawn) = self.candidates_from(free, h, ctx, samples, 0);
+        if !found.is_empty() || drawn < samples {
+            return found;
+        }
+        self.candidates_from(free, h, ctx, samples * EXTRA_DRAWS_FACTOR, samples)
+            .0
+    }
+
+    /// [`Stepper::candidates`] with the first sampler asked for `samples` values and the first
+    /// `skip` of its outputs left out; also how many values it gave (most over its calls).
+    fn candidates_from(
+        &self,
+        free: &[&'a Placeholder],
+        h: &Hypothesis,
+        ctx: &StreamContext<'_>,
+        samples: usize,
+        skip: usize,
+    ) -> (Vec<ValueTable>, usize) {
         let mut current = vec![ValueTable::new()];
         let mut sampled = false;
+        let mut drawn = 0;
         for ph in free {
             let Some(id) = self.problem.streams.id(&ph.stream) else {
-                return Vec::new();
+                return (Vec::new(), 0);
             };
-            let draws = match self
+            let first_sampler = !sampled;
+            let (draws, skipped) = match self
                 .problem
                 .streams
                 .get(id)
@@ -154,9 +183,9 @@ impl<'p, 'a> Stepper<'p, 'a> {
             {
                 Some(StreamKind::Sampler) if !sampled => {
                     sampled = true;
-                    samples.max(1)
+                    (samples.max(1), skip)
                 }
-                _ => 1,
+                _ => (1, 0),
             };
             let kind = self
                 .problem
@@ -194,7 +223,10 @@ impl<'p, 'a> Stepper<'p, 'a> {
                 let Ok(outputs) = result else {
                     continue;
                 };
-                for out in outputs {
+                if first_sampler && sampled {
+                    drawn = drawn.max(outputs.len());
+                }
+                for out in outputs.into_iter().skip(skipped) {
                     let mut extended = partial.clone();
                     for sibling in self.siblings(ph) {
                         if let Some(v) = out.values.get(sibling.output_index) {
@@ -209,7 +241,7 @@ impl<'p, 'a> Stepper<'p, 'a> {
                 break;
             }
         }
-        current
+        (current, drawn)
     }
 
     /// Whether the one free placeholder of `action` comes from a sampler whose outputs come
@@ -458,7 +490,9 @@ impl<'p, 'a> Stepper<'p, 'a> {
     }
 }
 
-fn parked(current: Option<Pose>) -> Pose {
+/// Where a held object waits in a hypothetical scene: `current` moved far below the
+/// workspace, where it neither occludes nor collides but streams still find its shape.
+pub fn parked(current: Option<Pose>) -> Pose {
     let mut pose = current.unwrap_or_else(Pose::identity);
     pose.translation.vector.z = PARKED_Z;
     pose

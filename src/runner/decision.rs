@@ -53,6 +53,9 @@ pub struct DecisionInput<'a> {
     /// blocks grasps, [`super::blockers`]); `None`: the occluders of the target seen from
     /// `cameras`.
     pub offered: Option<&'a [String]>,
+    /// How the objects no grasp reaches can be cleared
+    /// ([`super::blockers::Obstructions::options`]).
+    pub grasp_options: &'a [(String, super::blockers::GraspOptions)],
     /// Seed of this decision.
     pub seed: u64,
     /// The trial's memo of recent symbolic plans, when the caller keeps one: a problem
@@ -111,6 +114,7 @@ pub fn iteration_problem(input: &DecisionInput<'_>) -> Result<PlanningProblem, R
             target_located: input.target_located,
             occluders: &occluders,
             held: input.held.clone(),
+            grasp_options: input.grasp_options,
         },
     )
 }

@@ -10,6 +10,7 @@ use crate::pddl::source::SourceFile;
 use crate::pddl::{check_problem, lower_problem};
 use crate::streams::{Grasp, Value, ValueTable};
 
+use super::blockers::GraspOptions;
 use super::error::RunError;
 
 /// The problem of one iteration and the continuous values its objects stand for.
@@ -36,11 +37,19 @@ pub struct ProblemState<'s> {
     pub occluders: &'s [String],
     /// What the hand holds, with its grasp (the object is not in the scene then).
     pub held: Option<(&'s str, Grasp)>,
+    /// For the objects no grasp reaches as things stand, the sets of objects to move first,
+    /// any one enough ([`super::blockers::Obstructions::options`]).
+    pub grasp_options: &'s [(String, GraspOptions)],
 }
 
 /// The grasp object naming how `object` is held.
 pub fn grasp_object(object: &str) -> String {
     format!("g-{object}")
+}
+
+/// The object naming the `k`-th way to clear an object for a grasp.
+pub fn grasp_option_object(k: usize) -> String {
+    format!("grasp-option-{k}")
 }
 
 /// The pose object naming where `object` rests now.
@@ -59,7 +68,10 @@ impl PlanningProblem {
         let mut objects: Vec<&str> = Vec::new();
         let mut init = String::new();
         let mut values = ValueTable::new();
-        for object in scene.movable_objects() {
+        let held = state.held.as_ref().map(|(h, _)| *h);
+        // The held object may wait in the scene (parked, for the streams that place it); it
+        // rests nowhere.
+        for object in scene.movable_objects().filter(|o| Some(o.name()) != held) {
             let name = object.name();
             check_name(name)?;
             objects.push(name);
@@ -102,6 +114,25 @@ impl PlanningProblem {
                 writeln!(init, "    (occluder {occluder}) (pickable {occluder})").ok();
             }
         }
+        let mut option_objects = 0;
+        for (blocked, options) in state.grasp_options {
+            let movable = |o: &String| objects.contains(&o.as_str()) && o != state.target;
+            if !objects.contains(&blocked.as_str()) || !options.iter().flatten().all(movable) {
+                continue;
+            }
+            writeln!(init, "    (constrained {blocked})").ok();
+            for (k, set) in options.iter().enumerate() {
+                let option = grasp_option_object(k);
+                write!(init, "    (option {blocked} {option})").ok();
+                for blocker in set {
+                    let pose = pose_object(blocker);
+                    write!(init, " (blocks {blocker} {pose} {blocked} {option})").ok();
+                }
+                init.push('\n');
+            }
+            option_objects = option_objects.max(options.len());
+        }
+        extra_objects.extend((0..option_objects).map(grasp_option_object));
         let mut regions = Vec::new();
         for region in scene.regions() {
             check_name(&region.name)?;

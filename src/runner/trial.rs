@@ -163,7 +163,7 @@ struct Trial<'s> {
     model: RobotModel,
     target: TargetModel,
     memory: SceneMemory,
-    blockers: GraspBlockers,
+    blockers: GraspBlockers<'s>,
     belief: ParticleBelief,
     stream_params: StreamParams,
     located: Option<Pose>,
@@ -220,7 +220,7 @@ pub fn run_trial(
         clock: 0.0,
         model: RobotModel::panda(),
         target,
-        blockers: GraspBlockers::new(&setup.scene)?,
+        blockers: GraspBlockers::new(&setup.streams, &stream_params(params))?,
         memory,
         belief,
         stream_params: stream_params(params),
@@ -490,10 +490,13 @@ impl Trial<'_> {
             scene.remove(seen);
         }
         if let Some(held) = &self.held
-            && let Some(id) = scene.find(held).map(|o| o.id())
+            && let Some((id, pose)) = scene.find(held).map(|o| (o.id(), *o.pose()))
         {
-            // What the hand holds is not on the shelf; the plan starts with it in hand.
-            scene.remove(id);
+            // What the hand holds is not on the shelf; the plan starts with it in hand, and
+            // the streams that place it still need its shape.
+            scene
+                .set_pose(id, crate::evaluate::parked(Some(pose)))
+                .map_err(|e| RunError::Imagine(e.to_string()))?;
         }
         let ghost = crate::geometry::SceneObject::new(
             self.target.name(),
@@ -699,11 +702,12 @@ impl Application for Trial<'_> {
         // it or those.
         let blockers = &mut self.blockers;
         let target_name = self.target.name();
-        let (offered, choosing_s) = on_pool(|| {
+        let (obstructions, choosing_s) = on_pool(|| {
             let choosing = std::time::Instant::now();
             let occluders = occluders_of_target(&ghost_scene, &cameras, MAX_OCCLUDERS);
-            let offered = blockers.obstructions(&ghost_scene, target_name, &occluders, MAX_OFFERED);
-            (offered, choosing.elapsed().as_secs_f64())
+            let obstructions =
+                blockers.obstructions(&ghost_scene, &robot, target_name, &occluders, MAX_OFFERED);
+            (obstructions, choosing.elapsed().as_secs_f64())
         });
         let writing = std::time::Instant::now();
         let problem = PlanningProblem::object_search(
@@ -712,8 +716,9 @@ impl Application for Trial<'_> {
             &ProblemState {
                 target: target_name,
                 target_located: self.located.is_some(),
-                occluders: &offered,
+                occluders: &obstructions.offered,
                 held: self.held.as_deref().zip(self.held_grasp.clone()),
+                grasp_options: &obstructions.options,
             },
         )?;
         let choosing_s = choosing_s + writing.elapsed().as_secs_f64();
@@ -721,6 +726,8 @@ impl Application for Trial<'_> {
             "iteration {iteration}: belief {summary}; ghost at ({:.2}, {:.2}, {:.2})",
             ghost_pose.translation.x, ghost_pose.translation.y, ghost_pose.translation.z,
         ));
+        self.narrator
+            .say(&format!("  movable: {}", obstructions.describe()));
         self.pending = Some(IterationRecord {
             iteration,
             belief: BeliefRecord::from(&summary),
