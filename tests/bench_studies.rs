@@ -246,6 +246,8 @@ fn synthetic(kind: StudyKind, trials: usize) -> StudyResults {
                 detected: success,
                 replans: if success { 2 } else { 20 },
                 replans_to_detection: success.then_some(1),
+                removals_to_detection: success.then_some(t.variant),
+                needs_removal: Some(t.scene.index % 3 == 0),
                 occluders_removed: t.variant,
                 trajectory_length_m: 1.0 + t.variant as f64,
                 decision_time_s: 0.5,
@@ -289,6 +291,11 @@ fn the_tables_follow_the_papers_layout() {
     );
     assert!(
         t1.contains("UC vs MC: 38 paired scenes, 0 only UC, 19 only MC, p = **3.8e-6**"),
+        "{t1}"
+    );
+    // Every third scene hides the target from every view.
+    assert!(
+        t1.contains("by ground truth at generation: Unit-Cost 7 of 13 detected (54 %), 0 after moving an occluder first; Effort-Only 7 of 13 detected (54 %), 7 after moving an occluder first; Motion-Cost 13 of 13 detected (100 %), 13 after moving an occluder first."),
         "{t1}"
     );
     assert!(

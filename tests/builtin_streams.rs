@@ -4,12 +4,13 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::path::Path;
+use std::sync::Arc;
 
 use imagine_tamp::evaluate::{
     normalized_joint_distance, view_cost, viewpoint_reach_effort, visibility_cost,
 };
 use imagine_tamp::geometry::collision::{CollisionWorld, RobotCollisionChecker};
-use imagine_tamp::geometry::{Pose, Scene};
+use imagine_tamp::geometry::{KeepOutBox, Pose, Scene, SceneObject};
 use imagine_tamp::pddl::source::SourceFile;
 use imagine_tamp::pddl::stream_file::lower_stream;
 use imagine_tamp::render::PreparedScene;
@@ -841,6 +842,36 @@ fn motions_respect_the_fluents() {
         assert!(!world.shape_collides(tea.shape(), &object, &[]), "{q:?}");
     }
     assert_dense_free(&f, &carried, &without_tea);
+}
+
+#[test]
+fn motions_keep_out_of_unobserved_space_except_at_their_ends() {
+    let mut f = Fixture::new();
+    let q1 = f.robot.conf.clone();
+    let mut q2 = q1.clone();
+    q2[0] += 1.0;
+    let mut mid = q1.clone();
+    for (m, (a, b)) in mid.iter_mut().zip(q1.iter().zip(&q2)) {
+        *m = 0.5 * (a + b);
+    }
+    let cube = |at: Pose| KeepOutBox {
+        pose: Pose::from_parts(at.translation, nalgebra::UnitQuaternion::identity()),
+        half_extents: nalgebra::Vector3::repeat(0.03),
+    };
+    let straight = motion(&f, &q1, &q2, &[], 0).unwrap();
+    // Unseen space where the hand would pass halfway: the motion goes around it.
+    let in_the_way = cube(f.tcp_at(&mid));
+    f.params.keep_out = Arc::from(vec![in_the_way.clone()]);
+    let around = motion(&f, &q1, &q2, &[], 0).unwrap();
+    assert_ne!(around, straight, "the straight line crosses the box");
+    let mut boxed = f.scene.clone();
+    boxed
+        .insert(SceneObject::new("unseen", in_the_way.shape(), in_the_way.pose).with_movable(false))
+        .unwrap();
+    assert_dense_free(&f, &around, &boxed);
+    // Unseen space the hand ends in (a grasp reaching behind what was seen): left out.
+    f.params.keep_out = Arc::from(vec![cube(f.tcp_at(&q2))]);
+    assert_eq!(motion(&f, &q1, &q2, &[], 0).unwrap(), straight);
 }
 
 #[test]

@@ -482,3 +482,38 @@ fn cli_rejects_bad_occluder_counts_with_exit_2() {
     let run = cli(&["generate", "kitchen", "--out", out]);
     assert_eq!(run.status.code(), Some(2));
 }
+
+#[test]
+fn a_target_hidden_from_every_view_shows_once_the_clutter_is_gone() {
+    use imagine_tamp::render::viewpoints::ViewpointOptions;
+    use imagine_tamp::scenario::visibility::hidden_from_every_view;
+    let options = ViewpointOptions::default();
+    let mut hidden = 0;
+    for seed in 0..12 {
+        let spec = ScenarioSpec::new(ScenarioKind::Shelf, 15, seed).unwrap();
+        let generated = generate(&spec).unwrap();
+        let view = &generated.truth.initial_view;
+        if !hidden_from_every_view(&generated.scene, view, &options, 20).unwrap() {
+            continue;
+        }
+        hidden += 1;
+        let mut bare = generated.scene.clone();
+        let target = bare.target().unwrap().id();
+        let others: Vec<_> = bare
+            .movable_objects()
+            .map(|o| o.id())
+            .filter(|&id| id != target)
+            .collect();
+        for id in others {
+            bare.remove(id);
+        }
+        assert!(
+            !hidden_from_every_view(&bare, view, &options, 20).unwrap(),
+            "seed {seed}: only the clutter hides it"
+        );
+    }
+    assert!(
+        hidden > 0,
+        "some crowded shelf hides its target from every view"
+    );
+}

@@ -16,7 +16,7 @@ use imagine_tamp::runner::{
     PlanningProblem, ProblemState, Silent, TrialRecord, TrialSetup, run_trial,
 };
 use imagine_tamp::scenario::{ScenarioKind, ScenarioSpec, generate};
-use imagine_tamp::streams::BuiltinResolver;
+use imagine_tamp::streams::{BuiltinResolver, Grasp, GraspKind};
 use nalgebra::{Point3, Vector3};
 
 const BIN: &str = env!("CARGO_BIN_EXE_imagine-tamp");
@@ -131,6 +131,44 @@ fn the_iteration_problem_offers_the_objects_hiding_the_ghost_as_occluders() {
         problem.problem.objects.len(),
         scene.movable_objects().count() * 2 + scene.regions().len()
     );
+}
+
+#[test]
+fn a_held_object_left_in_the_scene_for_the_streams_rests_nowhere_in_the_problem() {
+    let scene = Scene::load(&path("problems/shelf/scene.toml")).unwrap();
+    let target = scene.target().unwrap().name().to_string();
+    let (domain, _) =
+        lower_domain(&read_source(&path("domains/object-search/domain.pddl")).unwrap()).unwrap();
+    let grasp = Grasp {
+        object_from_tcp: imagine_tamp::geometry::Pose::identity(),
+        approach_distance: 0.1,
+        width: 0.05,
+        kind: GraspKind::Side,
+    };
+    let problem = PlanningProblem::object_search(
+        &domain,
+        &scene,
+        &ProblemState {
+            target: &target,
+            target_located: false,
+            occluders: &[],
+            held: Some(("cereal_box", grasp)),
+            grasp_options: &[],
+        },
+    )
+    .unwrap();
+    assert!(
+        problem.text.contains("(holding cereal_box g-cereal_box)"),
+        "{}",
+        problem.text
+    );
+    assert!(
+        !problem.text.contains("(at-pose cereal_box"),
+        "{}",
+        problem.text
+    );
+    assert!(problem.values.get("p-cereal_box").is_none());
+    assert!(problem.values.get("g-cereal_box").is_some());
 }
 
 #[test]

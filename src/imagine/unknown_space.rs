@@ -226,19 +226,30 @@ impl UnknownSpace {
     pub fn unknown_boxes(&self) -> Vec<UnknownBox> {
         self.grids
             .iter()
-            .flat_map(|g| g.boxes(&g.unknown_mask()))
+            .flat_map(|g| g.boxes(&g.unknown_mask(), usize::MAX))
             .collect()
     }
 
     /// [`Self::unknown_boxes`] without the cells whose centre lies inside a movable object of
     /// `scene` (space the imagined geometry already accounts for).
     pub fn unknown_boxes_outside(&self, scene: &Scene) -> Vec<UnknownBox> {
+        self.unknown_boxes_outside_at_most(scene, usize::MAX)
+    }
+
+    /// [`Self::unknown_boxes_outside`] with no box more than `max_cells` cells along any
+    /// axis: a motion that must pass through some of the space can leave out just the boxes
+    /// it reaches into.
+    pub fn unknown_boxes_outside_at_most(
+        &self,
+        scene: &Scene,
+        max_cells: usize,
+    ) -> Vec<UnknownBox> {
         self.grids
             .iter()
             .flat_map(|g| {
                 let mut mask = g.unknown_mask();
                 g.clear_inside(&mut mask, scene);
-                g.boxes(&mask)
+                g.boxes(&mask, max_cells.max(1))
             })
             .collect()
     }
@@ -457,7 +468,7 @@ impl SurfaceGrid {
     }
 
     /// The set cells of `mask` merged into boxes.
-    fn boxes(&self, mask: &[bool]) -> Vec<UnknownBox> {
+    fn boxes(&self, mask: &[bool], max_cells: usize) -> Vec<UnknownBox> {
         let [nx, ny, nz] = self.dims;
         // Open boxes keyed by their (i0, i1, j0, j1) footprint, with their z range.
         let mut open: HashMap<(usize, usize, usize, usize), (usize, usize)> = HashMap::new();
@@ -509,6 +520,22 @@ impl SurfaceGrid {
             open = next_open;
         }
         done.extend(open);
+        // No side longer than `max_cells`.
+        let chunks = |a: usize, b: usize| {
+            (a..b)
+                .step_by(max_cells)
+                .map(move |s| (s, s.saturating_add(max_cells).min(b)))
+        };
+        let mut done: Vec<(Footprint, (usize, usize))> = done
+            .into_iter()
+            .flat_map(|((i0, i1, j0, j1), (k0, k1))| {
+                chunks(i0, i1).flat_map(move |(a0, a1)| {
+                    chunks(j0, j1).flat_map(move |(b0, b1)| {
+                        chunks(k0, k1).map(move |(c0, c1)| ((a0, a1, b0, b1), (c0, c1)))
+                    })
+                })
+            })
+            .collect();
         // A stable order regardless of hash iteration.
         done.sort_unstable_by_key(|&((i0, i1, j0, j1), (k0, k1))| (k0, j0, i0, k1, j1, i1));
         done.into_iter()
@@ -536,6 +563,9 @@ impl SurfaceGrid {
             .collect()
     }
 }
+
+/// A box's cell range in x and y: `(i0, i1, j0, j1)`, ends excluded.
+type Footprint = (usize, usize, usize, usize);
 
 #[cfg(test)]
 mod tests {
@@ -653,6 +683,42 @@ mod tests {
                 .iter()
                 .all(|b| !b.contains(&Point3::new(0.0, 0.0, 0.1)))
         );
+    }
+
+    #[test]
+    fn capped_boxes_cover_the_same_cells_with_no_long_side() {
+        let (scene, camera) = wall_scene_and_camera();
+        let segmentation = PreparedScene::new(&scene).unwrap().segment(&camera);
+        let mut space = UnknownSpace::new(&[surface()], config()).unwrap();
+        space
+            .integrate(&camera, &DepthImage::from_segmentation(&segmentation))
+            .unwrap();
+        let volume = |boxes: &[UnknownBox]| -> f64 {
+            boxes.iter().map(|b| 8.0 * b.half_extents.product()).sum()
+        };
+        let whole = space.unknown_boxes_outside(&scene);
+        let capped = space.unknown_boxes_outside_at_most(&scene, 3);
+        assert!(capped.len() > whole.len());
+        assert!((volume(&capped) - volume(&whole)).abs() < 1e-9);
+        let cell = config().resolution;
+        for b in &capped {
+            assert!(
+                b.half_extents.iter().all(|h| 2.0 * h <= 3.0 * cell + 1e-9),
+                "{:?}",
+                b.half_extents
+            );
+        }
+        let grid = &space.grids[0];
+        for k in 0..grid.dims[2] {
+            for j in 0..grid.dims[1] {
+                for i in 0..grid.dims[0] {
+                    let c = grid.cell_center([i, j, k]);
+                    let held =
+                        |boxes: &[UnknownBox]| boxes.iter().filter(|b| b.contains(&c)).count();
+                    assert_eq!(held(&capped), held(&whole), "cell {i} {j} {k}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -3,11 +3,15 @@
 
 use crate::config::ImaginationKind;
 use crate::exec::{Executor, Observation};
-use crate::geometry::{ObjectId, Scene};
+use crate::geometry::{KeepOutBox, ObjectId, Scene};
 use crate::imagine::{
-    Imagination, ImaginationInput, PrimitiveCompletionConfig, TargetIdentity,
-    imagination_from_config,
+    Imagination, ImaginationInput, PrimitiveCompletionConfig, TargetIdentity, UnknownSpace,
+    UnknownSpaceConfig, imagination_from_config,
 };
+
+/// Largest side of a keep-out box, in unknown-space cells (2 cm each by default): a motion
+/// that starts or ends inside unseen space leaves out only the few boxes it reaches into.
+const KEEP_OUT_MAX_CELLS: usize = 6;
 
 use super::error::RunError;
 
@@ -26,6 +30,10 @@ pub struct SceneMemory {
     /// The simulator's models and poses, for `known-geometry`.
     catalogue: Scene,
     kind: ImaginationKind,
+    /// The space over the clutter's surfaces no capture has seen into, where an object the
+    /// robot does not know of may stand. The surfaces of placement regions are left out:
+    /// the robot puts objects there and knows what it put.
+    unknown: UnknownSpace,
 }
 
 impl SceneMemory {
@@ -51,12 +59,22 @@ impl SceneMemory {
                     .map_err(|e| RunError::Imagine(e.to_string()))?,
             ),
         };
+        let region_surfaces: Vec<&str> =
+            truth.regions().iter().map(|r| r.surface.as_str()).collect();
+        let clutter: Vec<_> = truth
+            .surfaces()
+            .into_iter()
+            .filter(|s| !region_surfaces.contains(&s.name.as_str()))
+            .collect();
+        let unknown = UnknownSpace::new(&clutter, UnknownSpaceConfig::default())
+            .map_err(|e| RunError::Imagine(e.to_string()))?;
         Ok(SceneMemory {
             scene,
             target,
             imagination,
             catalogue: truth.clone(),
             kind,
+            unknown,
         })
     }
 
@@ -87,6 +105,9 @@ impl SceneMemory {
         observation: &Observation,
         exec: &dyn Executor,
     ) -> Result<(), RunError> {
+        self.unknown
+            .integrate_observation(observation)
+            .map_err(|e| RunError::Imagine(e.to_string()))?;
         let Some(imagination) = self.imagination.as_mut() else {
             let Some(segmentation) = &observation.segmentation else {
                 return Ok(());
@@ -110,7 +131,6 @@ impl SceneMemory {
                 target: &self.target,
             })
             .map_err(|e| RunError::Imagine(e.to_string()))?;
-        // Its unknown space is not used yet: motion planning does not avoid unseen space.
         self.scene = imagined.into_parts().0;
         Ok(())
     }
@@ -124,6 +144,19 @@ impl SceneMemory {
                 let _ = self.scene.insert(object.clone());
             }
         }
+    }
+
+    /// The unseen space outside the objects of `scene` (the hypothesis, with its ghost), as
+    /// boxes for motions to keep out of.
+    pub fn keep_out(&self, scene: &Scene) -> Vec<KeepOutBox> {
+        self.unknown
+            .unknown_boxes_outside_at_most(scene, KEEP_OUT_MAX_CELLS)
+            .into_iter()
+            .map(|b| KeepOutBox {
+                pose: b.pose,
+                half_extents: b.half_extents,
+            })
+            .collect()
     }
 
     /// The robot put `name` down: it knows where (the executor reports the settled pose).

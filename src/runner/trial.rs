@@ -180,6 +180,8 @@ struct Trial<'s> {
     pending: Option<IterationRecord>,
     /// The iteration whose capture first detected the target (0 for the first look).
     detected_at: Option<usize>,
+    /// Occluders moved by then.
+    removals_at_detection: Option<usize>,
     iterations: Vec<IterationRecord>,
 }
 
@@ -235,6 +237,7 @@ pub fn run_trial(
         detections: 0,
         pending: None,
         detected_at: None,
+        removals_at_detection: None,
         iterations: Vec::new(),
     };
     trial.run(exec)
@@ -310,6 +313,7 @@ impl Trial<'_> {
             grasped,
             replans: iterations.len().saturating_sub(1),
             replans_to_detection: self.detected_at,
+            removals_to_detection: self.removals_at_detection,
             occluders_removed: self.occluders_removed,
             trajectory_length_m: self.trajectory_length,
             decision_time_s: decision_times.iter().sum(),
@@ -357,6 +361,7 @@ impl Trial<'_> {
             self.located = Some(pose);
             if self.detected_at.is_none() {
                 self.detected_at = Some(self.pending.as_ref().map_or(0, |r| r.iteration));
+                self.removals_at_detection = Some(self.occluders_removed);
             }
             return Ok(format!(
                 "target seen at ({:.3}, {:.3}, {:.3})",
@@ -746,12 +751,19 @@ impl Application for Trial<'_> {
             refinement: Default::default(),
             outcome: String::new(),
         });
+        // Motions keep out of the space no capture has seen, except where the ghost stands
+        // (the target is picked there) and the objects the robot knows of.
+        let keep_out: std::sync::Arc<[crate::geometry::KeepOutBox]> =
+            std::sync::Arc::from(self.memory.keep_out(&ghost_scene));
         Ok(Posed::Plan(Box::new(PosedProblem {
             problem: problem.problem,
             values: problem.values,
             scene: ghost_scene,
             robot,
-            params: self.stream_params.clone(),
+            params: StreamParams {
+                keep_out,
+                ..self.stream_params.clone()
+            },
             seed,
         })))
     }

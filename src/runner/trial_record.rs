@@ -58,6 +58,10 @@ pub struct TrialRecord {
     /// Replans before the iteration whose capture detected the target (`None`: never
     /// detected by a capture).
     pub replans_to_detection: Option<usize>,
+    /// Occluders moved before the capture that detected the target (`None`: never detected
+    /// by a capture).
+    #[serde(default)]
+    pub removals_to_detection: Option<usize>,
     /// Occluders moved.
     pub occluders_removed: usize,
     /// Cumulative planar distance to sensing poses and manipulated objects, metres.

@@ -2,6 +2,7 @@
 
 use super::initial_view::InitialView;
 use crate::geometry::{Aabb, ObjectId, Scene, SceneObject};
+use crate::render::viewpoints::{ViewpointOptions, scene_viewpoints};
 use crate::render::{Camera, PreparedScene, RenderError, RenderFilter};
 
 /// Supersampling factor of the hidden-target check. Odd, so the scene camera's pixel
@@ -13,6 +14,38 @@ pub const HIDDEN_CHECK_SCALE: u32 = 3;
 pub fn target_pixels(scene: &Scene, view: &InitialView, scale: u32) -> Result<usize, RenderError> {
     let camera = view.camera(scene.camera(), scale)?;
     Ok(PreparedScene::new(scene)?.count_target_pixels(&camera))
+}
+
+/// Whether the target shows fewer than `min_pixels` pixels from the initial view and from
+/// every candidate viewpoint `options` lays out around it (64 × 64 renders, as the detector
+/// sees them): no view finds it before an occluder is moved.
+pub fn hidden_from_every_view(
+    scene: &Scene,
+    view: &InitialView,
+    options: &ViewpointOptions,
+    min_pixels: usize,
+) -> Result<bool, RenderError> {
+    let Some(target) = scene.target() else {
+        return Ok(true);
+    };
+    let prepared = PreparedScene::new(scene)?;
+    if prepared.count_target_pixels(&view.camera(scene.camera(), 1)?) >= min_pixels {
+        return Ok(false);
+    }
+    let centre = target.aabb().center();
+    let Ok((_, views)) = scene_viewpoints(scene, &centre, options) else {
+        return Ok(true);
+    };
+    let size = scene.camera().width.max(1);
+    for v in &views {
+        let Ok(camera) = v.camera(size, size) else {
+            continue;
+        };
+        if prepared.count_target_pixels(&camera) >= min_pixels {
+            return Ok(false);
+        }
+    }
+    Ok(true)
 }
 
 /// Target pixels with every movable object but the target left out: what the view would

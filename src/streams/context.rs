@@ -88,6 +88,10 @@ pub struct StreamParams {
     /// since: a capture there would repeat an image already had, so `sample-viewpoint` skips
     /// viewpoints within [`SAME_VIEW_DISTANCE`] and [`SAME_VIEW_ANGLE`] of them.
     pub exhausted_views: Vec<crate::geometry::Pose>,
+    /// Space arm motions keep out of although no known body fills it (the application's
+    /// unobserved space): `plan-motion` treats each box as an obstacle unless the arm or
+    /// the held object is inside it at either end of the motion.
+    pub keep_out: std::sync::Arc<[crate::geometry::KeepOutBox]>,
 }
 
 /// Viewpoints closer than this to an exhausted camera pose count as the same view, metres.
@@ -119,6 +123,7 @@ impl Default for StreamParams {
             infeasible_penalty: 10.0,
             collision_resolution: 0.005,
             exhausted_views: Vec::new(),
+            keep_out: std::sync::Arc::from(Vec::new()),
         }
     }
 }

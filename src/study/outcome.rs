@@ -59,6 +59,14 @@ pub struct TrialOutcome {
     /// "replans" under its success criterion); `None` when it was never detected.
     #[serde(default)]
     pub replans_to_detection: Option<usize>,
+    /// Occluders moved before the detecting capture; `None` when never detected.
+    #[serde(default)]
+    pub removals_to_detection: Option<usize>,
+    /// Whether no viewpoint of the scene's candidate set (nor the initial view) shows the
+    /// target before an occluder is moved, by ground truth at generation; `None` where
+    /// not computed.
+    #[serde(default)]
+    pub needs_removal: Option<bool>,
     /// Occluders moved.
     pub occluders_removed: usize,
     /// Cumulative planar distance to sensing poses and manipulated objects, metres.

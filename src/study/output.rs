@@ -24,7 +24,7 @@ pub const RESULTS_CSV: &str = "results.csv";
 pub const TABLE_MD: &str = "table.md";
 
 /// The columns of results.csv, in order.
-pub const CSV_COLUMNS: [&str; 33] = [
+pub const CSV_COLUMNS: [&str; 35] = [
     "trial",
     "scene",
     "level",
@@ -39,6 +39,8 @@ pub const CSV_COLUMNS: [&str; 33] = [
     "detected",
     "replans",
     "replans_to_detection",
+    "removals_to_detection",
+    "needs_removal",
     "occluders_removed",
     "trajectory_length_m",
     "decision_time_s",
@@ -111,6 +113,8 @@ pub fn csv(results: &StudyResults) -> String {
             o.detected.to_string(),
             o.replans.to_string(),
             opt(o.replans_to_detection),
+            opt(o.removals_to_detection),
+            opt(o.needs_removal),
             o.occluders_removed.to_string(),
             format!("{:.6}", o.trajectory_length_m),
             format!("{:.6}", o.decision_time_s),

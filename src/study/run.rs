@@ -116,6 +116,8 @@ struct PreparedScene {
     truth: ScenarioTruth,
     /// Cluster name and the planar centre of its members (cluster scenes).
     cluster_centres: Vec<(String, [f64; 2])>,
+    /// Whether no candidate viewpoint shows the target before a removal.
+    needs_removal: Option<bool>,
 }
 
 /// Runs the shard `options.shard` of `plan`.
@@ -237,10 +239,18 @@ fn prepare(scene: &PlannedScene, root: &Path) -> Result<PreparedScene, String> {
             })
         })
         .collect();
+    let needs_removal = crate::scenario::visibility::hidden_from_every_view(
+        &generated.scene,
+        &generated.truth.initial_view,
+        &crate::streams::StreamParams::default().viewpoints,
+        crate::config::PlannerParams::default().min_target_pixels,
+    )
+    .ok();
     Ok(PreparedScene {
         dir,
         truth: generated.truth,
         cluster_centres,
+        needs_removal,
     })
 }
 
@@ -297,6 +307,8 @@ fn blank_outcome(
         detected: false,
         replans: 0,
         replans_to_detection: None,
+        removals_to_detection: None,
+        needs_removal: None,
         occluders_removed: 0,
         trajectory_length_m: 0.0,
         decision_time_s: 0.0,
@@ -347,6 +359,7 @@ fn run_one(
         }
     };
     let mut outcome = blank_outcome(t, variant, &dir_text(&prepared.dir), common_flags);
+    outcome.needs_removal = prepared.needs_removal;
     let overrides = variant.overrides(common);
     let mut timing = TrialTiming::default();
     let result = guarded(|| {
@@ -402,6 +415,7 @@ fn fill(outcome: &mut TrialOutcome, record: &TrialRecord) {
     outcome.detected = record.detected;
     outcome.replans = record.replans;
     outcome.replans_to_detection = record.replans_to_detection;
+    outcome.removals_to_detection = record.removals_to_detection;
     outcome.occluders_removed = record.occluders_removed;
     outcome.trajectory_length_m = record.trajectory_length_m;
     outcome.decision_time_s = record.decision_time_s;

@@ -33,6 +33,16 @@ pub struct VariantSummary {
     pub replans: Option<f64>,
     /// Mean replans to detection, over the trials that detected the target.
     pub replans_to_detection: Option<f64>,
+    /// Trials on scenes where no view shows the target before a removal (ground truth at
+    /// generation).
+    #[serde(default)]
+    pub hidden_scenes: usize,
+    /// Those that detected the target.
+    #[serde(default)]
+    pub hidden_detected: usize,
+    /// Those that detected it after moving at least one occluder first.
+    #[serde(default)]
+    pub hidden_removed_first: usize,
     /// Mean occluders removed.
     pub occluders_removed: Option<f64>,
     /// Mean per-decision task-level decision time, seconds.
@@ -94,6 +104,10 @@ pub fn summarise<'a>(
 ) -> VariantSummary {
     let trials: Vec<&TrialOutcome> = outcomes.into_iter().collect();
     let ran: Vec<&&TrialOutcome> = trials.iter().filter(|o| o.ran()).collect();
+    let hidden: Vec<&&TrialOutcome> = trials
+        .iter()
+        .filter(|o| o.needs_removal == Some(true))
+        .collect();
     let share = |f: &dyn Fn(&TrialOutcome) -> Option<bool>| {
         let values: Vec<bool> = trials.iter().filter_map(|o| f(o)).collect();
         (!values.is_empty())
@@ -121,6 +135,12 @@ pub fn summarise<'a>(
             ran.iter()
                 .filter_map(|o| o.replans_to_detection.map(|r| r as f64)),
         ),
+        hidden_scenes: hidden.len(),
+        hidden_detected: hidden.iter().filter(|o| o.detected).count(),
+        hidden_removed_first: hidden
+            .iter()
+            .filter(|o| o.detected && o.removals_to_detection.is_some_and(|r| r > 0))
+            .count(),
         occluders_removed: mean(ran.iter().map(|o| o.occluders_removed as f64)),
         decision_time_s: mean(ran.iter().map(|o| o.mean_decision_time_s)),
         cluster_accuracy: share(&|o| o.cluster_correct),
@@ -183,6 +203,8 @@ mod tests {
             detected: success,
             replans: if success { 2 } else { 20 },
             replans_to_detection: success.then_some(1),
+            removals_to_detection: success.then_some(1),
+            needs_removal: None,
             occluders_removed: 1,
             trajectory_length_m: 1.5,
             decision_time_s: 1.0,

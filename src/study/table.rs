@@ -324,6 +324,28 @@ fn notes(out: &mut String, results: &StudyResults, rows: &[VariantSummary]) {
         "\nTarget detected within the budget (the paper's success criterion; success above requires the grasp), with the mean replans to detection over the trials that detected it: {}.",
         detected.join("; ")
     );
+    let hidden: Vec<String> = rows
+        .iter()
+        .filter(|r| r.hidden_scenes > 0)
+        .map(|r| {
+            format!(
+                "{}{} {} of {} detected ({:.0} %), {} after moving an occluder first",
+                r.label,
+                level_name(results, r),
+                r.hidden_detected,
+                r.hidden_scenes,
+                100.0 * r.hidden_detected as f64 / r.hidden_scenes as f64,
+                r.hidden_removed_first
+            )
+        })
+        .collect();
+    if !hidden.is_empty() {
+        let _ = writeln!(
+            out,
+            "\nOn the scenes where no candidate view (nor the first look) shows the target before an occluder is moved, by ground truth at generation: {}.",
+            hidden.join("; ")
+        );
+    }
     // The paper's p-values are on detection: the same test on it, first vs last variant.
     let plan = &results.plan;
     if let (Some(a), Some(b)) = (plan.variants.first(), plan.variants.last())

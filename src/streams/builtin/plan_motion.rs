@@ -21,8 +21,8 @@
 use super::gripper::ParallelGripper;
 use super::inputs;
 use super::seeding::call_seed;
-use crate::geometry::collision::RobotCollisionChecker;
-use crate::geometry::{ObjectId, Pose, Scene};
+use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker, robot_spheres_at};
+use crate::geometry::{Aabb, KeepOutBox, ObjectId, Pose, Scene, SceneObject, Shape};
 use crate::motion::{
     Endpoint, HeldObject, MotionConfig, MotionError, MotionPlanner, MotionRequest, MotionScene,
 };
@@ -74,7 +74,17 @@ impl PlanMotion {
         let robot = inputs::robot(NAME, ctx)?;
         let q1 = inputs::conf(NAME, inputs, 0, robot)?;
         let q2 = inputs::conf(NAME, inputs, 1, robot)?;
-        let (planning_scene, carried) = apply_fluents(scene, robot, ctx.fluents)?;
+        let (mut planning_scene, carried) = apply_fluents(scene, robot, ctx.fluents)?;
+        if !ctx.params.keep_out.is_empty() {
+            add_keep_out(
+                &mut planning_scene,
+                robot,
+                carried.as_ref(),
+                &ctx.params.keep_out,
+                &[q1, q2],
+            )
+            .map_err(|e| bad_conf(&e))?;
+        }
         let motion_scene =
             MotionScene::new(&planning_scene).with_floor(robot.world_from_base.translation.z);
         let hand = self.gripper.hand_link_ids(&robot.model);
@@ -261,6 +271,86 @@ fn apply_fluents(
         planning.remove(c.id);
     }
     Ok((planning, carried))
+}
+
+/// Keep-out boxes closer than this to the arm or the held object at an end of a motion are
+/// left out, metres: the motion starts or ends there, so it may pass through them.
+const KEEP_OUT_ENDPOINT_MARGIN: f64 = 0.01;
+
+/// Configurations sampled on the joint-space line between a motion's ends to bound where it
+/// goes.
+const KEEP_OUT_LINE_SAMPLES: usize = 8;
+/// How far beyond the arm's spheres along that line a keep-out box still counts, metres: a
+/// detour the planner takes around known obstacles rarely strays farther, and each box left
+/// out makes every collision check of the motion cheaper.
+const KEEP_OUT_REACH: f64 = 0.15;
+
+/// Adds to `planning`, as fixed obstacles, the keep-out boxes near the arm's straight-line
+/// motion between the ends `confs[0]` and `confs[1]` (within [`KEEP_OUT_REACH`]) that
+/// neither the arm nor the held object reaches into (within [`KEEP_OUT_ENDPOINT_MARGIN`]) at
+/// either end.
+fn add_keep_out(
+    planning: &mut Scene,
+    robot: &RobotContext,
+    carried: Option<&Carried>,
+    boxes: &[KeepOutBox],
+    confs: &[&[f64]; 2],
+) -> Result<(), crate::robot::KinematicsError> {
+    let [a, b] = *confs;
+    let mut swept: Option<Aabb> = None;
+    for s in 0..=KEEP_OUT_LINE_SAMPLES {
+        let t = s as f64 / KEEP_OUT_LINE_SAMPLES as f64;
+        let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + (y - x) * t).collect();
+        let (spheres, _) = robot_spheres_at(&robot.model, &robot.world_from_base, &q)?;
+        for sphere in &spheres {
+            let r = sphere.radius + KEEP_OUT_REACH;
+            let around = Aabb::new(
+                sphere.center - nalgebra::Vector3::repeat(r),
+                sphere.center + nalgebra::Vector3::repeat(r),
+            );
+            swept = Some(swept.map_or(around, |w| w.merged(&around)));
+        }
+    }
+    let Some(swept) = swept else {
+        return Ok(());
+    };
+    let near: Vec<&KeepOutBox> = boxes
+        .iter()
+        .filter(|b| b.shape().aabb(&b.pose).intersects(&swept))
+        .collect();
+    let boxes = near;
+    let mut alone = Scene::new("keep-out");
+    let mut ids = Vec::with_capacity(boxes.len());
+    for (i, b) in boxes.iter().enumerate() {
+        let inflated = Shape::Box {
+            half_extents: b.half_extents.add_scalar(KEEP_OUT_ENDPOINT_MARGIN),
+        };
+        let object =
+            SceneObject::new(format!("keep-out-{i}"), inflated, b.pose).with_movable(false);
+        // Names are unique, so insertion cannot fail.
+        ids.push(alone.insert(object).ok());
+    }
+    let world = CollisionWorld::new(&alone);
+    let mut reached: Vec<ObjectId> = Vec::new();
+    for q in confs {
+        let (spheres, _) = robot_spheres_at(&robot.model, &robot.world_from_base, q)?;
+        reached.extend(world.bodies_hit(&spheres, &[]));
+        if let Some(c) = carried {
+            let tool = robot.world_from_base * robot.model.link_pose(q, robot.tool_link)?;
+            let pose = tool * c.grasp.object_from_tcp.inverse();
+            reached.extend(world.shape_contacts(&c.shape, &pose, &[]));
+        }
+    }
+    for (i, (b, id)) in boxes.iter().zip(ids).enumerate() {
+        if id.is_some_and(|id| reached.contains(&id)) {
+            continue;
+        }
+        let object =
+            SceneObject::new(format!("keep-out-{i}"), b.shape(), b.pose).with_movable(false);
+        // A scene object already named so is the user's: its keep-out box is left out.
+        let _ = planning.insert(object);
+    }
+    Ok(())
 }
 
 fn object_id(scene: &Scene, name: &str) -> Option<ObjectId> {
