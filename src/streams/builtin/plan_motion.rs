@@ -314,11 +314,10 @@ fn add_keep_out(
     let Some(swept) = swept else {
         return Ok(());
     };
-    let near: Vec<&KeepOutBox> = boxes
+    let boxes: Vec<&KeepOutBox> = boxes
         .iter()
         .filter(|b| b.shape().aabb(&b.pose).intersects(&swept))
         .collect();
-    let boxes = near;
     let mut alone = Scene::new("keep-out");
     let mut ids = Vec::with_capacity(boxes.len());
     for (i, b) in boxes.iter().enumerate() {
