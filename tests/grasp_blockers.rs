@@ -109,6 +109,17 @@ fn clearing_every_object_of_a_grasp_option_frees_the_grasp() {
         blockers.grasp_options_of(&scene, &world, &shelf.robot, "no-such-object"),
         None
     );
+    // Out of the arm's reach, nothing that is moved makes it graspable: no option at all
+    // (a ghost there is one the loop passes over for the next mode).
+    let id = scene.find(&target).unwrap().id();
+    let mut far = *scene.find(&target).unwrap().pose();
+    far.translation.vector.x += 1.5;
+    scene.set_pose(id, far).unwrap();
+    let world = CollisionWorld::new(&scene);
+    assert_eq!(
+        blockers.grasp_options_of(&scene, &world, &shelf.robot, &target),
+        None
+    );
 }
 
 #[test]

@@ -9,7 +9,7 @@ use super::error::BeliefError;
 use super::particle::Particle;
 use super::semantic_shaping::SemanticShaping;
 use super::sensing_view::SensingView;
-use super::summary::{BeliefSummary, top_mode};
+use super::summary::{BeliefMode, BeliefSummary, ranked_modes, top_mode};
 use super::support::{FreeSpace, SupportSet};
 use super::target_model::TargetModel;
 use super::visibility::TargetPixels;
@@ -347,6 +347,19 @@ impl ParticleBelief {
             }
         }
         best
+    }
+
+    /// Every occupied cell of side [`BeliefConfig::mode_cell_size`] as a mode, heaviest
+    /// first: the alternatives to the top mode.
+    pub fn modes(&self) -> Vec<BeliefMode> {
+        let entries = self.iter().map(|(p, w)| {
+            let support = p
+                .support()
+                .and_then(|s| self.supports.get(s))
+                .map(|a| a.name.as_str());
+            (p.position(), w, support)
+        });
+        ranked_modes(entries, self.config.mode_cell_size)
     }
 
     /// ESS, entropy and the top mode, for narration.

@@ -67,6 +67,15 @@ pub(crate) fn top_mode<'a>(
     entries: impl Iterator<Item = (Point3<f64>, f64, Option<&'a str>)>,
     cell: f64,
 ) -> Option<BeliefMode> {
+    ranked_modes(entries, cell).into_iter().next()
+}
+
+/// Every occupied cell of side `cell` as a mode, heaviest first (ties: the smaller grid
+/// coordinates first).
+pub(crate) fn ranked_modes<'a>(
+    entries: impl Iterator<Item = (Point3<f64>, f64, Option<&'a str>)>,
+    cell: f64,
+) -> Vec<BeliefMode> {
     struct Cell<'a> {
         mass: f64,
         weighted: Vector3<f64>,
@@ -94,22 +103,22 @@ pub(crate) fn top_mode<'a>(
             entry.heaviest = (w, support);
         }
     }
-    let mut best: Option<&Cell<'a>> = None;
-    for cell in cells.values() {
-        if best.is_none_or(|b| cell.mass > b.mass) {
-            best = Some(cell);
-        }
-    }
-    best.map(|c| BeliefMode {
-        position: if c.mass > 0.0 {
-            Point3::from(c.weighted / c.mass)
-        } else {
-            Point3::origin()
-        },
-        mass: c.mass,
-        particles: c.count,
-        support: c.heaviest.1.map(str::to_owned),
-    })
+    let mut ranked: Vec<&Cell<'a>> = cells.values().collect();
+    // A stable sort keeps the grid order among equal masses.
+    ranked.sort_by(|a, b| b.mass.total_cmp(&a.mass));
+    ranked
+        .into_iter()
+        .map(|c| BeliefMode {
+            position: if c.mass > 0.0 {
+                Point3::from(c.weighted / c.mass)
+            } else {
+                Point3::origin()
+            },
+            mass: c.mass,
+            particles: c.count,
+            support: c.heaviest.1.map(str::to_owned),
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -130,5 +139,22 @@ mod tests {
         assert!((mode.position - Point3::new(0.02, 0.01, 0.0)).norm() < 1e-12);
         assert_eq!(mode.support.as_deref(), Some("a"));
         assert!(top_mode(std::iter::empty(), 0.05).is_none());
+    }
+
+    #[test]
+    fn modes_come_heaviest_first_with_ties_in_grid_order() {
+        let entries = [
+            (Point3::new(1.01, 0.0, 0.0), 0.3, Some("c")),
+            (Point3::new(0.01, 0.01, 0.0), 0.2, Some("a")),
+            (Point3::new(0.51, 0.0, 0.0), 0.3, Some("b")),
+            (Point3::new(0.03, 0.01, 0.0), 0.2, Some("a")),
+        ];
+        let modes = ranked_modes(entries.into_iter(), 0.05);
+        let supports: Vec<Option<&str>> = modes.iter().map(|m| m.support.as_deref()).collect();
+        assert_eq!(supports, [Some("a"), Some("b"), Some("c")]);
+        assert_eq!(
+            top_mode(entries.into_iter(), 0.05).map(|m| m.mass),
+            modes.first().map(|m| m.mass)
+        );
     }
 }

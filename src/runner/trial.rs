@@ -40,6 +40,8 @@ pub const MAX_OCCLUDERS: usize = 4;
 /// Most objects offered to the search as movable in one decision: occluders and what blocks
 /// the grasps of the target and of them.
 pub const MAX_OFFERED: usize = 6;
+/// Modes of the belief tried, heaviest first, for a ghost the arm could fetch.
+const GHOST_MODES: usize = 8;
 
 /// Everything a trial needs, loaded and checked.
 pub struct TrialSetup {
@@ -471,24 +473,67 @@ impl Trial<'_> {
         let Some(mode) = summary.top_mode else {
             return self.belief.most_likely().map(|(p, _)| *p.pose());
         };
-        let cell = self.belief.config().mode_cell_size;
-        self.belief
-            .iter()
-            .map(|(p, w)| (p, w, (p.position() - mode.position).norm()))
-            .filter(|(_, _, d)| *d <= cell)
-            .min_by(|a, b| b.1.total_cmp(&a.1).then(a.2.total_cmp(&b.2)))
-            .map(|(p, _, _)| *p.pose())
+        self.heaviest_near(&mode.position)
             .or_else(|| self.belief.most_likely().map(|(p, _)| *p.pose()))
     }
 
-    /// The planning scene with a ghost target at the most likely particle (or the detection).
-    fn determinize(&self) -> Result<(Scene, Pose), RunError> {
+    /// The heaviest particle within a mode cell of `position` (ties: the nearer).
+    fn heaviest_near(&self, position: &Point3<f64>) -> Option<Pose> {
+        let cell = self.belief.config().mode_cell_size;
+        self.belief
+            .iter()
+            .map(|(p, w)| (p, w, (p.position() - position).norm()))
+            .filter(|(_, _, d)| *d <= cell)
+            .min_by(|a, b| b.1.total_cmp(&a.1).then(a.2.total_cmp(&b.2)))
+            .map(|(p, _, _)| *p.pose())
+    }
+
+    /// The ghost's pose: the most likely particle at which the target could be fetched at
+    /// all, i.e. where the grasp and IK streams reach it with every other movable object
+    /// gone. A hypothesis the arm could never fetch from leads to no plan whatever is
+    /// moved; among the [`GHOST_MODES`] heaviest modes the first fetchable one is taken,
+    /// and the most likely particle when none is.
+    fn fetchable_ghost(&mut self, robot: &RobotContext) -> Option<Pose> {
+        let first = self.most_likely_pose()?;
+        let mut candidates = vec![first];
+        candidates.extend(
+            self.belief
+                .modes()
+                .iter()
+                .skip(1)
+                .take(GHOST_MODES - 1)
+                .filter_map(|m| self.heaviest_near(&m.position)),
+        );
+        for pose in candidates {
+            let Ok(scene) = self.scene_with_ghost(pose) else {
+                continue;
+            };
+            let world = crate::geometry::collision::CollisionWorld::new(&scene);
+            if self
+                .blockers
+                .grasp_options_of(&scene, &world, robot, self.target.name())
+                .is_some()
+            {
+                return Some(pose);
+            }
+        }
+        Some(first)
+    }
+
+    /// The planning scene with a ghost target at the most likely fetchable particle (or
+    /// the detection).
+    fn determinize(&mut self, robot: &RobotContext) -> Result<(Scene, Pose), RunError> {
         let pose = match self.located {
             Some(p) => p,
             None => self
-                .most_likely_pose()
+                .fetchable_ghost(robot)
                 .ok_or_else(|| RunError::NoGhost(self.target.name().into()))?,
         };
+        Ok((self.scene_with_ghost(pose)?, pose))
+    }
+
+    /// The hypothesis with the ghost target at `pose`.
+    fn scene_with_ghost(&self, pose: Pose) -> Result<Scene, RunError> {
         let mut scene = self.memory.scene().clone();
         if let Some(seen) = scene.find(self.target.name()).map(|o| o.id()) {
             // Detected: the imagination placed it; the ghost at the detection stands for it.
@@ -515,7 +560,7 @@ impl Trial<'_> {
         scene
             .set_target(Some(id))
             .map_err(|e| RunError::Imagine(e.to_string()))?;
-        Ok((scene, pose))
+        Ok(scene)
     }
 
     /// Ends the iteration under way with `outcome`: narrated, logged and kept.
@@ -697,7 +742,7 @@ impl Application for Trial<'_> {
         let state = exec.robot_state()?;
         let mut robot = panda_context(&self.model, &state)?;
         robot.camera_mount = camera_on_tool(&self.model, robot.tool_link, &state.joints)?;
-        let (ghost_scene, ghost_pose) = self.determinize()?;
+        let (ghost_scene, ghost_pose) = self.determinize(&robot)?;
         self.ghost = self.located.is_none().then_some(ghost_pose);
         self.log_state(Some(&ghost_pose), exec)?;
         let summary = self.belief.summary();
