@@ -9,7 +9,7 @@ use super::error::BeliefError;
 use super::particle::Particle;
 use super::semantic_shaping::SemanticShaping;
 use super::sensing_view::SensingView;
-use super::summary::{BeliefMode, BeliefSummary, ranked_modes, top_mode};
+use super::summary::{BeliefMode, BeliefSummary, ranked_modes};
 use super::support::{FreeSpace, SupportSet};
 use super::target_model::TargetModel;
 use super::visibility::TargetPixels;
@@ -364,19 +364,12 @@ impl ParticleBelief {
 
     /// ESS, entropy and the top mode, for narration.
     pub fn summary(&self) -> BeliefSummary {
-        let entries = self.iter().map(|(p, w)| {
-            let support = p
-                .support()
-                .and_then(|s| self.supports.get(s))
-                .map(|a| a.name.as_str());
-            (p.position(), w, support)
-        });
         BeliefSummary {
             particles: self.len(),
             effective_sample_size: self.effective_sample_size(),
             entropy: self.entropy(),
             max_entropy: (self.len().max(1) as f64).ln(),
-            top_mode: top_mode(entries, self.config.mode_cell_size),
+            top_mode: self.modes().into_iter().next(),
             detected: self.detected.is_some(),
         }
     }

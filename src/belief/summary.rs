@@ -61,17 +61,9 @@ impl fmt::Display for BeliefSummary {
     }
 }
 
-/// The heaviest cell of side `cell` over `(position, weight, support)` triples. Ties go to
-/// the cell with the smallest grid coordinates, so the result does not depend on order.
-pub(crate) fn top_mode<'a>(
-    entries: impl Iterator<Item = (Point3<f64>, f64, Option<&'a str>)>,
-    cell: f64,
-) -> Option<BeliefMode> {
-    ranked_modes(entries, cell).into_iter().next()
-}
-
-/// Every occupied cell of side `cell` as a mode, heaviest first (ties: the smaller grid
-/// coordinates first).
+/// Every occupied cell of side `cell` over `(position, weight, support)` triples as a mode,
+/// heaviest first. Ties go to the cell with the smallest grid coordinates, so the result
+/// does not depend on order.
 pub(crate) fn ranked_modes<'a>(
     entries: impl Iterator<Item = (Point3<f64>, f64, Option<&'a str>)>,
     cell: f64,
@@ -133,12 +125,12 @@ mod tests {
             (Point3::new(0.51, 0.0, 0.0), 0.3, Some("b")),
             (Point3::new(1.01, 0.0, 0.0), 0.3, Some("c")),
         ];
-        let mode = top_mode(entries.into_iter(), 0.05).unwrap();
+        let mode = ranked_modes(entries.into_iter(), 0.05).remove(0);
         assert!((mode.mass - 0.4).abs() < 1e-12);
         assert_eq!(mode.particles, 2);
         assert!((mode.position - Point3::new(0.02, 0.01, 0.0)).norm() < 1e-12);
         assert_eq!(mode.support.as_deref(), Some("a"));
-        assert!(top_mode(std::iter::empty(), 0.05).is_none());
+        assert!(ranked_modes(std::iter::empty(), 0.05).is_empty());
     }
 
     #[test]
@@ -153,8 +145,8 @@ mod tests {
         let supports: Vec<Option<&str>> = modes.iter().map(|m| m.support.as_deref()).collect();
         assert_eq!(supports, [Some("a"), Some("b"), Some("c")]);
         assert_eq!(
-            top_mode(entries.into_iter(), 0.05).map(|m| m.mass),
-            modes.first().map(|m| m.mass)
+            modes.iter().map(|m| m.particles).collect::<Vec<_>>(),
+            [2, 1, 1]
         );
     }
 }

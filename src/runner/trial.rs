@@ -493,8 +493,10 @@ impl Trial<'_> {
     /// gone. A hypothesis the arm could never fetch from leads to no plan whatever is
     /// moved; among the [`GHOST_MODES`] heaviest modes the first fetchable one is taken,
     /// and the most likely particle when none is.
-    fn fetchable_ghost(&mut self, robot: &RobotContext) -> Option<Pose> {
-        let first = self.most_likely_pose()?;
+    fn fetchable_ghost(&mut self, robot: &RobotContext) -> Result<(Scene, Pose), RunError> {
+        let first = self
+            .most_likely_pose()
+            .ok_or_else(|| RunError::NoGhost(self.target.name().into()))?;
         let mut candidates = vec![first];
         candidates.extend(
             self.belief
@@ -514,22 +516,19 @@ impl Trial<'_> {
                 .grasp_options_of(&scene, &world, robot, self.target.name())
                 .is_some()
             {
-                return Some(pose);
+                return Ok((scene, pose));
             }
         }
-        Some(first)
+        Ok((self.scene_with_ghost(first)?, first))
     }
 
     /// The planning scene with a ghost target at the most likely fetchable particle (or
     /// the detection).
     fn determinize(&mut self, robot: &RobotContext) -> Result<(Scene, Pose), RunError> {
-        let pose = match self.located {
-            Some(p) => p,
-            None => self
-                .fetchable_ghost(robot)
-                .ok_or_else(|| RunError::NoGhost(self.target.name().into()))?,
-        };
-        Ok((self.scene_with_ghost(pose)?, pose))
+        match self.located {
+            Some(p) => Ok((self.scene_with_ghost(p)?, p)),
+            None => self.fetchable_ghost(robot),
+        }
     }
 
     /// The hypothesis with the ghost target at `pose`.
