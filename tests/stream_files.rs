@@ -9,7 +9,8 @@ use std::sync::Arc;
 
 use imagine_tamp::pddl::ast::{Domain, Problem, StreamFile};
 use imagine_tamp::pddl::{
-    Diagnostic, Diagnostics, SourceFile, check_streams, lower_domain, lower_problem, lower_stream,
+    Diagnostic, Diagnostics, SourceFile, check_streams, declare_implicit_predicates, lower_domain,
+    lower_problem, lower_stream,
 };
 use imagine_tamp::search::{SearchConfig, search};
 use imagine_tamp::task::ground;
@@ -381,110 +382,124 @@ fn corpus_stream_files_lower_and_fit_their_domains() {
     }
 }
 
-/// Corpus stream files that lower but do not fit their domain, with the first error.
-/// These mention facts their domain never declares (e.g. `advanced/defer`'s `(Region ?r)`,
-/// supplied by PDDLStream's Python problem code): PDDLStream accepts such facts silently,
-/// the cross-check rejects them by design, at the first use.
-const CORPUS_MISFITS: &[(&str, &str, usize, usize, &str)] = &[
+/// Corpus stream files that use facts their domain never declares (e.g. `advanced/defer`'s
+/// `(Region ?r)`, supplied by PDDLStream's Python problem code), with the first such use.
+/// PDDLStream accepts them; so does [`declare_implicit_predicates`], with a warning there.
+const CORPUS_IMPLICIT: &[(&str, &str, usize, usize, &str)] = &[
     (
         "advanced/defer/stream.pddl",
         "advanced/defer/domain.pddl",
         4,
         29,
-        "undeclared predicate `region`",
+        "region",
     ),
     (
         "cashpoint/stream.pddl",
         "cashpoint/domain0.pddl",
         5,
         34,
-        "undeclared predicate `cash`",
+        "cash",
     ),
     (
         "continuous_tamp/unfactored/stream.pddl",
         "continuous_tamp/unfactored/domain.pddl",
         4,
         14,
-        "undeclared predicate `placeable`",
+        "placeable",
     ),
     (
         "discrete_belief/stream.pddl",
         "discrete_belief/domain.pddl",
         4,
         11,
-        "undeclared predicate `dist`",
+        "dist",
     ),
     (
         "discrete_tamp/push/stream.pddl",
         "discrete_tamp/push/domain.pddl",
         14,
         30,
-        "undeclared predicate `goalpose`",
+        "goalpose",
     ),
     (
         "pybullet/kuka/stream.pddl",
         "pybullet/kuka/domain.pddl",
         10,
         14,
-        "undeclared predicate `graspable`",
+        "graspable",
     ),
     (
         "pybullet/pr2/stream.pddl",
         "pybullet/pr2/domain.pddl",
         10,
         14,
-        "undeclared predicate `graspable`",
+        "graspable",
     ),
     (
         "pybullet/pr2_belief/stream.pddl",
         "pybullet/pr2_belief/domain.pddl",
         7,
         35,
-        "undeclared predicate `observable`",
+        "observable",
     ),
     (
         "pybullet/pr2_rovers/stream.pddl",
         "pybullet/pr2_rovers/domain.pddl",
         6,
         17,
-        "undeclared predicate `reachable`",
+        "reachable",
     ),
     (
         "pybullet/retired/pr2_rel/stream.pddl",
         "pybullet/retired/pr2_rel/domain.pddl",
         3,
         11,
-        "undeclared predicate `bconf`",
+        "bconf",
     ),
     (
         "pybullet/turtlebot_rovers/stream.pddl",
         "pybullet/turtlebot_rovers/domain.pddl",
         27,
         49,
-        "undeclared predicate `imagerange`",
+        "imagerange",
     ),
     (
         "pybullet/tamp/stream.pddl",
         "pybullet/tamp/domain.pddl",
         10,
         14,
-        "undeclared predicate `graspable`",
+        "graspable",
     ),
 ];
 
 #[test]
-fn corpus_stream_files_that_misfit_their_domain_are_rejected_precisely() {
+fn corpus_stream_files_with_undeclared_facts_fit_once_those_are_declared_implicitly() {
     let Some(base) = corpus() else { return };
-    for &(stream_path, domain_path, line, col, message) in CORPUS_MISFITS {
+    for &(stream_path, domain_path, line, col, predicate) in CORPUS_IMPLICIT {
         let (streams, _) = lower_stream(&source(&base, stream_path)).expect("lowers");
-        let (domain, _) = lower_domain(&source(&base, domain_path)).expect("domain lowers");
+        let (mut domain, _) = lower_domain(&source(&base, domain_path)).expect("domain lowers");
         let err = match check_streams(&domain, &streams) {
-            Ok(_) => panic!("{stream_path}: accepted, expected `{message}`"),
+            Ok(_) => panic!("{stream_path}: fits without implicit declarations"),
             Err(e) => e,
         };
-        let d = first_error(&err);
-        assert_eq!(d.message, message, "{stream_path}:\n{d}");
-        assert_eq!(d.line_col(), (line, col), "{stream_path}:\n{d}");
+        assert_eq!(
+            first_error(&err).message,
+            format!("undeclared predicate `{predicate}`"),
+            "{stream_path}"
+        );
+        let warnings = declare_implicit_predicates(&mut domain, &[&streams], None)
+            .unwrap_or_else(|e| panic!("{stream_path}:\n{e}"));
+        let first = &warnings[0];
+        assert_eq!(first.line_col(), (line, col), "{stream_path}:\n{first}");
+        assert!(
+            first
+                .message
+                .starts_with(&format!("predicate `{predicate}` is not declared")),
+            "{stream_path}:\n{first}"
+        );
+        if let Err(e) = check_streams(&domain, &streams) {
+            panic!("{stream_path} must fit {domain_path} after implicit declarations:\n{e}");
+        }
     }
 }
 
@@ -520,7 +535,7 @@ fn corpus_stream_lists_cover_every_file() {
     let manifest = std::fs::read_to_string(base.join("../MANIFEST.csv")).expect("manifest");
     let mut listed: Vec<&str> = CORPUS_STREAMS.iter().map(|(p, _)| *p).collect();
     listed.extend(CORPUS_REJECTED.iter().map(|(p, ..)| *p));
-    listed.extend(CORPUS_MISFITS.iter().map(|(p, ..)| *p));
+    listed.extend(CORPUS_IMPLICIT.iter().map(|(p, ..)| *p));
     listed.push("pybullet/turtlebots/stream.pddl");
     let mut in_manifest = 0;
     for line in manifest.lines() {

@@ -4,6 +4,7 @@
 //! Diagnostics go to stderr, one summary line per file to stdout. Exit status 0 when no
 //! file has an error (warnings allowed), 2 otherwise.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -11,8 +12,8 @@ use std::sync::Arc;
 use imagine_tamp::pddl::ast::{Domain, Problem, StreamFile};
 use imagine_tamp::pddl::{
     Diagnostic, Diagnostics, FileKind, Severity, SourceFile, check_problem,
-    check_streams_with_problem, detect_kind, lower_domain, lower_problem, lower_stream,
-    read_source,
+    check_streams_with_problem, declare_implicit_predicates, detect_kind, lower_domain,
+    lower_problem, lower_stream, read_source,
 };
 
 use super::{EXIT_BAD_INPUT, EXIT_OK};
@@ -44,11 +45,12 @@ struct Report {
 
 /// Runs `check`.
 pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
-    let lowered: Vec<(String, Lowered)> = args
+    let mut lowered: Vec<(String, Lowered)> = args
         .files
         .iter()
         .map(|path| (path.display().to_string(), lower_file(path)))
         .collect();
+    let mut implicit = declare_implicit(&mut lowered);
     let domains: Vec<&Domain> = lowered
         .iter()
         .filter_map(|(_, l)| match l {
@@ -68,8 +70,23 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
         })
         .collect();
     let mut failed = false;
-    for (path, file) in &lowered {
-        let report = report(path, file, &domains, domain_files, &problems);
+    for (index, (path, file)) in lowered.iter().enumerate() {
+        let mut report = report(path, file, &domains, domain_files, &problems);
+        if let Some(result) = implicit.remove(&index) {
+            match result {
+                Ok(warnings) => {
+                    if let Ok(summary) = &report.summary {
+                        report.summary = Ok(with_warnings(summary.clone(), &warnings));
+                    }
+                    report.diagnostics.splice(0..0, warnings);
+                }
+                Err(errors) => {
+                    let mut diagnostics = errors.0;
+                    diagnostics.extend(report.diagnostics);
+                    report = failure(diagnostics, path);
+                }
+            }
+        }
         super::print_diagnostics(&report.diagnostics);
         match &report.summary {
             Ok(summary) => println!("ok    {} ({summary})", report.path),
@@ -84,6 +101,69 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
     } else {
         EXIT_OK
     }))
+}
+
+/// PDDLStream's implicit predicates: each domain that stream files are bound to declares
+/// what those files and its problem use but it does not. The result (warnings or errors) is
+/// keyed by the index of the first stream file bound to the domain, whose report shows it.
+fn declare_implicit(
+    lowered: &mut [(String, Lowered)],
+) -> HashMap<usize, Result<Vec<Diagnostic>, Diagnostics>> {
+    let domain_files = lowered
+        .iter()
+        .filter(|(_, l)| matches!(l, Lowered::Domain(..)))
+        .count();
+    let mut results = HashMap::new();
+    let domain_indices: Vec<usize> = (0..lowered.len())
+        .filter(|&i| matches!(lowered[i].1, Lowered::Domain(..)))
+        .collect();
+    for di in domain_indices {
+        let (streams, first_stream, problem) = {
+            let Lowered::Domain(domain, _) = &lowered[di].1 else {
+                continue;
+            };
+            let all: Vec<&Domain> = lowered
+                .iter()
+                .filter_map(|(_, l)| match l {
+                    Lowered::Domain(d, _) => Some(d.as_ref()),
+                    _ => None,
+                })
+                .collect();
+            let bound_here = |name: &str| {
+                find_domain(name, &all, domain_files)
+                    .is_some_and(|(d, _)| std::ptr::eq(d, domain.as_ref()))
+            };
+            let mut streams: Vec<StreamFile> = Vec::new();
+            let mut first_stream = None;
+            let mut problem = None;
+            for (i, (_, l)) in lowered.iter().enumerate() {
+                match l {
+                    Lowered::Stream(s, _) if bound_here(&s.name.text) => {
+                        first_stream.get_or_insert(i);
+                        streams.push(s.as_ref().clone());
+                    }
+                    Lowered::Problem(p, _)
+                        if problem.is_none() && bound_here(&p.domain_name.text) =>
+                    {
+                        problem = Some(p.as_ref().clone());
+                    }
+                    _ => {}
+                }
+            }
+            (streams, first_stream, problem)
+        };
+        let Some(first_stream) = first_stream else {
+            continue;
+        };
+        if let Lowered::Domain(domain, _) = &mut lowered[di].1 {
+            let refs: Vec<&StreamFile> = streams.iter().collect();
+            results.insert(
+                first_stream,
+                declare_implicit_predicates(domain, &refs, problem.as_ref()),
+            );
+        }
+    }
+    results
 }
 
 fn lower_file(path: &std::path::Path) -> Lowered {

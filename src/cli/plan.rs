@@ -13,17 +13,20 @@ use std::time::{Duration, Instant};
 use imagine_tamp::config::MAX_TIME_LIMIT_S;
 use imagine_tamp::pddl::ast::{Domain, Problem};
 use imagine_tamp::pddl::{
-    Diagnostic, Severity, SourceFile, check_problem, lower_domain, lower_problem, lower_stream,
-    read_source,
+    Diagnostic, Severity, SourceFile, check_problem, declare_implicit_predicates, lower_domain,
+    lower_problem, lower_stream, read_source,
 };
 use imagine_tamp::search::{
-    HeuristicChoice, SearchConfig, SearchLimits, SearchResult, SearchStatus, search,
+    HeuristicChoice, LimitReached, SearchConfig, SearchLimits, SearchResult, SearchStatus, search,
 };
-use imagine_tamp::task::optimistic::{OptimisticOptions, idle_streams, instantiate};
+use imagine_tamp::task::optimistic::{
+    OptimisticError, OptimisticOptions, OptimisticProblem, idle_streams, instantiate,
+};
 use imagine_tamp::task::validate::format_cost;
 use imagine_tamp::task::{
     GroundError, GroundLimits, GroundTask, explain_unsolvable, ground_within,
 };
+use imagine_tamp::task::{Plan, PlanStep, StreamPlanEntry, stream_plan};
 use serde_json::{Value, json};
 
 use super::{EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK};
@@ -48,9 +51,14 @@ pub struct PlanArgs {
     /// Stop after storing this many distinct states.
     #[arg(long, value_name = "N")]
     max_states: Option<usize>,
-    /// Stop the search after this many seconds.
+    /// Stop after this many seconds, counting reading, stream instantiation, grounding and
+    /// the search.
     #[arg(long, value_name = "S")]
     time_limit: Option<f64>,
+    /// Memory budget in MiB for grounding and for the search, each by its own count of what
+    /// it holds (grounding's default: 1024).
+    #[arg(long, value_name = "MIB", value_parser = clap::value_parser!(u64).range(1..=1 << 24))]
+    memory_limit: Option<u64>,
     /// Heuristic: auto (A* under LM-cut raced against blind A*; the first to finish wins), lmcut, hmax, blind.
     #[arg(long, default_value = "auto", value_parser = HeuristicChoice::NAMES)]
     heuristic: String,
@@ -63,6 +71,27 @@ struct Loaded {
     task: GroundTask,
     idle_streams: Vec<String>,
     ground_time: Duration,
+    /// With `--streams`: the optimistic problem the task was ground from (its
+    /// placeholders and assumed tests make each plan's stream plan).
+    optimistic: Option<OptimisticProblem>,
+}
+
+impl Loaded {
+    /// The stream plan of `plan` (empty without `--streams`).
+    fn stream_plan(&self, plan: &imagine_tamp::search::Plan) -> Vec<StreamPlanEntry> {
+        let Some(optimistic) = &self.optimistic else {
+            return Vec::new();
+        };
+        let steps = plan
+            .actions
+            .iter()
+            .filter_map(|&a| self.task.actions.get(a.index()))
+            .map(|a| PlanStep::new(a.schema.clone(), a.args.clone()))
+            .collect();
+        // A plan of the ground task applies to the problem it was ground from; were it not
+        // to, the plan is still printed, without its stream plan.
+        stream_plan(&self.domain, optimistic, &Plan::from_steps(steps)).unwrap_or_default()
+    }
 }
 
 /// Runs `plan`.
@@ -102,6 +131,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         limits: SearchLimits {
             max_states: args.max_states,
             time_limit: time_limit.map(|t| t.saturating_sub(start.elapsed())),
+            max_memory: args.memory_limit.map(mib_to_bytes),
             ..SearchLimits::default()
         },
         heuristic,
@@ -117,15 +147,24 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         ),
         _ => None,
     };
+    // The search got what the earlier phases left of the limit: name the user's figure.
+    let cut_reason = |why: LimitReached| match (why, args.time_limit) {
+        (LimitReached::Time(_), Some(limit)) => {
+            format!("--time-limit ({limit:.3} s) was reached during the search")
+        }
+        (why, _) => why.to_string(),
+    };
     let cut_message = match result.status {
         SearchStatus::Cut(why) if result.plans.is_empty() => Some(format!(
             "search cut before any plan was found: {why}; a plan may still exist \
-             (raise --max-states or --time-limit)"
+             (raise --max-states or --time-limit)",
+            why = cut_reason(why)
         )),
         SearchStatus::Cut(why) => Some(format!(
             "search cut after {} of {} plans: {why}; the plans shown are the cheapest ones",
             result.plans.len(),
-            args.k
+            args.k,
+            why = cut_reason(why)
         )),
         _ => None,
     };
@@ -154,6 +193,10 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
     }))
 }
 
+fn mib_to_bytes(mib: u64) -> usize {
+    usize::try_from(mib.saturating_mul(1024 * 1024)).unwrap_or(usize::MAX)
+}
+
 /// Writes `text` to stdout; a closed pipe (`| head`) is not an error.
 fn emit(text: &str) -> anyhow::Result<()> {
     use std::io::Write;
@@ -177,6 +220,20 @@ fn text_report(loaded: &Loaded, result: &SearchResult, total: Duration) -> Strin
         );
         for a in plan.pddl(task) {
             let _ = writeln!(out, "{a}");
+        }
+        if loaded.optimistic.is_some() {
+            let entries = loaded.stream_plan(plan);
+            let tests = entries.iter().filter(|e| e.is_test()).count();
+            let samplers = entries.len() - tests;
+            let _ = writeln!(
+                out,
+                "; stream plan: {samplers} sampler instance{}, {tests} test{} assumed true",
+                if samplers == 1 { "" } else { "s" },
+                if tests == 1 { "" } else { "s" },
+            );
+            for e in &entries {
+                let _ = writeln!(out, ";   {e}");
+            }
         }
     }
     let s = &result.stats;
@@ -211,11 +268,17 @@ fn json_report(loaded: &Loaded, result: &SearchResult, total: Duration) -> Value
         .plans
         .iter()
         .map(|p| {
-            json!({
+            let mut plan = json!({
                 "cost": cost_value(p.cost),
                 "length": p.len(),
                 "actions": p.pddl(&loaded.task),
-            })
+            });
+            if loaded.optimistic.is_some()
+                && let Some(obj) = plan.as_object_mut()
+            {
+                obj.insert("stream_plan".into(), json!(loaded.stream_plan(p)));
+            }
+            plan
         })
         .collect();
     let s = &result.stats;
@@ -276,19 +339,46 @@ fn load(args: &PlanArgs, deadline: Option<Instant>) -> Result<Loaded, Vec<LoadFa
     };
     let dfile = read(&args.domain)?;
     let pfile = read(&args.problem)?;
-    let (domain, dwarn) = lower_domain(&dfile).map_err(|d| errors(d.0))?;
+    let (mut domain, dwarn) = lower_domain(&dfile).map_err(|d| errors(d.0))?;
     warn(&dwarn);
     let (mut problem, pwarn) = lower_problem(&pfile).map_err(|d| errors(d.0))?;
     warn(&pwarn);
+    let streams = match &args.streams {
+        Some(path) => {
+            let (streams, swarn) = lower_stream(&read(path)?).map_err(|d| errors(d.0))?;
+            warn(&swarn);
+            let iwarn = declare_implicit_predicates(&mut domain, &[&streams], Some(&problem))
+                .map_err(|d| errors(d.0))?;
+            warn(&iwarn);
+            Some(streams)
+        }
+        None => None,
+    };
     let cwarn = check_problem(&domain, &problem).map_err(|d| errors(d.0))?;
     warn(&cwarn);
+    if deadline.is_some_and(|d| Instant::now() >= d) {
+        return Err(vec![LoadFailure::TimeLimit(format!(
+            "error: --time-limit ({:.3} s) was reached while reading the files",
+            args.time_limit.unwrap_or_default()
+        ))]);
+    }
     let mut idle = Vec::new();
-    if let Some(path) = &args.streams {
-        let sfile = read(path)?;
-        let (streams, swarn) = lower_stream(&sfile).map_err(|d| errors(d.0))?;
-        warn(&swarn);
-        let optimistic = instantiate(&domain, &problem, &streams, &OptimisticOptions::default())
-            .map_err(|e| vec![LoadFailure::Message(e.to_string())])?;
+    let mut kept = None;
+    if let Some(streams) = &streams {
+        let options = OptimisticOptions {
+            deadline,
+            ..OptimisticOptions::default()
+        };
+        let optimistic = instantiate(&domain, &problem, streams, &options).map_err(|e| {
+            vec![match e {
+                OptimisticError::TimeLimit { instances } => LoadFailure::TimeLimit(format!(
+                    "error: --time-limit ({:.3} s) was reached during optimistic stream \
+                     instantiation, after {instances} stream instances",
+                    args.time_limit.unwrap_or_default()
+                )),
+                e => LoadFailure::Message(e.to_string()),
+            }]
+        })?;
         if optimistic.truncated {
             eprintln!(
                 "warning: optimistic stream instantiation stopped at {} instances; \
@@ -297,12 +387,17 @@ fn load(args: &PlanArgs, deadline: Option<Instant>) -> Result<Loaded, Vec<LoadFa
             );
         }
         idle = idle_streams(&optimistic);
-        problem = optimistic.problem;
+        problem = optimistic.problem.clone();
+        kept = Some(optimistic);
     }
     let t = Instant::now();
+    let defaults = GroundLimits::default();
     let limits = GroundLimits {
         deadline,
-        ..GroundLimits::default()
+        memory_bytes: args
+            .memory_limit
+            .map_or(defaults.memory_bytes, mib_to_bytes),
+        ..defaults
     };
     let task = ground_within(&domain, &problem, &limits).map_err(|e| {
         vec![match e {
@@ -320,5 +415,6 @@ fn load(args: &PlanArgs, deadline: Option<Instant>) -> Result<Loaded, Vec<LoadFa
         task,
         idle_streams: idle,
         ground_time: t.elapsed(),
+        optimistic: kept,
     })
 }

@@ -4,7 +4,10 @@
 use std::path::Path;
 
 use crate::pddl::ast::{Domain, StreamFile};
-use crate::pddl::{Diagnostic, Severity, check_streams, lower_domain, lower_stream, read_source};
+use crate::pddl::{
+    Diagnostic, Severity, check_streams, declare_implicit_predicates, lower_domain, lower_stream,
+    read_source,
+};
 
 /// The domain and stream files of a run, lowered and cross-checked.
 #[derive(Debug, Clone)]
@@ -23,8 +26,9 @@ pub struct TaskFiles {
 pub struct TaskFilesError(pub Vec<String>);
 
 impl TaskFiles {
-    /// Reads `domain` and `streams`, lowering each and checking every stream file against
-    /// the domain (undeclared predicates, arities, cost functions).
+    /// Reads `domain` and `streams`, lowering each, declaring the predicates the stream files
+    /// use but the domain does not (PDDLStream's habit, with a warning each), and checking
+    /// every stream file against the domain (arities, cost functions).
     pub fn load(domain: &Path, streams: &[impl AsRef<Path>]) -> Result<TaskFiles, TaskFilesError> {
         let read = |p: &Path| read_source(p).map_err(|e| TaskFilesError(vec![e.to_string()]));
         let errors = |ds: Vec<Diagnostic>| {
@@ -35,13 +39,19 @@ impl TaskFiles {
                     .collect(),
             )
         };
-        let (domain, mut warnings) = lower_domain(&read(domain)?).map_err(|d| errors(d.0))?;
+        let (mut domain, mut warnings) = lower_domain(&read(domain)?).map_err(|d| errors(d.0))?;
         let mut files = Vec::new();
         for path in streams {
             let (file, w) = lower_stream(&read(path.as_ref())?).map_err(|d| errors(d.0))?;
             warnings.extend(w);
-            warnings.extend(check_streams(&domain, &file).map_err(|d| errors(d.0))?);
             files.push(file);
+        }
+        let refs: Vec<&StreamFile> = files.iter().collect();
+        warnings.extend(
+            declare_implicit_predicates(&mut domain, &refs, None).map_err(|d| errors(d.0))?,
+        );
+        for file in &files {
+            warnings.extend(check_streams(&domain, file).map_err(|d| errors(d.0))?);
         }
         Ok(TaskFiles {
             domain,

@@ -152,8 +152,27 @@ pub struct PredicateDecl {
     pub name: Name,
     /// Its typed parameters.
     pub params: Vec<Parameter>,
-    /// The whole declaration.
+    /// The whole declaration (for an implicit declaration: its first use, in `implicit_at`'s
+    /// file).
     pub span: Span,
+    /// `file:line:col` of the first use that declared it, for a predicate the domain does not
+    /// declare but a stream file or problem uses (PDDLStream's habit); `None` when the domain
+    /// declares it.
+    pub implicit_at: Option<String>,
+}
+
+impl PredicateDecl {
+    /// Where the declaration is, for notes: the domain position, or the first use.
+    pub fn declared_at(&self, domain_file: &SourceFile) -> String {
+        match &self.implicit_at {
+            Some(at) => format!("{at} (declared implicitly by this use)"),
+            None => format!(
+                "{}:{}",
+                domain_file.name(),
+                domain_file.line_col(self.span.start)
+            ),
+        }
+    }
 }
 
 /// A function declaration `(road-length ?a ?b - city)` (only cost functions are supported).

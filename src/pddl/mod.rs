@@ -14,5 +14,7 @@ pub use diagnostic::{Diagnostic, Diagnostics, Severity};
 pub use load::{FileKind, LoadError, detect_kind, read_source};
 pub use lower::{check_problem, lower_domain, lower_problem};
 pub use source::{Location, SourceFile, Span};
-pub use stream_file::{check_streams, check_streams_with_problem, lower_stream};
+pub use stream_file::{
+    check_streams, check_streams_with_problem, declare_implicit_predicates, lower_stream,
+};
 pub use types::{TypeTable, Universe};

@@ -17,6 +17,7 @@
 //! rejected: this planner has no optimizer interface.
 
 mod check;
+mod implicit;
 
 use std::collections::HashMap;
 use std::sync::Arc;
@@ -33,6 +34,7 @@ use super::source::{SourceFile, Span};
 
 pub(crate) use check::cost_uses;
 pub use check::{check_streams, check_streams_with_problem};
+pub use implicit::declare_implicit_predicates;
 
 /// The keys of a `(:stream ...)` declaration, in the order PDDLStream documents them.
 const STREAM_KEYS: [&str; 5] = [":inputs", ":domain", ":fluents", ":outputs", ":certified"];

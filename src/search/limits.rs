@@ -13,6 +13,9 @@ pub struct SearchLimits {
     pub time_limit: Option<Duration>,
     /// Most plan prefixes the top-K enumeration may hold (bounds its memory).
     pub max_prefixes: Option<usize>,
+    /// Most bytes the stored states, their bookkeeping and the open list may take, by the
+    /// search's own count of what it allocated.
+    pub max_memory: Option<usize>,
 }
 
 impl Default for SearchLimits {
@@ -22,6 +25,7 @@ impl Default for SearchLimits {
             time_limit: None,
             // About 1 GiB of prefix nodes and queue entries.
             max_prefixes: Some(20_000_000),
+            max_memory: None,
         }
     }
 }
@@ -35,6 +39,8 @@ pub enum LimitReached {
     Time(Duration),
     /// The enumeration held `max_prefixes` prefixes.
     Prefixes(usize),
+    /// The search's memory reached `max_memory` bytes.
+    Memory(usize),
 }
 
 impl fmt::Display for LimitReached {
@@ -47,6 +53,11 @@ impl fmt::Display for LimitReached {
             LimitReached::Prefixes(n) => {
                 write!(f, "the enumeration limit ({n} plan prefixes) was reached")
             }
+            LimitReached::Memory(n) => write!(
+                f,
+                "the memory limit ({} MiB) was reached",
+                n.div_ceil(1024 * 1024)
+            ),
         }
     }
 }
@@ -73,6 +84,13 @@ impl Budget {
     pub(crate) fn check_states(&self, states: usize) -> Result<(), LimitReached> {
         match self.limits.max_states {
             Some(max) if states > max => Err(LimitReached::States(max)),
+            _ => Ok(()),
+        }
+    }
+
+    pub(crate) fn check_memory(&self, bytes: usize) -> Result<(), LimitReached> {
+        match self.limits.max_memory {
+            Some(max) if bytes > max => Err(LimitReached::Memory(max)),
             _ => Ok(()),
         }
     }

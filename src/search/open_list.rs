@@ -44,6 +44,21 @@ impl OpenList {
         }
     }
 
+    /// Bytes allocated for the entries (buckets: their ids and bucket vectors).
+    pub(crate) fn memory_bytes(&self) -> usize {
+        match self {
+            OpenList::Heap(h) => h.capacity() * std::mem::size_of::<NodeEntry>(),
+            OpenList::Buckets(b) => b
+                .layers
+                .iter()
+                .map(|l| {
+                    l.by_g.capacity() * std::mem::size_of::<Vec<u32>>()
+                        + l.by_g.iter().map(|v| v.capacity() * 4).sum::<usize>()
+                })
+                .sum(),
+        }
+    }
+
     /// Adds an entry.
     #[inline]
     pub(crate) fn push(&mut self, entry: NodeEntry) {

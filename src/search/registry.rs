@@ -48,6 +48,11 @@ impl StateRegistry {
         }
     }
 
+    /// Bytes allocated: the state words and the table's slots (an id and a control byte).
+    pub fn memory_bytes(&self) -> usize {
+        self.arena.capacity() * 8 + self.table.capacity() * 5
+    }
+
     /// Number of distinct states stored.
     pub fn len(&self) -> usize {
         self.table.len()

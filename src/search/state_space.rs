@@ -228,11 +228,14 @@ impl<'t> StateSpace<'t> {
                 self.open.push(entry);
                 return Ok(Some(ExploreStop::Goal(s)));
             }
-            if self.expanded % 1024 == 0 {
-                budget.check_time()?;
-            }
+            // Every expansion: one expansion under LM-cut can take milliseconds, and a
+            // clock read costs nanoseconds.
+            budget.check_time()?;
             self.expand(s, entry.g);
             budget.check_states(self.registry.len())?;
+            if self.expanded % 64 == 0 {
+                budget.check_memory(self.memory_bytes())?;
+            }
         }
         Ok(None)
     }
@@ -242,6 +245,21 @@ impl<'t> StateSpace<'t> {
     /// about as much as [`GENERATION_WORK`] of them.
     pub(crate) fn work(&self) -> u64 {
         self.heuristic.work() + self.generated as u64 * GENERATION_WORK
+    }
+
+    /// Bytes allocated for the stored states, their bookkeeping, recorded transitions and
+    /// the open list (capacities, so growth slack counts).
+    pub(crate) fn memory_bytes(&self) -> usize {
+        let per_state = self.g.capacity() * 8
+            + self.h.capacity() * 8
+            + self.goal.capacity()
+            + self.parent.capacity() * 4
+            + self.parent_action.capacity() * 4
+            + self.expanded_g.capacity() * 8
+            + self.first_transition.capacity() * 4
+            + self.transition_count.capacity() * 4;
+        let transitions = self.transitions.capacity() * std::mem::size_of::<Transition>();
+        self.registry.memory_bytes() + per_state + transitions + self.open.memory_bytes()
     }
 
     /// The heuristic guiding this exploration.

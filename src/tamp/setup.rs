@@ -7,7 +7,9 @@ use crate::config::{PlannerParams, RunConfig, TaskFiles, ValueBinding};
 use crate::exec::RobotState;
 use crate::geometry::Scene;
 use crate::pddl::ast::{Domain, Problem, StreamFile};
-use crate::pddl::{Severity, check_problem, lower_problem, read_source};
+use crate::pddl::{
+    Severity, check_problem, declare_implicit_predicates, lower_problem, read_source,
+};
 use crate::refine::{ActionPrimitives, RefineHorizon, RefinerConfig};
 use crate::robot::RobotModel;
 use crate::robot::panda::PANDA_TCP_LINK;
@@ -75,7 +77,7 @@ impl TampSetup {
         let problem_path = config.problem.clone().ok_or_else(|| {
             bad("the run config names no `task.problem` (the PDDL problem to solve)".into())
         })?;
-        let files =
+        let mut files =
             TaskFiles::load(&config.domain, &config.streams).map_err(|e| bad(e.to_string()))?;
         let stream_file = merge_stream_files(&files.streams).ok_or_else(|| {
             bad("the run config names no stream file (`task.streams`): a TAMP problem needs streams for its continuous values".into())
@@ -84,6 +86,12 @@ impl TampSetup {
             .map_err(|e| bad(e.to_string()))?;
         let source = read_source(&problem_path).map_err(|e| bad(e.to_string()))?;
         let (problem, _) = lower_problem(&source).map_err(|d| bad(errors(&d.0)))?;
+        // The stream files' implicit predicates are declared already; the problem's static
+        // facts may add more (PDDLStream's habit).
+        let refs: Vec<&StreamFile> = files.streams.iter().collect();
+        let implicit = declare_implicit_predicates(&mut files.domain, &refs, Some(&problem))
+            .map_err(|d| bad(errors(&d.0)))?;
+        files.warnings.extend(implicit);
         check_problem(&files.domain, &problem).map_err(|d| bad(errors(&d.0)))?;
         let scene_path = config.scene.as_ref().ok_or_else(|| {
             bad(format!(

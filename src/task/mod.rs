@@ -11,6 +11,7 @@ pub mod optimistic;
 pub mod plan_file;
 mod reachability;
 pub mod state;
+pub mod stream_plan;
 pub mod validate;
 
 pub use error::GroundError;
@@ -21,6 +22,8 @@ pub use ground_task::{
 };
 pub use plan_file::{Plan, PlanFileError, PlanStep, parse_plan};
 pub use state::StateBits;
+pub use stream_plan::{StreamPlanEntry, stream_plan};
 pub use validate::{
-    FailureReason, PlanFailure, ValidationReport, goal_conjuncts, simulate, validate,
+    FailureReason, PlanFailure, ValidationReport, goal_conjuncts, simulate, supporting_facts,
+    validate,
 };

@@ -313,6 +313,32 @@ fn nnf(c: &Condition, negated: bool) -> Nnf<'_> {
     }
 }
 
+/// The negation of `f`, in negation normal form (`span` for new disjunctions).
+fn negate<'a>(f: &Nnf<'a>, span: Span) -> Nnf<'a> {
+    match f {
+        Nnf::True => Nnf::False,
+        Nnf::False => Nnf::True,
+        Nnf::Lit(positive, a) => Nnf::Lit(!positive, a),
+        Nnf::Eq(positive, a, b) => Nnf::Eq(!positive, a, b),
+        Nnf::And(items) => Nnf::Or(items.iter().map(|i| negate(i, span)).collect(), span),
+        Nnf::Or(items, _) => Nnf::And(items.iter().map(|i| negate(i, span)).collect()),
+        Nnf::Exists(ps, body, s) => Nnf::Forall(ps, Box::new(negate(body, span)), *s),
+        Nnf::Forall(ps, body, s) => Nnf::Exists(ps, Box::new(negate(body, span)), *s),
+    }
+}
+
+/// Whether `f` is a conjunction of literals (possibly under universal quantifiers), which
+/// expands to literals without axioms of its own.
+fn is_conjunctive(f: &Nnf<'_>) -> bool {
+    match f {
+        Nnf::True | Nnf::False | Nnf::Lit(..) | Nnf::Eq(..) => true,
+        Nnf::And(items) => items.iter().all(is_conjunctive),
+        Nnf::Or(items, _) => items.len() <= 1 && items.iter().all(is_conjunctive),
+        Nnf::Forall(_, body, _) => is_conjunctive(body),
+        Nnf::Exists(..) => false,
+    }
+}
+
 /// The variables of `f` not bound inside it, in no particular order.
 fn free_vars<'a>(f: &Nnf<'a>, bound: &mut Vec<&'a str>, out: &mut HashSet<&'a str>) {
     let term = |t: &'a Term, bound: &Vec<&'a str>, out: &mut HashSet<&'a str>| {
@@ -672,8 +698,23 @@ impl Normalizer<'_> {
                 }
             }
             Nnf::And(items) => {
+                // Static siblings bound what a compiled universal quantifier must be
+                // evaluated for (see `negated_exists`).
+                let context: Vec<&Atom> = items
+                    .iter()
+                    .filter_map(|item| match item {
+                        Nnf::Lit(true, a) if self.is_static(a) => Some(*a),
+                        _ => None,
+                    })
+                    .collect();
                 for item in items {
-                    if !self.conjunction(item, scope, out)? {
+                    let holds = match item {
+                        Nnf::Forall(params, body, span) if !is_conjunctive(body) => {
+                            self.negated_exists(params, body, *span, &context, scope, out)?
+                        }
+                        _ => self.conjunction(item, scope, out)?,
+                    };
+                    if !holds {
                         return Ok(false);
                     }
                 }
@@ -690,6 +731,9 @@ impl Normalizer<'_> {
                 }
                 None => Ok(false),
             },
+            Nnf::Forall(params, body, span) if !is_conjunctive(body) => {
+                self.negated_exists(params, body, *span, &[], scope, out)
+            }
             Nnf::Forall(params, body, span) => {
                 let base = scope.len();
                 for p in params.iter() {
@@ -735,6 +779,52 @@ impl Normalizer<'_> {
                 ))
             }
         }
+    }
+
+    /// Whether `a`'s predicate is static: no action changes it and no rule derives it.
+    fn is_static(&self, a: &Atom) -> bool {
+        let name = a.predicate.as_str();
+        !self.fluent_names.contains(name) && !self.derived_names.contains(name)
+    }
+
+    /// `(forall (params) body)` whose body needs axioms of its own (a disjunction or an
+    /// existential, e.g. PDDLStream's `(forall (?b2 ?p2) (imply (AtPose ?b2 ?p2) (CFree ?b ?p
+    /// ?b2 ?p2)))`): compiled as Fast Downward does, to the negation of a fresh derived atom
+    /// `∃ params. ¬body`. Expanding it instead makes one disjunction axiom per assignment
+    /// of the quantified variables, each enumerating its unbound variables over every
+    /// object: |objects|⁴ bindings in that example.
+    ///
+    /// The static positive atoms of the enclosing conjunction (`context`) join the axiom's
+    /// body: the derived atom is only ever read where they hold, and they bind its free
+    /// variables to the instances that can matter instead of every object. Context atoms
+    /// that mention a quantified variable's name are left out (the quantifier would capture
+    /// them).
+    fn negated_exists(
+        &mut self,
+        params: &[Parameter],
+        body: &Nnf<'_>,
+        span: Span,
+        context: &[&Atom],
+        scope: &[VarInfo],
+        out: &mut Body,
+    ) -> Result<bool, GroundError> {
+        let quantified: Vec<&str> = params.iter().map(|p| p.var.as_str()).collect();
+        let captured = |a: &Atom| {
+            a.args
+                .iter()
+                .any(|t| matches!(t, Term::Variable(v) if quantified.contains(&v.as_str())))
+        };
+        let mut parts: Vec<Nnf<'_>> = context
+            .iter()
+            .filter(|a| !captured(a))
+            .map(|&a| Nnf::Lit(true, a))
+            .collect();
+        parts.push(negate(body, span));
+        let violation = Nnf::Exists(params, Box::new(Nnf::And(parts)), span);
+        if let Some(atom) = self.fresh_atom(&violation, scope)? {
+            out.neg.push(atom);
+        }
+        Ok(true)
     }
 
     /// Rule bodies equivalent to `f` (their disjunction) with the variables of `scope` plus

@@ -44,6 +44,9 @@ pub struct OptimisticOptions {
     /// Optimistic value of a stream cost function where the problem gives none (default 1):
     /// a lower bound on what the real stream will compute, so cheaper skeletons come first.
     pub default_cost: f64,
+    /// When to give up ([`OptimisticError::TimeLimit`]); checked while domains are joined,
+    /// not only between rounds.
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl Default for OptimisticOptions {
@@ -52,6 +55,7 @@ impl Default for OptimisticOptions {
             max_level: 2,
             max_instances: 10_000,
             default_cost: 1.0,
+            deadline: None,
         }
     }
 }
@@ -175,6 +179,14 @@ pub enum OptimisticError {
     /// The stream file does not fit the domain and problem (see the diagnostics).
     #[error("the stream file does not fit the domain and problem:\n{0}")]
     Streams(Diagnostics),
+    /// [`OptimisticOptions::deadline`] passed.
+    #[error(
+        "the time limit was reached during optimistic stream instantiation, after {instances} stream instances"
+    )]
+    TimeLimit {
+        /// Stream instances created by then.
+        instances: usize,
+    },
     /// An option is out of range.
     #[error("invalid optimistic option `{key}`: {reason}")]
     InvalidOption {
@@ -241,6 +253,11 @@ pub fn instantiate_with(
         answers.evaluates_predicates(),
     );
     run.saturate(answers);
+    if run.limit.cut == Some(MatchCut::Time) {
+        return Err(OptimisticError::TimeLimit {
+            instances: run.instances,
+        });
+    }
     Ok(run.finish())
 }
 
@@ -257,6 +274,57 @@ struct Pattern {
 enum Arg {
     Slot(usize),
     Object(Id),
+}
+
+/// Why a join stopped before it had found every match.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum MatchCut {
+    /// It found as many matches as one join may keep.
+    Cap,
+    /// The deadline passed.
+    Time,
+}
+
+/// Bounds every join checks as it works: the matches one join may keep (a bounded amount of
+/// work and memory past the instance limit, which only the matches' instances count) and
+/// the deadline.
+struct MatchLimit {
+    cap: usize,
+    deadline: Option<std::time::Instant>,
+    steps: usize,
+    cut: Option<MatchCut>,
+}
+
+/// Join steps between two looks at the clock.
+const CLOCK_EVERY: usize = 1 << 14;
+
+impl MatchLimit {
+    /// Counts one join step with `found` matches kept; false when the join must stop.
+    fn step(&mut self, found: usize) -> bool {
+        if self.cut.is_some() {
+            return false;
+        }
+        self.steps += 1;
+        if found >= self.cap {
+            self.cut = Some(MatchCut::Cap);
+        } else if self.steps % CLOCK_EVERY == 0
+            && self
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+        {
+            self.cut = Some(MatchCut::Time);
+        }
+        self.cut.is_none()
+    }
+
+    /// Ends one join: a cap applies per join; a passed deadline ends them all.
+    fn end_join(&mut self) -> Option<MatchCut> {
+        let cut = self.cut;
+        if cut == Some(MatchCut::Cap) {
+            self.cut = None;
+        }
+        cut
+    }
 }
 
 /// Names to numbers, in first-seen order.
@@ -313,6 +381,7 @@ impl Facts {
         slots: usize,
         fresh: std::ops::Range<usize>,
         first_round: bool,
+        limit: &mut MatchLimit,
     ) -> Vec<Vec<Id>> {
         if patterns.is_empty() {
             // A declaration without domain applies once, in the first round.
@@ -332,7 +401,10 @@ impl Facts {
                     std::cmp::Ordering::Greater => 0..fresh.end,
                 })
                 .collect();
-            self.join(patterns, slots, &ranges, &mut found);
+            self.join(patterns, slots, &ranges, &mut found, limit);
+            if limit.cut.is_some() {
+                break;
+            }
         }
         found.sort();
         found.into_iter().map(|(_, binding)| binding).collect()
@@ -345,6 +417,7 @@ impl Facts {
         slots: usize,
         ranges: &[std::ops::Range<usize>],
         found: &mut Vec<(Vec<usize>, Vec<Id>)>,
+        limit: &mut MatchLimit,
     ) {
         let empty: Vec<usize> = Vec::new();
         let candidates: Vec<&[usize]> = patterns
@@ -367,6 +440,9 @@ impl Facts {
         let mut used = vec![0usize; patterns.len()];
         let mut depth = 0usize;
         loop {
+            if !limit.step(found.len()) {
+                return;
+            }
             for &s in &bound_here[depth] {
                 binding[s] = None;
             }
@@ -496,6 +572,7 @@ struct Run<'a> {
     placeholder_keys: Vec<String>,
     tests: Vec<TestInstance>,
     evaluate_predicates: bool,
+    limit: MatchLimit,
 }
 
 impl<'a> Run<'a> {
@@ -507,6 +584,14 @@ impl<'a> Run<'a> {
         evaluate_predicates: bool,
     ) -> Run<'a> {
         let mut run = Run {
+            limit: MatchLimit {
+                // Four times the instance limit: room for blocked instances and tests that
+                // fail, a bounded join past the limit.
+                cap: opts.max_instances.saturating_mul(4).max(1),
+                deadline: opts.deadline,
+                steps: 0,
+                cut: None,
+            },
             canonical: Vec::new(),
             placeholder_keys: Vec::new(),
             tests: Vec::new(),
@@ -686,21 +771,38 @@ impl<'a> Run<'a> {
         loop {
             for i in 0..self.streams.len() {
                 self.fire_stream(i, fresh.clone(), first, answers);
+                if self.limit.cut == Some(MatchCut::Time) {
+                    return;
+                }
             }
             for i in 0..self.rules.len() {
                 let rule = &self.rules[i];
-                let matches =
-                    self.facts
-                        .new_matches(&rule.domain, rule.slots, fresh.clone(), first);
+                let matches = self.facts.new_matches(
+                    &rule.domain,
+                    rule.slots,
+                    fresh.clone(),
+                    first,
+                    &mut self.limit,
+                );
+                if !self.joined() {
+                    return;
+                }
                 for binding in matches {
                     self.certify_rule(i, &binding, answers);
                 }
             }
             for i in 0..self.functions.len() {
                 let f = &self.functions[i];
-                let matches = self
-                    .facts
-                    .new_matches(&f.domain, f.slots, fresh.clone(), first);
+                let matches = self.facts.new_matches(
+                    &f.domain,
+                    f.slots,
+                    fresh.clone(),
+                    first,
+                    &mut self.limit,
+                );
+                if !self.joined() {
+                    return;
+                }
                 for binding in matches {
                     self.value(i, &binding);
                 }
@@ -714,6 +816,22 @@ impl<'a> Run<'a> {
         }
     }
 
+    /// After a join: a cap marks the result truncated (its matches are kept); false when
+    /// the deadline passed and instantiation must stop.
+    fn joined(&mut self) -> bool {
+        match self.limit.end_join() {
+            Some(MatchCut::Time) => {
+                self.limit.cut = Some(MatchCut::Time);
+                false
+            }
+            Some(MatchCut::Cap) => {
+                self.truncated = true;
+                true
+            }
+            None => true,
+        }
+    }
+
     fn fire_stream(
         &mut self,
         index: usize,
@@ -724,9 +842,12 @@ impl<'a> Run<'a> {
         let Some(stream) = self.streams.get(index).filter(|s| s.relevant) else {
             return;
         };
-        let matches = self
-            .facts
-            .new_matches(&stream.domain, stream.inputs, fresh, first);
+        let matches =
+            self.facts
+                .new_matches(&stream.domain, stream.inputs, fresh, first, &mut self.limit);
+        if !self.joined() {
+            return;
+        }
         for inputs in matches {
             let stream = &self.streams[index];
             let level_in = inputs
@@ -1341,6 +1462,48 @@ mod tests {
             assert!(opt.truncated);
             assert_eq!(opt.placeholders.last().unwrap().level, max_level + 1);
         }
+    }
+
+    /// A four-input test over 60 objects matches 60⁴ = 13 million input tuples.
+    fn wide_join() -> (Domain, Problem, StreamFile) {
+        let domain = "(define (domain d) (:predicates (v ?x) (t ?a ?b ?c ?d))
+            (:action go :parameters (?a ?b ?c ?d) :precondition (t ?a ?b ?c ?d) :effect (and)))";
+        let objects: Vec<String> = (0..60).map(|i| format!("o{i}")).collect();
+        let problem = format!(
+            "(define (problem p) (:domain d) (:objects {}) (:init {}) (:goal (and)))",
+            objects.join(" "),
+            objects
+                .iter()
+                .map(|o| format!("(v {o})"))
+                .collect::<String>()
+        );
+        let streams = "(define (stream s) (:stream test :inputs (?a ?b ?c ?d)
+            :domain (and (v ?a) (v ?b) (v ?c) (v ?d)) :certified (t ?a ?b ?c ?d)))";
+        setup(domain, &problem, streams)
+    }
+
+    #[test]
+    fn a_join_past_the_instance_limit_stops_while_it_enumerates() {
+        let (d, p, s) = wide_join();
+        let opts = OptimisticOptions {
+            max_instances: 100,
+            ..OptimisticOptions::default()
+        };
+        let opt = instantiate(&d, &p, &s, &opts).unwrap();
+        assert!(opt.truncated);
+        assert_eq!(opt.instances, 100);
+    }
+
+    #[test]
+    fn a_passed_deadline_stops_instantiation_inside_a_join() {
+        let (d, p, s) = wide_join();
+        let opts = OptimisticOptions {
+            max_instances: usize::MAX / 8,
+            deadline: Some(std::time::Instant::now()),
+            ..OptimisticOptions::default()
+        };
+        let err = instantiate(&d, &p, &s, &opts).unwrap_err();
+        assert!(matches!(err, OptimisticError::TimeLimit { .. }), "{err}");
     }
 
     #[test]

@@ -246,6 +246,34 @@ pub fn simulate(
     Ok(facts)
 }
 
+/// The facts `plan`'s preconditions and the goal rest on, as `(predicate, args)` sorted:
+/// each positive atom found true where a step's precondition or the goal was evaluated, the
+/// derived ones included together with the facts of the rule instance that derived them,
+/// and for a disjunction or existential only the first disjunct or witness that holds.
+/// Negative literals rest on no fact. Effect conditions (`when`) are not counted.
+///
+/// The steps must apply (the first failing one is returned otherwise); the goal need not
+/// hold, but only its true parts count.
+pub fn supporting_facts(
+    domain: &Domain,
+    problem: &Problem,
+    plan: &Plan,
+) -> Result<Vec<(String, Vec<String>)>, Box<PlanFailure>> {
+    let world = World::new(domain, problem).map_err(|predicate| {
+        Box::new(PlanFailure {
+            step: None,
+            reason: FailureReason::Unstratifiable { predicate },
+        })
+    })?;
+    let mut support = HashSet::new();
+    let (state, _) = world.apply_steps_with(plan, Some(&mut support))?;
+    world.support(&problem.goal, &mut Vec::new(), &state, &mut support);
+    let mut facts: Vec<(String, Vec<String>)> =
+        support.iter().filter_map(|f| world.named(f)).collect();
+    facts.sort();
+    Ok(facts)
+}
+
 /// Each conjunct of the goal (the goal itself when it is not a conjunction), as written in
 /// the problem file, and whether it holds in the initial state.
 pub fn goal_conjuncts(
@@ -296,6 +324,9 @@ fn positive_atom_with<'c>(
         _ => None,
     }
 }
+
+/// Most condition instances one explanation of a false condition evaluates.
+const MAX_FALSITY_WORK: usize = 1 << 20;
 
 /// A ground fact: predicate id then object ids.
 type Fact = Box<[u32]>;
@@ -467,6 +498,15 @@ impl<'a> World<'a> {
 
     /// The state after `plan`'s steps and their total cost, or the first failing step.
     fn apply_steps(&self, plan: &Plan) -> Result<(State, f64), Box<PlanFailure>> {
+        self.apply_steps_with(plan, None)
+    }
+
+    /// [`World::apply_steps`], adding to `support` what each precondition rests on.
+    fn apply_steps_with(
+        &self,
+        plan: &Plan,
+        mut support: Option<&mut HashSet<Fact>>,
+    ) -> Result<(State, f64), Box<PlanFailure>> {
         let mut state = self.initial();
         let mut total = 0.0;
         for (k, step) in plan.steps.iter().enumerate() {
@@ -493,8 +533,11 @@ impl<'a> World<'a> {
             if let Some(literal) = self.failure(&action.precondition, &env, &state) {
                 return Err(fail(FailureReason::PreconditionFalse { literal }));
             }
-            let mut changes = Changes::default();
             let mut env = env;
+            if let Some(support) = support.as_deref_mut() {
+                self.support(&action.precondition, &mut env, &state, support);
+            }
+            let mut changes = Changes::default();
             self.collect(&action.effect, &mut env, &state, &mut changes)
                 .map_err(fail)?;
             for d in &changes.del {
@@ -604,6 +647,182 @@ impl<'a> World<'a> {
             ),
             ConditionKind::Forall(ps, body) => {
                 !self.quantify(ps, env, &mut |w, env| !w.holds(body, env, state), true)
+            }
+        }
+    }
+
+    /// Adds to `out` the facts that `c`, true under `env` in `state`, rests on (see
+    /// [`supporting_facts`]). A derived fact is added before its rule is followed, so
+    /// recursive rules end.
+    fn support(&self, c: &'a Condition, env: &mut Env<'a>, state: &State, out: &mut HashSet<Fact>) {
+        match &c.kind {
+            ConditionKind::True | ConditionKind::Equal(..) => {}
+            ConditionKind::Not(inner) => {
+                let mut reasons = HashSet::new();
+                self.falsity(inner, env, state, &mut reasons, &mut 0);
+                out.extend(reasons);
+            }
+            ConditionKind::Atom(a) => {
+                let Some(f) = self.fact(&a.predicate.text, &a.args, env) else {
+                    return;
+                };
+                let derived = f.first().is_some_and(|p| self.derived_preds.contains(p));
+                if !out.insert(f.clone()) || !derived {
+                    return;
+                }
+                for rule in self.strata.iter().flatten() {
+                    if rule.predicate.text != a.predicate.text || rule.params.len() + 1 != f.len() {
+                        continue;
+                    }
+                    let mut bound: Env<'a> = rule
+                        .params
+                        .iter()
+                        .map(|p| p.var.as_str())
+                        .zip(f.iter().skip(1).copied())
+                        .collect();
+                    if self.holds(&rule.body, &mut bound, state) {
+                        self.support(&rule.body, &mut bound, state, out);
+                        return;
+                    }
+                }
+            }
+            ConditionKind::And(cs) => {
+                for x in cs {
+                    self.support(x, env, state, out);
+                }
+            }
+            ConditionKind::Or(cs) => {
+                if let Some(x) = cs.iter().find(|x| self.holds(x, env, state)) {
+                    self.support(x, env, state, out);
+                }
+            }
+            ConditionKind::Imply(a, b) => {
+                if self.holds(a, env, state) {
+                    self.support(b, env, state, out);
+                }
+            }
+            ConditionKind::Exists(ps, body) => {
+                self.quantify_where(
+                    ps,
+                    Some((body, state)),
+                    env,
+                    &mut |w, env| {
+                        let hit = w.holds(body, env, state);
+                        if hit {
+                            w.support(body, env, state, out);
+                        }
+                        hit
+                    },
+                    true,
+                );
+            }
+            ConditionKind::Forall(ps, body) => {
+                self.quantify(
+                    ps,
+                    env,
+                    &mut |w, env| {
+                        w.support(body, env, state, out);
+                        false
+                    },
+                    false,
+                );
+            }
+        }
+    }
+
+    /// Adds to `out` the facts that keep `c`, false under `env` in `state`, false: a false
+    /// derived atom rests on what falsifies each instance of its rules, a negated atom on
+    /// the atom, a conjunction on its false conjunct that rests on the fewest facts (an
+    /// absent fluent, resting on none, is preferred to an assumed test). The closed world's
+    /// absent facts rest on nothing. `work` counts evaluated instances; past
+    /// [`MAX_FALSITY_WORK`] the explanation stops growing (it may then miss facts, never
+    /// add wrong ones).
+    fn falsity(
+        &self,
+        c: &'a Condition,
+        env: &mut Env<'a>,
+        state: &State,
+        out: &mut HashSet<Fact>,
+        work: &mut usize,
+    ) {
+        *work += 1;
+        if *work > MAX_FALSITY_WORK {
+            return;
+        }
+        match &c.kind {
+            ConditionKind::True | ConditionKind::Equal(..) => {}
+            ConditionKind::Not(inner) => self.support(inner, env, state, out),
+            ConditionKind::Atom(a) => {
+                let Some(f) = self.fact(&a.predicate.text, &a.args, env) else {
+                    return;
+                };
+                if !f.first().is_some_and(|p| self.derived_preds.contains(p)) {
+                    return;
+                }
+                for rule in self.strata.iter().flatten() {
+                    if rule.predicate.text != a.predicate.text || rule.params.len() + 1 != f.len() {
+                        continue;
+                    }
+                    let mut bound: Env<'a> = rule
+                        .params
+                        .iter()
+                        .map(|p| p.var.as_str())
+                        .zip(f.iter().skip(1).copied())
+                        .collect();
+                    self.falsity(&rule.body, &mut bound, state, out, work);
+                }
+            }
+            ConditionKind::And(cs) => {
+                let mut best: Option<HashSet<Fact>> = None;
+                for x in cs {
+                    if self.holds(x, env, state) {
+                        continue;
+                    }
+                    let mut reasons = HashSet::new();
+                    self.falsity(x, env, state, &mut reasons, work);
+                    if best.as_ref().is_none_or(|b| reasons.len() < b.len()) {
+                        let done = reasons.is_empty();
+                        best = Some(reasons);
+                        if done {
+                            break;
+                        }
+                    }
+                }
+                out.extend(best.unwrap_or_default());
+            }
+            ConditionKind::Or(cs) => {
+                for x in cs {
+                    self.falsity(x, env, state, out, work);
+                }
+            }
+            ConditionKind::Imply(a, b) => {
+                self.support(a, env, state, out);
+                self.falsity(b, env, state, out, work);
+            }
+            ConditionKind::Exists(ps, body) => {
+                self.quantify(
+                    ps,
+                    env,
+                    &mut |w, env| {
+                        w.falsity(body, env, state, out, work);
+                        false
+                    },
+                    false,
+                );
+            }
+            ConditionKind::Forall(ps, body) => {
+                self.quantify(
+                    ps,
+                    env,
+                    &mut |w, env| {
+                        let false_here = !w.holds(body, env, state);
+                        if false_here {
+                            w.falsity(body, env, state, out, work);
+                        }
+                        false_here
+                    },
+                    true,
+                );
             }
         }
     }

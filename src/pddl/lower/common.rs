@@ -891,12 +891,11 @@ pub(crate) fn check_atom(
     };
     if !check_arity(
         lw,
-        env,
         &atom.predicate,
         atom.span,
         &atom.args,
         &decl.params,
-        decl.span,
+        decl.declared_at(&env.declaring_file),
     ) {
         return;
     }
@@ -919,12 +918,11 @@ pub(crate) fn check_function_term(
     };
     if check_arity(
         lw,
-        env,
         &term.name,
         term.span,
         &term.args,
         &decl.params,
-        decl.span,
+        env.declared_at(decl.span),
     ) {
         for (arg, param) in term.args.iter().zip(&decl.params) {
             check_term(lw, env, scope, arg, Some(&param.ty), deferred);
@@ -937,12 +935,11 @@ pub(crate) fn check_function_term(
 /// is declared. Returns true when the arity is right.
 pub(crate) fn check_arity(
     lw: &mut Lowerer,
-    env: &Env<'_>,
     name: &Name,
     use_span: Span,
     args: &[Term],
     params: &[Parameter],
-    decl_span: Span,
+    declared_at: String,
 ) -> bool {
     if args.len() == params.len() {
         return true;
@@ -957,11 +954,7 @@ pub(crate) fn check_arity(
                 args.len()
             ),
         )
-        .with_note(format!(
-            "`{}` is declared at {}",
-            name.text,
-            env.declared_at(decl_span)
-        ));
+        .with_note(format!("`{}` is declared at {declared_at}", name.text));
     lw.report(d);
     false
 }

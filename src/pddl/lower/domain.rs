@@ -328,6 +328,7 @@ fn lower_predicates(
             name,
             params,
             span: sx.span,
+            implicit_at: None,
         });
     }
     Ok(())
@@ -476,6 +477,7 @@ fn check_domain(lw: &mut Lowerer, domain: &mut Domain) {
                 name: rule.predicate.clone(),
                 params: rule.params.clone(),
                 span: rule.span,
+                implicit_at: None,
             });
         }
     }
@@ -720,12 +722,11 @@ pub(crate) fn check_derived(
         .collect();
     if !super::common::check_arity(
         lw,
-        env,
         &rule.predicate,
         rule.predicate.span,
         &args,
         &decl.params,
-        decl.span,
+        decl.declared_at(&env.declaring_file),
     ) {
         return;
     }

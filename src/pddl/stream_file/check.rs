@@ -206,7 +206,7 @@ impl<'a> Checker<'a> {
                 let notes = vec![format!(
                     "`{}` is declared at {}",
                     head.predicate.text,
-                    self.at_domain(decl.span)
+                    decl.declared_at(&self.domain.file)
                 )];
                 self.error_in(
                     &file,
