@@ -56,10 +56,10 @@ pub struct PlanArgs {
     #[arg(long, value_name = "S")]
     time_limit: Option<f64>,
     /// Memory budget in MiB for grounding and for the search, each by its own count of what
-    /// it holds (grounding's default: 1024).
+    /// it holds (defaults: 1024 for grounding, 8192 for the search).
     #[arg(long, value_name = "MIB", value_parser = clap::value_parser!(u64).range(1..=1 << 24))]
     memory_limit: Option<u64>,
-    /// Heuristic: auto (A* under LM-cut raced against blind A*; the first to finish wins), lmcut, hmax, blind.
+    /// Heuristic: auto (A* under LM-cut raced against blind A*, and against h_max A* where the task has conditional effects or axioms; the first to finish wins), lmcut, hmax, blind.
     #[arg(long, default_value = "auto", value_parser = HeuristicChoice::NAMES)]
     heuristic: String,
 }
@@ -131,7 +131,11 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
         limits: SearchLimits {
             max_states: args.max_states,
             time_limit: time_limit.map(|t| t.saturating_sub(start.elapsed())),
-            max_memory: args.memory_limit.map(mib_to_bytes),
+            max_memory: args
+                .memory_limit
+                .map_or(SearchLimits::default().max_memory, |m| {
+                    Some(mib_to_bytes(m))
+                }),
             ..SearchLimits::default()
         },
         heuristic,

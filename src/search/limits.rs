@@ -25,7 +25,8 @@ impl Default for SearchLimits {
             time_limit: None,
             // About 1 GiB of prefix nodes and queue entries.
             max_prefixes: Some(20_000_000),
-            max_memory: None,
+            // A search that would grow past this would take the machine down with it.
+            max_memory: Some(8 << 30),
         }
     }
 }

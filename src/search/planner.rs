@@ -110,10 +110,16 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
     let top_k = config.k > 1;
     let new_space = |kind| StateSpace::new(task, Heuristic::new(task, kind), top_k, labels.clone());
     let (first, others) = match config.heuristic {
-        HeuristicChoice::Auto => (
-            new_space(HeuristicKind::LmCut),
-            vec![new_space(HeuristicKind::Blind)],
-        ),
+        HeuristicChoice::Auto => {
+            // LM-cut's cost per state grows with the operators conditional effects and
+            // axioms add to the relaxation (on citycar it takes milliseconds where h_max
+            // takes microseconds): there h_max races too.
+            let mut others = vec![new_space(HeuristicKind::Blind)];
+            if has_conditional_effects(task) || task.has_axioms() {
+                others.insert(0, new_space(HeuristicKind::HMax));
+            }
+            (new_space(HeuristicKind::LmCut), others)
+        }
         HeuristicChoice::Fixed(kind) => (new_space(kind), Vec::new()),
     };
     // Phase 1: A* to the cheapest goal (racing the heuristics when the choice is automatic).
@@ -217,6 +223,13 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
             return finish(&space, stats, best, SearchStatus::Cut(cut));
         }
     }
+}
+
+/// True when some action has an effect with a condition.
+fn has_conditional_effects(task: &GroundTask) -> bool {
+    task.actions
+        .iter()
+        .any(|a| a.effects.iter().any(|e| !e.condition.is_empty()))
 }
 
 /// When some actions print identically, a label per action naming the first such action.

@@ -47,7 +47,12 @@ pub(crate) struct StateSpace<'t> {
     /// Deduplicate transitions whose actions print alike (grounding duplicates).
     action_label: Option<Vec<u32>>,
     g: Vec<f64>,
+    /// The heuristic value, or (while `evaluated` is false) a lower bound on it.
     h: Vec<f64>,
+    /// Whether `h` holds the heuristic's own value. Successors are not evaluated when
+    /// generated but when first popped (deferred evaluation): most generated states are
+    /// never expanded, and A* stays optimal on lower-bound keys (see `explore_for`).
+    evaluated: Vec<bool>,
     goal: Vec<bool>,
     parent: Vec<u32>,
     parent_action: Vec<u32>,
@@ -89,6 +94,7 @@ impl<'t> StateSpace<'t> {
             action_label,
             g: Vec::new(),
             h: Vec::new(),
+            evaluated: Vec::new(),
             goal: Vec::new(),
             parent: Vec::new(),
             parent_action: Vec::new(),
@@ -111,7 +117,7 @@ impl<'t> StateSpace<'t> {
         };
         let init = task.initial_state();
         space.next.words_mut().copy_from_slice(init.words());
-        let id = space.register_next();
+        let id = space.register_next(None);
         space.g[id.index()] = 0.0;
         let h = space.h[id.index()];
         space.initial_h = h;
@@ -172,19 +178,36 @@ impl<'t> StateSpace<'t> {
         e.g > self.g[i] || self.expanded_g[i] <= e.g
     }
 
-    /// Interns `self.next`, computing its heuristic value and goal flag when new.
-    fn register_next(&mut self) -> StateId {
+    /// Interns `self.next` with its goal flag. A new state's heuristic value is computed
+    /// now without `bound`, else deferred with `bound` as its lower bound; a known
+    /// unevaluated state's bound rises to `bound` when that is higher.
+    fn register_next(&mut self, bound: Option<f64>) -> StateId {
         let (id, new) = self.registry.insert(self.next.words());
         if new {
-            let h = self.heuristic.evaluate(&self.next);
+            let goal = self.task.is_goal(&self.next);
+            // A goal's admissible estimate is 0; blind search estimates nothing.
+            let exact = goal || self.heuristic.kind() == HeuristicKind::Blind;
+            let (h, evaluated) = match bound {
+                _ if exact => (0.0, true),
+                Some(bound) => (bound, false),
+                None => (self.heuristic.evaluate(&self.next), true),
+            };
             self.g.push(f64::INFINITY);
             self.h.push(h);
-            self.goal.push(self.task.is_goal(&self.next));
+            self.evaluated.push(evaluated);
+            self.goal.push(goal);
             self.parent.push(NONE);
             self.parent_action.push(NONE);
             self.expanded_g.push(f64::INFINITY);
             self.first_transition.push(NONE);
             self.transition_count.push(0);
+        }
+        if !new
+            && let Some(bound) = bound
+            && !self.evaluated[id.index()]
+            && bound > self.h[id.index()]
+        {
+            self.h[id.index()] = bound;
         }
         id
     }
@@ -228,6 +251,31 @@ impl<'t> StateSpace<'t> {
                 self.open.push(entry);
                 return Ok(Some(ExploreStop::Goal(s)));
             }
+            // An entry's key may be a lower bound: the parent's value less the action's cost,
+            // which no admissible estimate can beat (h*(s) ≥ h*(parent) − cost). The state is
+            // evaluated when first popped; an entry whose key is below the state's value
+            // (this one, or another pushed before the evaluation) goes back to wait its turn.
+            let i = s.index();
+            if !self.evaluated[i] {
+                self.current
+                    .words_mut()
+                    .copy_from_slice(self.registry.words(s));
+                self.h[i] = self.heuristic.evaluate(&self.current).max(self.h[i]);
+                self.evaluated[i] = true;
+            }
+            let h = self.h[i];
+            if !h.is_finite() {
+                continue;
+            }
+            let f = entry.g + h;
+            if f > entry.f + 1e-9 * entry.f.abs().max(1.0) {
+                self.open.push(NodeEntry {
+                    f,
+                    g: entry.g,
+                    id: entry.id,
+                });
+                continue;
+            }
             // Every expansion: one expansion under LM-cut can take milliseconds, and a
             // clock read costs nanoseconds.
             budget.check_time()?;
@@ -252,6 +300,7 @@ impl<'t> StateSpace<'t> {
     pub(crate) fn memory_bytes(&self) -> usize {
         let per_state = self.g.capacity() * 8
             + self.h.capacity() * 8
+            + self.evaluated.capacity()
             + self.goal.capacity()
             + self.parent.capacity() * 4
             + self.parent_action.capacity() * 4
@@ -291,8 +340,8 @@ impl<'t> StateSpace<'t> {
             let action = &task.actions[a.index()];
             apply_into(&mut self.axioms, action, &self.current, &mut self.next);
             self.generated += 1;
-            let t = self.register_next();
             let cost = action_cost(task, action);
+            let t = self.register_next(Some((self.h[i] - cost).max(0.0)));
             if record && !self.duplicate_transition(i, a, t) {
                 self.transitions.push(Transition {
                     action: a,

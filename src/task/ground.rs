@@ -441,6 +441,39 @@ mod tests {
         assert!(!task.is_goal(&task.initial_state()));
     }
 
+    /// PDDLStream's continuous_tamp `place`: a universal quantifier over untyped variables
+    /// whose body is a disjunction. Expanded per assignment, each disjunction axiom ranged
+    /// over every object for the action's variables: 70⁴ bindings, past the instance limit.
+    #[test]
+    fn a_universal_quantifier_over_a_disjunction_of_untyped_variables_grounds_without_every_binding()
+     {
+        let domain = "(define (domain d) (:requirements :adl)
+          (:predicates (pose ?b ?p) (at ?b ?p) (cfree ?b ?p ?o ?q) (placed ?b))
+          (:action place :parameters (?b ?p)
+            :precondition (and (pose ?b ?p)
+              (forall (?o ?q) (imply (and (pose ?o ?q) (at ?o ?q)) (cfree ?b ?p ?o ?q))))
+            :effect (placed ?b)))";
+        let padding: String = (0..64).map(|i| format!(" x{i}")).collect();
+        let search = |cfree: &str| {
+            let problem = format!(
+                "(define (problem p) (:domain d) (:objects a c p1 p2 p3{padding})
+                  (:init (pose a p1) (pose a p2) (pose c p3) (at c p3) {cfree})
+                  (:goal (placed a)))"
+            );
+            let task = task_of(domain, &problem).unwrap_or_else(|e| panic!("{e}"));
+            let config = crate::search::SearchConfig::default();
+            let result = crate::search::search(&task, &config).unwrap();
+            result
+                .plans
+                .first()
+                .map(|plan| plan.pddl(&task))
+                .unwrap_or_default()
+        };
+        assert_eq!(search("(cfree a p2 c p3)"), ["(place a p2)"]);
+        // c at p3 collides with every pose of a: no placement holds.
+        assert!(search("").is_empty());
+    }
+
     #[test]
     fn grounding_is_deterministic() {
         let a = task_of(ROOMS, ROOMS_PROBLEM).unwrap();

@@ -23,6 +23,10 @@ use super::error::GroundError;
 /// The most instances one quantifier expansion may produce before grounding gives up.
 pub(crate) const EXPANSION_LIMIT: usize = 2_000_000;
 
+/// Most axiom instances a universal quantifier over a disjunction may expand to (see
+/// `Normalizer::expansion_too_large`).
+const FORALL_EXPANSION_LIMIT: usize = 100_000;
+
 /// Objects a variable may take: a list for enumeration and a membership table for checks.
 #[derive(Debug)]
 pub(crate) struct ObjectSet {
@@ -709,7 +713,9 @@ impl Normalizer<'_> {
                     .collect();
                 for item in items {
                     let holds = match item {
-                        Nnf::Forall(params, body, span) if !is_conjunctive(body) => {
+                        Nnf::Forall(params, body, span)
+                            if self.expansion_too_large(params, body, scope) =>
+                        {
                             self.negated_exists(params, body, *span, &context, scope, out)?
                         }
                         _ => self.conjunction(item, scope, out)?,
@@ -731,7 +737,7 @@ impl Normalizer<'_> {
                 }
                 None => Ok(false),
             },
-            Nnf::Forall(params, body, span) if !is_conjunctive(body) => {
+            Nnf::Forall(params, body, span) if self.expansion_too_large(params, body, scope) => {
                 self.negated_exists(params, body, *span, &[], scope, out)
             }
             Nnf::Forall(params, body, span) => {
@@ -781,15 +787,47 @@ impl Normalizer<'_> {
         }
     }
 
+    /// Whether expanding `(forall (params) body)` would make too many axiom instances: a
+    /// body that needs axioms of its own (a disjunction, an existential) gets one per
+    /// assignment of `params`, each ranging over the objects of the body's other free
+    /// variables. Expansion keeps the relaxation informed (the instances are positive
+    /// preconditions), so it is kept wherever it is cheap; past
+    /// [`FORALL_EXPANSION_LIMIT`] instances the quantifier becomes a negated derived atom.
+    fn expansion_too_large(
+        &mut self,
+        params: &[Parameter],
+        body: &Nnf<'_>,
+        scope: &[VarInfo],
+    ) -> bool {
+        if is_conjunctive(body) {
+            return false;
+        }
+        let mut names = HashSet::new();
+        free_vars(body, &mut Vec::new(), &mut names);
+        let mut count: usize = 1;
+        for p in params {
+            count = count.saturating_mul(self.objects_of(&p.ty).list.len());
+        }
+        for name in names {
+            if params.iter().any(|p| p.var.as_str() == name) {
+                continue;
+            }
+            if let Some(v) = scope.iter().rev().find(|v| v.name == name) {
+                count = count.saturating_mul(v.domain.list.len());
+            }
+        }
+        count > FORALL_EXPANSION_LIMIT
+    }
+
     /// Whether `a`'s predicate is static: no action changes it and no rule derives it.
     fn is_static(&self, a: &Atom) -> bool {
         let name = a.predicate.as_str();
         !self.fluent_names.contains(name) && !self.derived_names.contains(name)
     }
 
-    /// `(forall (params) body)` whose body needs axioms of its own (a disjunction or an
-    /// existential, e.g. PDDLStream's `(forall (?b2 ?p2) (imply (AtPose ?b2 ?p2) (CFree ?b ?p
-    /// ?b2 ?p2)))`): compiled as Fast Downward does, to the negation of a fresh derived atom
+    /// `(forall (params) body)` whose expansion is too large (see `expansion_too_large`),
+    /// e.g. PDDLStream's `(forall (?b2 ?p2) (imply (AtPose ?b2 ?p2) (CFree ?b ?p
+    /// ?b2 ?p2)))`, compiled as Fast Downward does, to the negation of a fresh derived atom
     /// `∃ params. ¬body`. Expanding it instead makes one disjunction axiom per assignment
     /// of the quantified variables, each enumerating its unbound variables over every
     /// object: |objects|⁴ bindings in that example.
