@@ -109,21 +109,24 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
     let labels = duplicate_labels(original);
     let top_k = config.k > 1;
     let new_space = |kind| StateSpace::new(task, Heuristic::new(task, kind), top_k, labels.clone());
-    let (first, others) = match config.heuristic {
+    let (first, others, standby) = match config.heuristic {
         HeuristicChoice::Auto => {
             // LM-cut's cost per state grows with the operators conditional effects and
-            // axioms add to the relaxation (on citycar it takes milliseconds where h_max
-            // takes microseconds): there h_max races too.
-            let mut others = vec![new_space(HeuristicKind::Blind)];
-            if has_conditional_effects(task) || task.has_axioms() {
-                others.insert(0, new_space(HeuristicKind::HMax));
-            }
-            (new_space(HeuristicKind::LmCut), others)
+            // axioms add to the relaxation (on citycar an expansion takes milliseconds
+            // where h_max takes microseconds): there h_max waits on standby, and joins the
+            // race when LM-cut's measured cost per expansion shows it (see `race`).
+            let standby = (has_conditional_effects(task) || task.has_axioms())
+                .then(|| new_space(HeuristicKind::HMax));
+            (
+                new_space(HeuristicKind::LmCut),
+                vec![new_space(HeuristicKind::Blind)],
+                standby,
+            )
         }
-        HeuristicChoice::Fixed(kind) => (new_space(kind), Vec::new()),
+        HeuristicChoice::Fixed(kind) => (new_space(kind), Vec::new(), None),
     };
     // Phase 1: A* to the cheapest goal (racing the heuristics when the choice is automatic).
-    let (mut space, phase_one) = race(first, others, &budget);
+    let (mut space, phase_one) = race(first, others, standby, &budget);
     let mut stats = SearchStats {
         ground_actions: original.actions.len(),
         heuristic: Some(space.heuristic_kind()),
