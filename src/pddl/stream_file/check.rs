@@ -99,25 +99,6 @@ impl<'a> Checker<'a> {
         at(&self.streams.file, span)
     }
 
-    /// Every atom of the stream file, with what it belongs to.
-    fn all_atoms(&self) -> Vec<&'a Atom> {
-        let s = self.streams;
-        let mut atoms: Vec<&Atom> = Vec::new();
-        for decl in &s.streams {
-            atoms.extend(decl.domain.iter().chain(&decl.certified));
-        }
-        for rule in &s.rules {
-            atoms.extend(rule.domain.iter().chain(&rule.certified));
-        }
-        for f in &s.functions {
-            atoms.extend(&f.domain);
-        }
-        for p in &s.predicates {
-            atoms.extend(&p.domain);
-        }
-        atoms
-    }
-
     /// Declared predicate, arity and constant types of every fact, with the checks domain
     /// lowering applies to atoms. Without a problem, unknown constants are left for the
     /// problem to declare.
@@ -143,7 +124,7 @@ impl<'a> Checker<'a> {
         };
         let mut lw = Lowerer::new(&self.streams.file);
         let mut deferred = Vec::new();
-        for atom in self.all_atoms() {
+        for atom in fact_atoms(self.streams) {
             let mut scope = Scope::new();
             for arg in &atom.args {
                 if let Term::Variable(v) = arg {
@@ -345,6 +326,25 @@ impl<'a> Checker<'a> {
             }
         }
     }
+}
+
+/// Every fact of a stream file: streams' `:domain` and `:certified`, rules, and the domains
+/// of cost functions and test predicates (not the test predicates' heads).
+pub(super) fn fact_atoms(s: &StreamFile) -> Vec<&Atom> {
+    let mut atoms: Vec<&Atom> = Vec::new();
+    for decl in &s.streams {
+        atoms.extend(decl.domain.iter().chain(&decl.certified));
+    }
+    for rule in &s.rules {
+        atoms.extend(rule.domain.iter().chain(&rule.certified));
+    }
+    for f in &s.functions {
+        atoms.extend(&f.domain);
+    }
+    for p in &s.predicates {
+        atoms.extend(&p.domain);
+    }
+    atoms
 }
 
 /// Every `(increase (total-cost) (f ...))` of every action, with the action's name.

@@ -115,23 +115,10 @@ pub fn declare_implicit_predicates(
     Ok(warnings)
 }
 
-/// Every atom of a stream file, in the file's order of declarations: streams, rules, cost
-/// functions, test predicates (their heads and domains).
+/// Every atom of a stream file, test predicates' heads included, in the file's order.
 fn stream_atoms(file: &StreamFile) -> Vec<&Atom> {
-    let mut atoms: Vec<&Atom> = Vec::new();
-    for decl in &file.streams {
-        atoms.extend(decl.domain.iter().chain(&decl.certified));
-    }
-    for rule in &file.rules {
-        atoms.extend(rule.domain.iter().chain(&rule.certified));
-    }
-    for f in &file.functions {
-        atoms.extend(&f.domain);
-    }
-    for p in &file.predicates {
-        atoms.push(&p.head);
-        atoms.extend(&p.domain);
-    }
+    let mut atoms = super::check::fact_atoms(file);
+    atoms.extend(file.predicates.iter().map(|p| &p.head));
     atoms.sort_by_key(|a| a.span.start);
     atoms
 }
