@@ -108,7 +108,7 @@ pub(crate) fn race<'t>(
                 if leaders == 1 && l.bound == top {
                     // The leader's share of the time stays LEADER_SHARE : 1 against all the
                     // others together, however many race.
-                    l.used / (LEADER_SHARE * (live().count() as u64 - 1).max(1))
+                    l.used / (LEADER_SHARE * (live().count() as u64).saturating_sub(1).max(1))
                 } else {
                     l.used
                 }

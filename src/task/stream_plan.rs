@@ -154,8 +154,7 @@ mod tests {
     const PROBLEM: &str = "(define (problem p) (:domain d) (:objects a c p0)
   (:init (block a) (pose c p0) (at c p0)) (:goal (moved a)))";
 
-    #[test]
-    fn the_stream_plan_names_the_samplers_used_and_the_tests_assumed() {
+    fn setup() -> (Domain, OptimisticProblem) {
         let domain = lower_domain(&SourceFile::new("d.pddl", DOMAIN)).unwrap().0;
         let problem = lower_problem(&SourceFile::new("p.pddl", PROBLEM))
             .unwrap()
@@ -163,6 +162,12 @@ mod tests {
         let streams = lower_stream(&SourceFile::new("s.pddl", STREAMS)).unwrap().0;
         let optimistic =
             instantiate(&domain, &problem, &streams, &OptimisticOptions::default()).unwrap();
+        (domain, optimistic)
+    }
+
+    #[test]
+    fn the_stream_plan_names_the_samplers_used_and_the_tests_assumed() {
+        let (domain, optimistic) = setup();
         let made = |stream: &str, inputs: &[&str]| {
             let p = optimistic
                 .placeholders
@@ -190,13 +195,7 @@ mod tests {
 
     #[test]
     fn a_plan_that_does_not_apply_is_an_error() {
-        let domain = lower_domain(&SourceFile::new("d.pddl", DOMAIN)).unwrap().0;
-        let problem = lower_problem(&SourceFile::new("p.pddl", PROBLEM))
-            .unwrap()
-            .0;
-        let streams = lower_stream(&SourceFile::new("s.pddl", STREAMS)).unwrap().0;
-        let optimistic =
-            instantiate(&domain, &problem, &streams, &OptimisticOptions::default()).unwrap();
+        let (domain, optimistic) = setup();
         let plan = Plan::from_steps(vec![PlanStep::new("place", ["a", "p0", "p0"])]);
         assert!(stream_plan(&domain, &optimistic, &plan).is_err());
     }

@@ -651,6 +651,25 @@ impl<'a> World<'a> {
         }
     }
 
+    /// The rules deriving `predicate` with their parameters bound to the derived fact `f`'s
+    /// arguments.
+    fn rule_instances(&self, predicate: &str, f: &Fact) -> Vec<(&'a DerivedPredicate, Env<'a>)> {
+        self.strata
+            .iter()
+            .flatten()
+            .filter(|rule| rule.predicate.text == predicate && rule.params.len() + 1 == f.len())
+            .map(|rule| {
+                let bound = rule
+                    .params
+                    .iter()
+                    .map(|p| p.var.as_str())
+                    .zip(f.iter().skip(1).copied())
+                    .collect();
+                (*rule, bound)
+            })
+            .collect()
+    }
+
     /// Adds to `out` the facts that `c`, true under `env` in `state`, rests on (see
     /// [`supporting_facts`]). A derived fact is added before its rule is followed, so
     /// recursive rules end.
@@ -670,16 +689,7 @@ impl<'a> World<'a> {
                 if !out.insert(f.clone()) || !derived {
                     return;
                 }
-                for rule in self.strata.iter().flatten() {
-                    if rule.predicate.text != a.predicate.text || rule.params.len() + 1 != f.len() {
-                        continue;
-                    }
-                    let mut bound: Env<'a> = rule
-                        .params
-                        .iter()
-                        .map(|p| p.var.as_str())
-                        .zip(f.iter().skip(1).copied())
-                        .collect();
+                for (rule, mut bound) in self.rule_instances(&a.predicate.text, &f) {
                     if self.holds(&rule.body, &mut bound, state) {
                         self.support(&rule.body, &mut bound, state, out);
                         return;
@@ -759,16 +769,7 @@ impl<'a> World<'a> {
                 if !f.first().is_some_and(|p| self.derived_preds.contains(p)) {
                     return;
                 }
-                for rule in self.strata.iter().flatten() {
-                    if rule.predicate.text != a.predicate.text || rule.params.len() + 1 != f.len() {
-                        continue;
-                    }
-                    let mut bound: Env<'a> = rule
-                        .params
-                        .iter()
-                        .map(|p| p.var.as_str())
-                        .zip(f.iter().skip(1).copied())
-                        .collect();
+                for (rule, mut bound) in self.rule_instances(&a.predicate.text, &f) {
                     self.falsity(&rule.body, &mut bound, state, out, work);
                 }
             }
