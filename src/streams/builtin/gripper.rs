@@ -24,6 +24,9 @@ pub struct ParallelGripper {
     pub side_grasp_top_margin: f64,
     /// Distance to back off along the approach axis before closing, metres.
     pub approach_distance: f64,
+    /// Coulomb friction coefficient between finger pads and objects: a grasp holds only
+    /// where each contact face's normal lies within `atan(friction)` of the closing axis.
+    pub friction: f64,
     /// Centre of a box enclosing the palm (hand without fingers), TCP frame.
     pub palm_center: Vector3<f64>,
     /// Half extents of that box.
@@ -53,6 +56,8 @@ impl ParallelGripper {
             // Finger pads are 0.011 m in radius: 0.025 m keeps 14 mm of object above them.
             side_grasp_top_margin: 0.025,
             approach_distance: 0.05,
+            // Rubber pads on card or plastic: 0.5 is the low end (the simulator uses 0.7).
+            friction: 0.5,
             // Hand spheres span hand-frame z −0.015 … 0.08, i.e. TCP z −0.1184 … −0.0234.
             palm_center: Vector3::new(0.0, 0.0, -0.0709),
             palm_half_extents: Vector3::new(0.035, 0.11, 0.0475),

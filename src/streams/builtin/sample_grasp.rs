@@ -1,10 +1,15 @@
-//! `sample-grasp`: top and side grasps of a box or an upright cylinder, best first.
+//! `sample-grasp`: top and side grasps of a box, an upright cylinder or a convex mesh, best
+//! first.
 //!
 //! Grasps are TCP poses in the object's frame (`+z` of the TCP is the approach axis, `+y` the
 //! finger axis). A box gets top grasps closing across each of its horizontal sides and side
 //! grasps approaching each of its four faces, closing across the other pair; a cylinder gets
 //! top grasps at evenly spaced yaws and side grasps from evenly spaced azimuths, the whole fan
-//! turned by a seeded offset. Side grasps come horizontal at two heights (high on the object,
+//! turned by a seeded offset. A convex mesh (a pyramid, a prism, a box given as a mesh) gets
+//! side grasps approaching each distinct horizontal direction of its side faces and top
+//! grasps closing along each of them; since its faces need not be vertical, a mesh grasp is
+//! kept only where both finger pads, closing along the finger axis through the TCP, meet a
+//! face whose normal lies within the friction cone (`atan(friction)`) of the closing axis. Side grasps come horizontal at two heights (high on the object,
 //! for room between hand and support, and at its centre) and tilted down by 25°, 45° and 65°
 //! (reaching over what stands in front), each with the palm on either side of the finger axis.
 //! Every grasp inserts the object between the fingers until it is
@@ -34,7 +39,7 @@ use super::seeding::call_seed;
 use super::test_cfree::shapes_intersect;
 use crate::geometry::collision::{CollisionWorld, signed_distance_local};
 use crate::geometry::convert::{shape_to_parry, vector_to_parry};
-use crate::geometry::{ObjectId, Pose, Shape};
+use crate::geometry::{ConvexMesh, ObjectId, Pose, Shape};
 use crate::streams::context::StreamContext;
 use crate::streams::error::StreamError;
 use crate::streams::kind::{StreamArity, StreamKind};
@@ -62,8 +67,13 @@ const PLACEMENT_BRACKET: f64 = 1e-6;
 const CAST_BRACKET: f64 = 5e-5;
 /// Side grasps taken high only when that is at least this far above the centre, metres.
 const MIN_HEIGHT_DIFFERENCE: f64 = 0.005;
+/// Side-face azimuths of a mesh closer than this are one direction, radians (a quad face is
+/// two hull triangles; a finely tessellated round side gives many nearly equal azimuths).
+const AZIMUTH_TOLERANCE: f64 = 1e-3;
+/// Exit points of the closing line closer than this are one contact (an edge), metres.
+const CONTACT_TIE: f64 = 1e-7;
 
-/// Top and side grasps of boxes and cylinders for a parallel-jaw gripper.
+/// Top and side grasps of boxes, cylinders and convex meshes for a parallel-jaw gripper.
 #[derive(Debug, Clone)]
 pub struct SampleGrasp {
     gripper: ParallelGripper,
@@ -85,11 +95,12 @@ impl CanonicalGrasps {
     }
 }
 
-/// A shape's kind and exact dimensions.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// A shape's kind and exact dimensions (a mesh's hull vertices, bit for bit).
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 enum ShapeKey {
     Box([u64; 3]),
     Cylinder([u64; 2]),
+    Mesh(Vec<u64>),
     Other,
 }
 
@@ -103,6 +114,12 @@ impl ShapeKey {
                 radius,
                 half_height,
             } => ShapeKey::Cylinder([radius.to_bits(), half_height.to_bits()]),
+            Shape::ConvexMesh(mesh) => ShapeKey::Mesh(
+                mesh.vertices()
+                    .iter()
+                    .flat_map(|v| v.coords.iter().map(|c| c.to_bits()))
+                    .collect(),
+            ),
             _ => ShapeKey::Other,
         }
     }
@@ -152,7 +169,7 @@ impl SampleGrasp {
     /// Every grasp of `shape`, unranked, in generation order; `rng` turns the cylinder fan.
     pub fn candidates(&self, shape: &Shape, rng: &mut ChaCha8Rng) -> Vec<Candidate> {
         match shape {
-            Shape::Box { .. } => self.canonical(shape).all(),
+            Shape::Box { .. } | Shape::ConvexMesh(_) => self.canonical(shape).all(),
             Shape::Cylinder { .. } => {
                 let n = self.directions;
                 let offset = rng.random_range(0.0..TAU / n as f64);
@@ -200,11 +217,13 @@ impl SampleGrasp {
             return hit;
         }
         let mut fan = CanonicalGrasps::default();
+        let centre = Vector3::zeros();
         match shape {
             Shape::Box { half_extents: he } => {
                 for (closing, half_width) in [(Vector3::x(), he.x), (Vector3::y(), he.y)] {
                     for sign in [1.0, -1.0] {
-                        self.top(shape, closing * sign, 2.0 * half_width, &mut fan.top);
+                        let closing = closing * sign;
+                        self.top(shape, centre, closing, 2.0 * half_width, &mut fan.top);
                     }
                 }
                 for (face, half_width) in [
@@ -213,35 +232,117 @@ impl SampleGrasp {
                     (Vector3::y(), he.x),
                     (-Vector3::y(), he.x),
                 ] {
-                    self.side_family(shape, face, 2.0 * half_width, he.z, &mut fan.side);
+                    self.side_family(shape, centre, face, 2.0 * half_width, he.z, &mut fan.side);
                 }
             }
             Shape::Cylinder {
                 radius,
                 half_height,
             } => {
-                self.top(shape, Vector3::x(), 2.0 * radius, &mut fan.top);
+                self.top(shape, centre, Vector3::x(), 2.0 * radius, &mut fan.top);
                 self.side_family(
                     shape,
+                    centre,
                     Vector3::x(),
                     2.0 * radius,
                     *half_height,
                     &mut fan.side,
                 );
             }
+            Shape::ConvexMesh(mesh) => {
+                let bounds = mesh.local_aabb();
+                let centre = bounds.center().coords;
+                let half_height = 0.5 * (bounds.maxs.z - bounds.mins.z);
+                let faces = self.side_face_directions(mesh);
+                // Top grasps close along each face direction's line, once per line.
+                let mut lines: Vec<Vector3<f64>> = Vec::with_capacity(faces.len());
+                for face in &faces {
+                    if !lines.iter().any(|l| l.cross(face).norm() < AZIMUTH_TOLERANCE) {
+                        lines.push(*face);
+                    }
+                }
+                for line in lines {
+                    for sign in [1.0, -1.0] {
+                        let closing = line * sign;
+                        let width = extent_along(mesh, &closing);
+                        self.top(shape, centre, closing, width, &mut fan.top);
+                    }
+                }
+                for face in faces {
+                    let width = extent_along(mesh, &Vector3::z().cross(&face));
+                    self.side_family(shape, centre, face, width, half_height, &mut fan.side);
+                }
+            }
             _ => {}
         }
         self.cache.insert(key, fan)
     }
 
-    /// A grasp from above closing along `closing`.
-    fn top(&self, shape: &Shape, closing: Vector3<f64>, width: f64, out: &mut Vec<Candidate>) {
+    /// Horizontal approach directions into a mesh's side faces: the reversed horizontal part
+    /// of each outward face normal steep enough for the pads to hold on it when closing
+    /// horizontally along it, one per distinct azimuth, at most twice the cylinder fan's
+    /// count (evenly picked from a finely tessellated side).
+    fn side_face_directions(&self, mesh: &ConvexMesh) -> Vec<Vector3<f64>> {
+        let cone = self.friction_cone_cosine();
+        let mut azimuths: Vec<f64> = mesh
+            .planes()
+            .iter()
+            .filter(|(n, _)| n.x.hypot(n.y) >= cone)
+            .map(|(n, _)| (-n.y).atan2(-n.x))
+            .collect();
+        azimuths.sort_by(f64::total_cmp);
+        azimuths.dedup_by(|a, b| (*a - *b).abs() < AZIMUTH_TOLERANCE);
+        if let (Some(&first), Some(&last)) = (azimuths.first(), azimuths.last())
+            && azimuths.len() > 1
+            && first + TAU - last < AZIMUTH_TOLERANCE
+        {
+            azimuths.pop();
+        }
+        let most = 2 * self.directions;
+        if azimuths.len() > most {
+            let n = azimuths.len();
+            azimuths = (0..most).map(|k| azimuths[k * n / most]).collect();
+        }
+        azimuths
+            .into_iter()
+            .map(|a| Vector3::new(a.cos(), a.sin(), 0.0))
+            .collect()
+    }
+
+    /// Cosine of the friction cone's half-angle, `cos(atan(μ))`.
+    fn friction_cone_cosine(&self) -> f64 {
+        let mu = self.gripper.friction.max(0.0);
+        1.0 / (1.0 + mu * mu).sqrt()
+    }
+
+    /// Whether pads closing along `closing` through `tcp` both meet the surface within the
+    /// friction cone. Box and cylinder grasps close across parallel faces or through the axis
+    /// by construction; a mesh's contacts are the faces where the closing line leaves it.
+    fn holds_by_friction(&self, shape: &Shape, tcp: &Point3<f64>, closing: &Vector3<f64>) -> bool {
+        let Shape::ConvexMesh(mesh) = shape else {
+            return true;
+        };
+        let cone = self.friction_cone_cosine();
+        [*closing, -*closing].iter().all(|dir| {
+            contact_alignment(mesh, tcp, dir).is_some_and(|cos| cos >= cone - 1e-9)
+        })
+    }
+
+    /// A grasp from above closing along `closing`, on the vertical line through `centre`.
+    fn top(
+        &self,
+        shape: &Shape,
+        centre: Vector3<f64>,
+        closing: Vector3<f64>,
+        width: f64,
+        out: &mut Vec<Candidate>,
+    ) {
         if !self.gripper.fits(width) {
             return;
         }
         out.extend(self.placed(
             shape,
-            Vector3::zeros(),
+            centre,
             -Vector3::z(),
             closing,
             width,
@@ -251,11 +352,13 @@ impl SampleGrasp {
     }
 
     /// Side grasps approaching along the horizontal `face` direction (pointing into the
-    /// object), closing across it: horizontal at both heights, then tilted, each with both
-    /// palm sides.
+    /// object), closing across it: horizontal at both heights (about `centre`), then tilted,
+    /// each with both palm sides.
+    #[allow(clippy::too_many_arguments)]
     fn side_family(
         &self,
         shape: &Shape,
+        centre: Vector3<f64>,
         face: Vector3<f64>,
         width: f64,
         half_height: f64,
@@ -285,13 +388,13 @@ impl SampleGrasp {
             }
         };
         for &(height, bonus) in &levels {
-            family(Vector3::z() * height, face, bonus);
+            family(centre + Vector3::z() * height, face, bonus);
         }
         let tilt_height = high.max(0.0);
         for (degrees, bonus) in TILTS {
             let tilt = degrees.to_radians();
             let approach = face * tilt.cos() - Vector3::z() * tilt.sin();
-            family(Vector3::z() * tilt_height, approach, bonus);
+            family(centre + Vector3::z() * tilt_height, approach, bonus);
         }
     }
 
@@ -398,7 +501,8 @@ impl SampleGrasp {
         };
         let object_from_tcp = tcp_at(back);
         let tcp = Point3::from(object_from_tcp.translation.vector);
-        if signed_distance_local(shape, &tcp).0 > 0.0 {
+        if signed_distance_local(shape, &tcp).0 > 0.0 || !self.holds_by_friction(shape, &tcp, &closing)
+        {
             return None;
         }
         Some(Candidate {
@@ -550,7 +654,7 @@ impl Stream for SampleGrasp {
     }
 
     fn description(&self) -> &str {
-        "top and side grasps of a box or cylinder for a parallel gripper, best first"
+        "top and side grasps of a box, cylinder or convex mesh for a parallel gripper, best first"
     }
 
     fn instantiate<'s>(
@@ -592,11 +696,14 @@ impl SampleGrasp {
         let scene = inputs::scene(NAME, ctx)?;
         let object = inputs::scene_object(NAME, scene, inputs, 0)?;
         let shape = object.shape();
-        if !matches!(shape, Shape::Box { .. } | Shape::Cylinder { .. }) {
+        if !matches!(
+            shape,
+            Shape::Box { .. } | Shape::Cylinder { .. } | Shape::ConvexMesh(_)
+        ) {
             return Err(StreamError::failed(
                 NAME,
                 format!(
-                    "object `{}` is a {}; grasps are modelled for boxes and cylinders",
+                    "object `{}` is a {}; grasps are modelled for boxes, cylinders and meshes",
                     object.name(),
                     shape.kind_name()
                 ),
@@ -627,6 +734,41 @@ impl SampleGrasp {
     }
 }
 
+/// Distance between a mesh's two supporting planes normal to the unit vector `dir`.
+fn extent_along(mesh: &ConvexMesh, dir: &Vector3<f64>) -> f64 {
+    let (lo, hi) = mesh
+        .vertices()
+        .iter()
+        .map(|v| v.coords.dot(dir))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+            (lo.min(x), hi.max(x))
+        });
+    if hi >= lo { hi - lo } else { 0.0 }
+}
+
+/// Where the ray from `inside` along the unit `dir` leaves the mesh, the cosine between the
+/// face's outward normal and `dir` (the best of the faces meeting there, at an edge); `None`
+/// when the point is not inside.
+fn contact_alignment(mesh: &ConvexMesh, inside: &Point3<f64>, dir: &Vector3<f64>) -> Option<f64> {
+    let exits: Vec<(f64, f64)> = mesh
+        .planes()
+        .iter()
+        .filter_map(|(n, d)| {
+            let along = n.dot(dir);
+            (along > 1e-12).then(|| ((d - n.dot(&inside.coords)) / along, along))
+        })
+        .collect();
+    let first = exits.iter().map(|&(t, _)| t).fold(f64::INFINITY, f64::min);
+    if !first.is_finite() || first < -CONTACT_TIE {
+        return None;
+    }
+    exits
+        .iter()
+        .filter(|&&(t, _)| t <= first + CONTACT_TIE)
+        .map(|&(_, along)| along)
+        .reduce(f64::max)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -652,6 +794,88 @@ mod tests {
             let t = pose.translation.vector;
             assert!(t.x.abs() <= 0.025 + 1e-12 && t.y.abs() <= 0.03 + 1e-12);
             assert!(t.z.abs() <= 0.06 + 1e-12);
+        }
+    }
+
+    fn mesh(points: &[[f64; 3]]) -> Shape {
+        let points: Vec<Point3<f64>> = points.iter().map(|&p| Point3::from(p)).collect();
+        Shape::ConvexMesh(ConvexMesh::from_points(&points).unwrap())
+    }
+
+    /// A square pyramid, base `base` wide at z = −height/2, apex at +height/2.
+    fn pyramid(base: f64, height: f64) -> Shape {
+        let (b, h) = (base / 2.0, height / 2.0);
+        mesh(&[[b, b, -h], [-b, b, -h], [-b, -b, -h], [b, -b, -h], [0.0, 0.0, h]])
+    }
+
+    #[test]
+    fn regression_pyramids_had_no_grasp() {
+        let sampler = SampleGrasp::default();
+        // The semantic study's target: a 5 cm base, 6.5 cm tall.
+        let shape = pyramid(0.05, 0.065);
+        let candidates = sampler.candidates(&shape, &mut rng());
+        let top = candidates.iter().filter(|c| c.grasp.kind == GraspKind::Top);
+        assert_eq!(top.count(), 4, "two lines, both finger orders");
+        assert!(candidates.iter().any(|c| c.grasp.kind == GraspKind::Side && is_horizontal(&c.grasp)));
+        let Shape::ConvexMesh(m) = &shape else { unreachable!() };
+        let cone = sampler.friction_cone_cosine();
+        for c in &candidates {
+            let tcp = Point3::from(c.grasp.object_from_tcp.translation.vector);
+            assert!(signed_distance_local(&shape, &tcp).0 <= 0.0, "{c:?}");
+            let closing = c.grasp.object_from_tcp.rotation * Vector3::y();
+            for dir in [closing, -closing] {
+                assert!(contact_alignment(m, &tcp, &dir).unwrap() >= cone - 1e-9);
+            }
+            assert!((c.grasp.width - 0.05).abs() < 1e-6, "across the base: {c:?}");
+        }
+        // The same pyramid, 10 % larger, is a different shape with its own grasps.
+        let bigger = sampler.candidates(&pyramid(0.055, 0.0715), &mut rng());
+        assert_eq!(bigger.len(), candidates.len());
+        assert_ne!(bigger[0], candidates[0]);
+    }
+
+    #[test]
+    fn squat_pyramids_slip_out_of_the_fingers() {
+        let sampler = SampleGrasp::default();
+        // Faces 63° off vertical: far outside the pads' friction cone (26.6° at μ = 0.5).
+        assert!(sampler.candidates(&pyramid(0.05, 0.025), &mut rng()).is_empty());
+        let grippy = SampleGrasp::new(
+            ParallelGripper {
+                friction: 2.5,
+                ..ParallelGripper::panda()
+            },
+            8,
+        );
+        assert!(!grippy.candidates(&pyramid(0.05, 0.025), &mut rng()).is_empty());
+    }
+
+    #[test]
+    fn a_box_given_as_a_mesh_is_grasped_as_the_box() {
+        let sampler = SampleGrasp::default();
+        let (x, y, z) = (0.025, 0.03, 0.06);
+        let corners: Vec<[f64; 3]> = (0..8)
+            .map(|i| {
+                let s = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
+                [s(1) * x, s(2) * y, s(4) * z]
+            })
+            .collect();
+        let as_mesh = sampler.candidates(&mesh(&corners), &mut rng());
+        let as_box = sampler.candidates(&Shape::cuboid(0.05, 0.06, 0.12), &mut rng());
+        assert_eq!(as_mesh.len(), as_box.len());
+        // Hull vertices and the palm test pass through parry's single precision: equal to
+        // within a tenth of a millimetre.
+        for b in &as_box {
+            assert!(
+                as_mesh.iter().any(|m| m.grasp.kind == b.grasp.kind
+                    && (m.grasp.width - b.grasp.width).abs() < 1e-6
+                    && (m.grasp.object_from_tcp.translation.vector
+                        - b.grasp.object_from_tcp.translation.vector)
+                        .norm()
+                        < 1e-4
+                    && m.grasp.object_from_tcp.rotation.angle_to(&b.grasp.object_from_tcp.rotation)
+                        < 1e-6),
+                "{b:?}"
+            );
         }
     }
 
@@ -758,7 +982,7 @@ mod tests {
         for k in 0..8 {
             let angle = offset + TAU * k as f64 / 8.0;
             let face = Vector3::new(angle.cos(), angle.sin(), 0.0);
-            sampler.side_family(&shape, face, 0.03, 0.03, &mut direct);
+            sampler.side_family(&shape, Vector3::zeros(), face, 0.03, 0.03, &mut direct);
         }
         let turned: Vec<&Candidate> = fan
             .iter()
