@@ -265,15 +265,12 @@ fn an_update_that_zeroes_every_weight_is_refused() {
         &target,
     )
     .unwrap();
-    let poses = vec![
-        (standing_at(0.6, 0.36), 1.0),
-        (standing_at(0.62, 0.37), 3.0),
-    ];
+    let poses = vec![(standing_at(0.6, 0.3), 1.0), (standing_at(0.62, 0.31), 3.0)];
     let mut belief =
         ParticleBelief::from_weighted_particles(target, supports, poses, tier_config(2), 0)
             .unwrap();
     assert_eq!(belief.weights(), [0.25, 0.75]);
-    let above = view(&scene, [0.61, 0.36, 0.8], [0.61, 0.36, 0.55]);
+    let above = view(&scene, [0.61, 0.3, 0.8], [0.61, 0.3, 0.55]);
     assert_eq!(belief.visibilities(&above).unwrap(), [1.0, 1.0]);
     let result = belief.update_failed_detection(&above, 1.0);
     assert!(
@@ -287,7 +284,7 @@ fn an_update_that_zeroes_every_weight_is_refused() {
     let negative = ParticleBelief::from_weighted_particles(
         belief.target().clone(),
         belief.supports().clone(),
-        vec![(standing_at(0.6, 0.36), -1.0)],
+        vec![(standing_at(0.6, 0.3), -1.0)],
         tier_config(1),
         0,
     );
@@ -863,5 +860,110 @@ fn a_capture_with_two_camera_poses_downweights_by_the_mean_visibility() {
             "{got} vs {}",
             want / total
         );
+    }
+}
+
+#[test]
+fn regression_a_wrong_answer_was_resampled_into_certainty() {
+    let scene = shelf_scene();
+    let config = BeliefConfig {
+        // Resample at every update that leaves the observation weights uneven.
+        resample_threshold: 1.0,
+        ..tier_config(600)
+    };
+    let mut belief = ParticleBelief::for_scene_target(&scene, config, 9).unwrap();
+    let view = front_view(&scene);
+    let wrong = SemanticShaping::new(&SemanticAnswer::ranked(["cereal_box"]), 2.0).unwrap();
+    belief.shape_semantically(&view, &wrong).unwrap();
+    let outside = |b: &ParticleBelief| {
+        let ell = b.semantic_likelihoods(&view, &wrong);
+        let count = ell.iter().filter(|l| **l == 0.0).count();
+        let mass: f64 = b
+            .weights()
+            .iter()
+            .zip(&ell)
+            .filter(|(_, l)| **l == 0.0)
+            .map(|(w, _)| w)
+            .sum();
+        (count, mass)
+    };
+    let (count_before, mass_before) = outside(&belief);
+    assert!(
+        count_before > 300 && mass_before < 1e-3,
+        "{count_before} {mass_before}"
+    );
+    // A failed look that resamples: the particles follow the observations, not the answer,
+    // so the region the answer disfavours keeps its particles (and its ε-floored weight).
+    let report = belief.update_failed_detection(&view, 0.9).unwrap();
+    assert!(report.resampled);
+    let (count_after, mass_after) = outside(&belief);
+    assert!(
+        count_after > 200,
+        "{count_after} of 600 particles left outside the cone"
+    );
+    assert!(mass_after > 0.0 && mass_after < 1e-2, "{mass_after}");
+    // A second answer naming another occluder is a vote beside the first, not a product.
+    let other = SemanticShaping::new(&SemanticAnswer::ranked(["tea_box"]), 2.0).unwrap();
+    belief.shape_semantically(&view, &other).unwrap();
+    assert_eq!(belief.semantic_votes(), 2);
+    let tea = belief.semantic_likelihoods(&view, &other);
+    let cereal = belief.semantic_likelihoods(&view, &wrong);
+    let mass = |ell: &[f64]| -> f64 {
+        belief
+            .weights()
+            .iter()
+            .zip(ell)
+            .filter(|(_, l)| **l == 1.0)
+            .map(|(w, _)| w)
+            .sum()
+    };
+    assert!(
+        mass(&tea) > 0.1 && mass(&cereal) > 0.1,
+        "{} {}",
+        mass(&tea),
+        mass(&cereal)
+    );
+    // The observation weights never saw either answer.
+    let observed_sum: f64 = belief.observation_weights().iter().sum();
+    assert!((observed_sum - 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn regression_the_ghost_stood_inside_an_object_seen_later() {
+    let scene = shelf_scene();
+    let config = BeliefConfig {
+        resample_threshold: 0.0,
+        ..tier_config(400)
+    };
+    let mut belief = ParticleBelief::for_scene_target(&scene, config, 4).unwrap();
+    // A later capture reveals a box at the back of the tier, where particles were drawn.
+    let mut grown = scene.clone();
+    let box_pose = Pose::from_parts(
+        Translation3::new(0.82, -0.2, 0.56),
+        UnitQuaternion::identity(),
+    );
+    grown
+        .insert(imagine_tamp::geometry::SceneObject::new(
+            "hidden_box",
+            imagine_tamp::geometry::Shape::cuboid(0.08, 0.12, 0.12),
+            box_pose,
+        ))
+        .unwrap();
+    let inside: Vec<bool> = belief
+        .particles()
+        .iter()
+        .map(|p| !is_free_supported(&grown, &belief, p.pose()))
+        .collect();
+    let overlapping = inside.iter().filter(|i| **i).count();
+    assert!(overlapping > 0, "the box must cover some particles");
+    // A look that says nothing (p_det = 0) still rules out what the known scene rules out.
+    let view = front_view(&grown);
+    belief.update_failed_detection(&view, 0.0).unwrap();
+    for (w, overlaps) in belief.weights().iter().zip(&inside) {
+        if *overlaps {
+            assert_eq!(*w, 0.0);
+        } else {
+            assert!((w - 1.0 / (400 - overlapping) as f64).abs() < 1e-12);
+        }
     }
 }

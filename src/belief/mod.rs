@@ -39,7 +39,7 @@ pub use no_semantics::NoSemantics;
 pub use occlusion_cone::OcclusionCone;
 pub use openai_scorer::{OpenAiConfig, OpenAiScorer};
 pub use particle::Particle;
-pub use particle_belief::{ParticleBelief, UpdateReport};
+pub use particle_belief::{MAX_SEMANTIC_VOTES, ParticleBelief, UpdateReport};
 pub use scorer_image::ScorerImage;
 pub use semantic_answer::{RANK_SCORE_TAIL, RANK_SCORES, SemanticAnswer, rank_score};
 pub use semantic_scorer::{ClusterOption, ObjectDescription, SemanticQuery, SemanticScorer};

@@ -1,4 +1,16 @@
 //! The particle belief over the hidden target's pose (Sec. IV-A, shaped per Sec. IV-B).
+//!
+//! The particles carry two sets of weights. The *observation weights* are the product of the
+//! failed detections' likelihoods, `w̃ = w [1 − p_det ν]`, and are what resampling follows.
+//! The *belief weights* `w̄ ∝ w̃ · π(x)` are what the ghost, the modes and every reader see,
+//! where the semantic prior `π(x)` is the mean, over the scorer's answers so far, of each
+//! answer's `(ε + ℓ_sem(x))^λ_sem` (its occlusion cones taken from the camera it answered
+//! for). With one answer this is the paper's shaping exactly. Keeping the prior out of the
+//! observation weights is what makes it soft in the paper's sense: a wrong answer lowers the
+//! true region to `ε^λ` of its weight, but resampling never thins that region on the
+//! answer's say-so, so subsequent negative observations of the favoured region bring it back,
+//! and a new answer (one per observation) is one vote among the last
+//! [`MAX_SEMANTIC_VOTES`] instead of compounding with the earlier ones.
 
 use rand::{Rng, RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -6,6 +18,7 @@ use rayon::prelude::*;
 
 use super::config::BeliefConfig;
 use super::error::BeliefError;
+use super::occlusion_cone::OcclusionCone;
 use super::particle::Particle;
 use super::semantic_shaping::SemanticShaping;
 use super::sensing_view::SensingView;
@@ -20,6 +33,17 @@ use super::weights::{
 use crate::geometry::collision::CollisionWorld;
 use crate::geometry::{ObjectId, Pose, Scene, SceneObject};
 
+/// The most semantic answers the prior averages; older ones are dropped first.
+pub const MAX_SEMANTIC_VOTES: usize = 16;
+
+/// One semantic answer as evidence: the shaping and the occlusion cones of the camera it was
+/// given for.
+#[derive(Clone, Debug)]
+struct SemanticVote {
+    shaping: SemanticShaping,
+    cones: Vec<OcclusionCone>,
+}
+
 /// What one update did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UpdateReport {
@@ -30,11 +54,12 @@ pub struct UpdateReport {
     pub visible_particles: usize,
     /// Whether semantic shaping changed the weights.
     pub semantic_applied: bool,
-    /// Effective sample size after normalising, before any resampling.
+    /// Effective sample size of the observation weights after normalising, before any
+    /// resampling (resampling follows these; see the module docs).
     pub ess_before_resampling: f64,
     /// Whether the particles were resampled.
     pub resampled: bool,
-    /// Effective sample size at the end.
+    /// Effective sample size of the belief weights at the end.
     pub ess: f64,
 }
 
@@ -50,7 +75,11 @@ pub struct ParticleBelief {
     supports: SupportSet,
     config: BeliefConfig,
     particles: Vec<Particle>,
+    /// The observation weights (normalised), which resampling follows.
+    observed: Vec<f64>,
+    /// The belief weights (normalised): `observed` times the semantic prior.
     weights: Vec<f64>,
+    votes: Vec<SemanticVote>,
     rng: ChaCha8Rng,
     detected: Option<Pose>,
 }
@@ -73,7 +102,9 @@ impl ParticleBelief {
             supports,
             config,
             particles: Vec::new(),
+            observed: Vec::new(),
             weights: Vec::new(),
+            votes: Vec::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             detected: None,
         };
@@ -124,14 +155,17 @@ impl ParticleBelief {
             supports,
             config,
             particles,
+            observed: weights.clone(),
             weights,
+            votes: Vec::new(),
             rng: ChaCha8Rng::seed_from_u64(seed),
             detected: None,
         })
     }
 
-    /// Forgets everything: `N` fresh particles uniform over the free supported locations of
-    /// `scene` (the next draw of the belief's random stream).
+    /// Forgets every observation: `N` fresh particles uniform over the free supported
+    /// locations of `scene` (the next draw of the belief's random stream), weighted by the
+    /// semantic prior, which describes where to look rather than what was seen.
     pub fn reinitialise(&mut self, scene: &Scene) -> Result<(), BeliefError> {
         let world = CollisionWorld::new(scene);
         let ignored: Vec<ObjectId> = scene.target().map(SceneObject::id).into_iter().collect();
@@ -164,7 +198,8 @@ impl ParticleBelief {
             });
         }
         self.particles = drawn.into_iter().flatten().collect();
-        self.weights = vec![1.0 / n as f64; n];
+        self.observed = vec![1.0 / n as f64; n];
+        self.refresh_weights();
         self.detected = None;
         Ok(())
     }
@@ -189,9 +224,20 @@ impl ParticleBelief {
         &self.particles
     }
 
-    /// The normalised weights `w^(i)`, in particle order.
+    /// The normalised belief weights `w^(i)`, in particle order.
     pub fn weights(&self) -> &[f64] {
         &self.weights
+    }
+
+    /// The normalised observation weights (the belief without its semantic prior), in
+    /// particle order.
+    pub fn observation_weights(&self) -> &[f64] {
+        &self.observed
+    }
+
+    /// How many semantic answers the prior averages.
+    pub fn semantic_votes(&self) -> usize {
+        self.votes.len()
     }
 
     /// Hypotheses with their weights.
@@ -284,20 +330,28 @@ impl ParticleBelief {
         }
         let views = (1 + alternatives.len()) as f64;
         nu.iter_mut().for_each(|n| *n /= views);
-        let mut weights = self.weights.clone();
-        let detection_probability = apply_failed_detection(&mut weights, &nu, p_det)?;
-        let semantic_applied = self.shape_into(&mut weights, view, semantic);
-        let report =
-            self.finish_update(weights, view, semantic_applied, detection_probability, &nu)?;
+        // The chance of detection under the belief the decision was taken on.
+        let mut shaped = self.weights.clone();
+        let detection_probability = apply_failed_detection(&mut shaped, &nu, p_det)?;
+        let mut observed = self.observed.clone();
+        apply_failed_detection(&mut observed, &nu, p_det)?;
+        // The known scene grows and sharpens with every capture: a hypothesis drawn where the
+        // target fitted then, but that a known object now overlaps, is no longer possible.
+        for (w, free) in observed.iter_mut().zip(self.consistent_with(view)) {
+            if !free {
+                *w = 0.0;
+            }
+        }
+        let report = self.finish_update(observed, view, semantic, detection_probability, &nu)?;
         // A detection that fails no longer vouches for an earlier observed pose.
         self.detected = None;
         Ok(report)
     }
 
-    /// Semantic shaping alone (e.g. of the first observation, before any `Detect`):
-    /// `w̄_i ∝ w_i (ε + ℓ_sem(x_i))^λ_sem` with the occlusion cones of `view`'s camera, then
-    /// normalise and resample when needed. An uninformative shaping (an abstention,
-    /// `λ_sem = 0`) leaves the belief untouched.
+    /// Semantic shaping alone (e.g. of the first observation, before any `Detect`): the
+    /// answer joins the prior with the occlusion cones of `view`'s camera (with no earlier
+    /// answer, `w̄_i ∝ w_i (ε + ℓ_sem(x_i))^λ_sem`). An uninformative shaping (an
+    /// abstention, `λ_sem = 0`) leaves the belief untouched.
     pub fn shape_semantically(
         &mut self,
         view: &SensingView,
@@ -315,9 +369,8 @@ impl ParticleBelief {
                 ess,
             });
         }
-        let mut weights = self.weights.clone();
-        let semantic_applied = self.shape_into(&mut weights, view, Some(shaping));
-        self.finish_update(weights, view, semantic_applied, 0.0, &[])
+        let observed = self.observed.clone();
+        self.finish_update(observed, view, Some(shaping), 0.0, &[])
     }
 
     /// `ℓ_sem(x_i)` of every particle for the cones of `view`.
@@ -333,6 +386,7 @@ impl ParticleBelief {
     pub fn observe_detection(&mut self, pose: Pose) {
         let support = self.supports.locate(&self.target, &pose);
         self.particles = vec![Particle::new(pose, support)];
+        self.observed = vec![1.0];
         self.weights = vec![1.0];
         self.detected = Some(pose);
     }
@@ -374,40 +428,97 @@ impl ParticleBelief {
         }
     }
 
-    fn shape_into(
-        &self,
-        weights: &mut [f64],
-        view: &SensingView,
-        semantic: Option<&SemanticShaping>,
-    ) -> bool {
-        let Some(shaping) = semantic.filter(|s| s.is_informative()) else {
-            return false;
+    /// Whether each particle stands free of `view`'s known objects (on its support, when it
+    /// has one).
+    fn consistent_with(&self, view: &SensingView) -> Vec<bool> {
+        let free = FreeSpace {
+            world: view.collision_world(),
+            ignored: view.ignored(),
         };
-        for (w, l) in weights
-            .iter_mut()
-            .zip(self.semantic_likelihoods(view, shaping))
-        {
-            *w *= shaping.factor(l);
-        }
-        true
+        let (target, supports) = (&self.target, &self.supports);
+        self.particles
+            .par_iter()
+            .map(|p| match p.support().and_then(|s| supports.get(s)) {
+                Some(area) => free.is_free(target, area, p.pose()),
+                None => !free
+                    .world
+                    .shape_collides(target.shape(), p.pose(), free.ignored),
+            })
+            .collect()
     }
 
+    /// `π(x_i)` of every particle: the mean of the votes' shaping factors (1 without votes).
+    fn semantic_prior(&self) -> Vec<f64> {
+        let votes = &self.votes;
+        self.particles
+            .par_iter()
+            .map(|p| {
+                let x = p.position();
+                let total: f64 = votes
+                    .iter()
+                    .map(|v| {
+                        v.shaping
+                            .factor(v.shaping.semantic_likelihood(&x, &v.cones))
+                    })
+                    .sum();
+                total / votes.len() as f64
+            })
+            .collect()
+    }
+
+    /// The belief weights from the observation weights and the prior.
+    fn refresh_weights(&mut self) {
+        if self.votes.is_empty() {
+            self.weights = self.observed.clone();
+            return;
+        }
+        let mut weights: Vec<f64> = self
+            .observed
+            .iter()
+            .zip(self.semantic_prior())
+            .map(|(w, pi)| w * pi)
+            .collect();
+        // Every factor is at least ε^λ > 0, so only an underflow of all products could
+        // leave nothing; the observations alone then stand.
+        self.weights = match normalise(&mut weights) {
+            Ok(_) => weights,
+            Err(_) => self.observed.clone(),
+        };
+    }
+
+    /// Takes the normalised `observed` weights, adds the informative `semantic` answer to
+    /// the prior, resamples when the observation weights degenerate, and recomputes the
+    /// belief weights; on error the belief is unchanged.
     fn finish_update(
         &mut self,
-        mut weights: Vec<f64>,
+        mut observed: Vec<f64>,
         view: &SensingView,
-        semantic_applied: bool,
+        semantic: Option<&SemanticShaping>,
         detection_probability: f64,
         nu: &[f64],
     ) -> Result<UpdateReport, BeliefError> {
-        normalise(&mut weights)?;
-        self.weights = weights;
-        let ess_before_resampling = self.effective_sample_size();
+        normalise(&mut observed)?;
+        self.observed = observed;
+        let semantic_applied = match semantic.filter(|s| s.is_informative()) {
+            Some(shaping) => {
+                if self.votes.len() == MAX_SEMANTIC_VOTES {
+                    self.votes.remove(0);
+                }
+                self.votes.push(SemanticVote {
+                    shaping: shaping.clone(),
+                    cones: view.occlusion_cones().to_vec(),
+                });
+                true
+            }
+            None => false,
+        };
+        let ess_before_resampling = effective_sample_size(&self.observed);
         let threshold = self.config.resample_threshold * self.len() as f64;
         let resampled = self.len() > 1 && ess_before_resampling < threshold;
         if resampled {
             self.resample(view);
         }
+        self.refresh_weights();
         Ok(UpdateReport {
             detection_probability,
             visible_particles: nu.iter().filter(|v| **v > 0.0).count(),
@@ -422,7 +533,7 @@ impl ParticleBelief {
     /// location of `view`'s known scene.
     fn resample(&mut self, view: &SensingView) {
         let u0: f64 = self.rng.random();
-        let picks = systematic_resample(&self.weights, u0);
+        let picks = systematic_resample(&self.observed, u0);
         let stream_seed = self.rng.next_u64();
         let free = FreeSpace {
             world: view.collision_world(),
@@ -446,7 +557,8 @@ impl ParticleBelief {
             .collect();
         let n = particles.len().max(1);
         self.particles = particles;
-        self.weights = vec![1.0 / n as f64; self.particles.len()];
+        self.observed = vec![1.0 / n as f64; self.particles.len()];
+        self.weights = self.observed.clone();
     }
 }
 

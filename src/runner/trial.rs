@@ -167,6 +167,8 @@ struct Trial<'s> {
     memory: SceneMemory,
     blockers: GraspBlockers<'s>,
     belief: ParticleBelief,
+    /// Asked at every observation that does not detect the target (Sec. III's step 1).
+    scorer: Option<Box<dyn SemanticScorer>>,
     stream_params: StreamParams,
     located: Option<Pose>,
     /// The ghost of the current iteration (none before the first, or once located).
@@ -227,6 +229,7 @@ pub fn run_trial(
         blockers: GraspBlockers::new(&setup.streams, &stream_params(params))?,
         memory,
         belief,
+        scorer: None,
         stream_params: stream_params(params),
         located: None,
         ghost: None,
@@ -261,13 +264,14 @@ impl Trial<'_> {
                 .unwrap_or_else(|_| self.setup.scene.clone()),
             &first.camera,
         );
-        let mut scorer = semantic_scorer(
+        let scorer = semantic_scorer(
             &self.setup.semantic,
             scorer_truth.as_ref(),
             crate::robot::derive_seed(params.seed, 0x5e3a),
         )?;
         let semantic_name = scorer.name();
-        let first_outcome = self.observe(&first, None, Some(scorer.as_mut()), exec)?;
+        self.scorer = Some(scorer);
+        let first_outcome = self.observe(&first, None, exec)?;
         self.narrator.say(&format!("start: {first_outcome}"));
 
         // Search, pricing, binding, refinement and execution are the engine's; the trial
@@ -350,7 +354,6 @@ impl Trial<'_> {
         &mut self,
         observation: &Observation,
         commanded: Option<&Camera>,
-        scorer: Option<&mut dyn SemanticScorer>,
         exec: &mut dyn Executor,
     ) -> Result<String, RunError> {
         self.detections += 1;
@@ -386,8 +389,10 @@ impl Trial<'_> {
                 }
             ));
         }
-        if let Some(scorer) = scorer {
-            match self.semantic_shaping(scorer, observation, exec) {
+        if let Some(mut scorer) = self.scorer.take() {
+            let answer = self.semantic_shaping(scorer.as_mut(), observation, exec);
+            self.scorer = Some(scorer);
+            match answer {
                 Ok(Some(s)) => shaping = Some(s),
                 Ok(None) => {}
                 Err(e) => said.push_str(&format!(" (semantic scorer skipped: {e})")),
@@ -686,7 +691,7 @@ impl ExecutionWatch for Trial<'_> {
                     .camera
                     .clone()
                     .with_pose(viewpoint.viewpoint.pose);
-                let said = self.observe(&observation, Some(&commanded), None, exec)?;
+                let said = self.observe(&observation, Some(&commanded), exec)?;
                 Ok(Proceed::Replan(format!("{}: {said}", action.pddl)))
             }
             (Done::Grasped { object }, ExecutionPrimitive::Grasp { grasp, .. }) => {

@@ -257,7 +257,10 @@ impl SampleGrasp {
                 // Top grasps close along each face direction's line, once per line.
                 let mut lines: Vec<Vector3<f64>> = Vec::with_capacity(faces.len());
                 for face in &faces {
-                    if !lines.iter().any(|l| l.cross(face).norm() < AZIMUTH_TOLERANCE) {
+                    if !lines
+                        .iter()
+                        .any(|l| l.cross(face).norm() < AZIMUTH_TOLERANCE)
+                    {
                         lines.push(*face);
                     }
                 }
@@ -323,9 +326,9 @@ impl SampleGrasp {
             return true;
         };
         let cone = self.friction_cone_cosine();
-        [*closing, -*closing].iter().all(|dir| {
-            contact_alignment(mesh, tcp, dir).is_some_and(|cos| cos >= cone - 1e-9)
-        })
+        [*closing, -*closing]
+            .iter()
+            .all(|dir| contact_alignment(mesh, tcp, dir).is_some_and(|cos| cos >= cone - 1e-9))
     }
 
     /// A grasp from above closing along `closing`, on the vertical line through `centre`.
@@ -501,7 +504,8 @@ impl SampleGrasp {
         };
         let object_from_tcp = tcp_at(back);
         let tcp = Point3::from(object_from_tcp.translation.vector);
-        if signed_distance_local(shape, &tcp).0 > 0.0 || !self.holds_by_friction(shape, &tcp, &closing)
+        if signed_distance_local(shape, &tcp).0 > 0.0
+            || !self.holds_by_friction(shape, &tcp, &closing)
         {
             return None;
         }
@@ -805,7 +809,13 @@ mod tests {
     /// A square pyramid, base `base` wide at z = −height/2, apex at +height/2.
     fn pyramid(base: f64, height: f64) -> Shape {
         let (b, h) = (base / 2.0, height / 2.0);
-        mesh(&[[b, b, -h], [-b, b, -h], [-b, -b, -h], [b, -b, -h], [0.0, 0.0, h]])
+        mesh(&[
+            [b, b, -h],
+            [-b, b, -h],
+            [-b, -b, -h],
+            [b, -b, -h],
+            [0.0, 0.0, h],
+        ])
     }
 
     #[test]
@@ -816,8 +826,14 @@ mod tests {
         let candidates = sampler.candidates(&shape, &mut rng());
         let top = candidates.iter().filter(|c| c.grasp.kind == GraspKind::Top);
         assert_eq!(top.count(), 4, "two lines, both finger orders");
-        assert!(candidates.iter().any(|c| c.grasp.kind == GraspKind::Side && is_horizontal(&c.grasp)));
-        let Shape::ConvexMesh(m) = &shape else { unreachable!() };
+        assert!(
+            candidates
+                .iter()
+                .any(|c| c.grasp.kind == GraspKind::Side && is_horizontal(&c.grasp))
+        );
+        let Shape::ConvexMesh(m) = &shape else {
+            unreachable!()
+        };
         let cone = sampler.friction_cone_cosine();
         for c in &candidates {
             let tcp = Point3::from(c.grasp.object_from_tcp.translation.vector);
@@ -826,7 +842,10 @@ mod tests {
             for dir in [closing, -closing] {
                 assert!(contact_alignment(m, &tcp, &dir).unwrap() >= cone - 1e-9);
             }
-            assert!((c.grasp.width - 0.05).abs() < 1e-6, "across the base: {c:?}");
+            assert!(
+                (c.grasp.width - 0.05).abs() < 1e-6,
+                "across the base: {c:?}"
+            );
         }
         // The same pyramid, 10 % larger, is a different shape with its own grasps.
         let bigger = sampler.candidates(&pyramid(0.055, 0.0715), &mut rng());
@@ -838,7 +857,11 @@ mod tests {
     fn squat_pyramids_slip_out_of_the_fingers() {
         let sampler = SampleGrasp::default();
         // Faces 63° off vertical: far outside the pads' friction cone (26.6° at μ = 0.5).
-        assert!(sampler.candidates(&pyramid(0.05, 0.025), &mut rng()).is_empty());
+        assert!(
+            sampler
+                .candidates(&pyramid(0.05, 0.025), &mut rng())
+                .is_empty()
+        );
         let grippy = SampleGrasp::new(
             ParallelGripper {
                 friction: 2.5,
@@ -846,7 +869,11 @@ mod tests {
             },
             8,
         );
-        assert!(!grippy.candidates(&pyramid(0.05, 0.025), &mut rng()).is_empty());
+        assert!(
+            !grippy
+                .candidates(&pyramid(0.05, 0.025), &mut rng())
+                .is_empty()
+        );
     }
 
     #[test]
@@ -872,7 +899,10 @@ mod tests {
                         - b.grasp.object_from_tcp.translation.vector)
                         .norm()
                         < 1e-4
-                    && m.grasp.object_from_tcp.rotation.angle_to(&b.grasp.object_from_tcp.rotation)
+                    && m.grasp
+                        .object_from_tcp
+                        .rotation
+                        .angle_to(&b.grasp.object_from_tcp.rotation)
                         < 1e-6),
                 "{b:?}"
             );
