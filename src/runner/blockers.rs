@@ -29,6 +29,8 @@ const MAX_GRASPS: usize = 64;
 const MAX_OPTION_GRASPS: usize = 16;
 /// How deep blockers of blockers are followed.
 const MAX_DEPTH: usize = 3;
+/// Most objects a fetchability test may plan to move (the loop offers at most six).
+const FETCH_OFFER: usize = 6;
 /// Objects whose centres lie farther apart than this (horizontally, metres) are taken not
 /// to change each other's grasps: an object's options are remembered while it and the
 /// objects nearer than this stay put.
@@ -94,6 +96,22 @@ impl<'s> GraspBlockers<'s> {
         let found = self.options_now(scene, world, robot, object);
         self.options.insert(key, found.clone());
         found
+    }
+
+    /// Whether `target` can be fetched in `scene`: a grasp reaches it as things stand, or
+    /// one of its grasp options can be cleared by moving objects that can themselves be
+    /// picked (in some order). An object hidden behind one no grasp reaches, say, cannot.
+    pub fn fetchable(&mut self, scene: &Scene, robot: &RobotContext, target: &str) -> bool {
+        let world = CollisionWorld::new(scene);
+        match self.grasp_options_of(scene, &world, robot, target) {
+            None => false,
+            Some(options) if options.iter().any(Vec::is_empty) => true,
+            Some(_) => self
+                .obstructions(scene, robot, target, &[], FETCH_OFFER)
+                .options
+                .iter()
+                .any(|(o, _)| o == target),
+        }
     }
 
     /// [`GraspBlockers::grasp_options_of`] without the memory.
@@ -240,7 +258,10 @@ impl<'s> GraspBlockers<'s> {
             self.visit(&mut walk, root, 0);
         }
         offered.truncate(max);
-        let options = clearable_options(&offered, target, &known);
+        let (options, stuck) = clearable_options(&offered, target, &known);
+        // A skeleton that picks one of these carries the infeasibility penalty whatever
+        // else it does, and crowds out of the K skeletons those that could work.
+        offered.retain(|o| !stuck.contains(o));
         Obstructions { offered, options }
     }
 
@@ -311,8 +332,8 @@ pub struct Obstructions {
     /// For each offered object (and the target) that no grasp reaches as things stand, the
     /// ways to clear it: sets of offered objects to move first, any one set enough. Only
     /// sets that can themselves be cleared in some order are kept, so a plan exists that
-    /// honours them; an object with none is left unconstrained (its pick is priced, and
-    /// fails, as it stands).
+    /// honours them; a target with none is left unconstrained (its pick is priced, and
+    /// fails, as it stands), and an offered object with none is not offered.
     pub options: Vec<(String, GraspOptions)>,
 }
 
@@ -342,21 +363,26 @@ impl Obstructions {
     }
 }
 
-/// The grasp options of `offered` and `target` that a plan can honour: the objects that can
-/// be cleared are found as a least fixpoint (an object whose options are unknown or that
-/// no grasp reaches counts as clear: nothing better is known of it), and each constrained
-/// object keeps the options made of those alone.
+/// The grasp options of `offered` and `target` that a plan can honour, and the offered
+/// objects no plan can pick. The objects that can be cleared are found as a least fixpoint:
+/// one whose options are unknown (not looked at) counts as clear, since nothing better is
+/// known of it; an offered object that no grasp reaches even with every other movable
+/// object gone (the same 64 grasps and IK that pricing tries) cannot be cleared, nor can
+/// one whose every option needs an object that cannot be cleared or is not offered. Each
+/// constrained object keeps the options made of clear objects alone. The target is never
+/// ruled out: its pick is the goal, and an unreachable ghost is priced, not dropped.
 fn clearable_options(
     offered: &[String],
     target: &str,
     known: &HashMap<String, Option<GraspOptions>>,
-) -> Vec<(String, GraspOptions)> {
+) -> (Vec<(String, GraspOptions)>, Vec<String>) {
     let movable = |o: &str| o != target && offered.iter().any(|x| x == o);
     let subjects: Vec<&str> = offered.iter().map(String::as_str).chain([target]).collect();
     // Each subject's options restricted to offered objects; `None` when it is free.
     let restricted: Vec<(&str, Option<GraspOptions>)> = subjects
         .iter()
         .map(|&o| match known.get(o) {
+            Some(None) if o != target => (o, Some(GraspOptions::new())),
             Some(Some(options)) if !options.iter().any(Vec::is_empty) => {
                 let usable: GraspOptions = options
                     .iter()
@@ -390,7 +416,12 @@ fn clearable_options(
             break;
         }
     }
-    restricted
+    let stuck: Vec<String> = subjects
+        .iter()
+        .filter(|o| **o != target && !clear.contains(o))
+        .map(|o| o.to_string())
+        .collect();
+    let options = restricted
         .into_iter()
         .filter_map(|(o, r)| {
             let kept: GraspOptions = r?
@@ -399,7 +430,8 @@ fn clearable_options(
                 .collect();
             (!kept.is_empty()).then(|| (o.to_string(), kept))
         })
-        .collect()
+        .collect();
+    (options, stuck)
 }
 
 /// Where the walk over blockers of blockers stands: the objects on the current path, those
@@ -412,4 +444,51 @@ struct Walk<'w> {
     visiting: &'w mut Vec<String>,
     offered: &'w mut Vec<String>,
     known: &'w mut HashMap<String, Option<GraspOptions>>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn known(entries: &[(&str, Option<&[&[&str]]>)]) -> HashMap<String, Option<GraspOptions>> {
+        entries
+            .iter()
+            .map(|(o, options)| {
+                let options = options.map(|sets| {
+                    sets.iter()
+                        .map(|set| set.iter().map(|b| b.to_string()).collect())
+                        .collect()
+                });
+                (o.to_string(), options)
+            })
+            .collect()
+    }
+
+    fn names(list: &[&str]) -> Vec<String> {
+        list.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn regression_unpickable_occluders_were_offered_as_free() {
+        // `bottle` no grasp reaches even alone; `box` needs `bottle` moved first; `can` needs
+        // `jar`, which is not offered; `cup` is free. The target needs `cup` or `box`.
+        let known = known(&[
+            ("bottle", None),
+            ("box", Some(&[&["bottle"]])),
+            ("can", Some(&[&["jar"]])),
+            ("cup", Some(&[&[]])),
+            ("target", Some(&[&["cup"], &["box"]])),
+        ]);
+        let offered = names(&["bottle", "box", "can", "cup"]);
+        let (options, stuck) = clearable_options(&offered, "target", &known);
+        assert_eq!(stuck, names(&["bottle", "box", "can"]));
+        assert_eq!(options, vec![("target".to_string(), vec![names(&["cup"])])]);
+    }
+
+    #[test]
+    fn an_unreachable_target_is_priced_not_ruled_out() {
+        let known = known(&[("target", None), ("cup", Some(&[&[]]))]);
+        let (options, stuck) = clearable_options(&names(&["cup"]), "target", &known);
+        assert!(options.is_empty() && stuck.is_empty());
+    }
 }

@@ -270,7 +270,10 @@ impl Trial<'_> {
             crate::robot::derive_seed(params.seed, 0x5e3a),
         )?;
         let semantic_name = scorer.name();
-        self.scorer = Some(scorer);
+        // Without a scorer there is no image to render for one.
+        if !matches!(self.setup.semantic, SemanticConfig::None) {
+            self.scorer = Some(scorer);
+        }
         let first_outcome = self.observe(&first, None, exec)?;
         self.narrator.say(&format!("start: {first_outcome}"));
 
@@ -494,8 +497,8 @@ impl Trial<'_> {
     }
 
     /// The ghost's pose: the most likely particle at which the target could be fetched at
-    /// all, i.e. where the grasp and IK streams reach it with every other movable object
-    /// gone. A hypothesis the arm could never fetch from leads to no plan whatever is
+    /// all, i.e. where the grasp and IK streams reach it once objects that can themselves
+    /// be picked are moved (see [`GraspBlockers::fetchable`]). A hypothesis the arm could never fetch from leads to no plan whatever is
     /// moved; among the [`GHOST_MODES`] heaviest modes the first fetchable one is taken,
     /// and the most likely particle when none is.
     fn fetchable_ghost(&mut self, robot: &RobotContext) -> Result<(Scene, Pose), RunError> {
@@ -515,12 +518,7 @@ impl Trial<'_> {
             let Ok(scene) = self.scene_with_ghost(pose) else {
                 continue;
             };
-            let world = crate::geometry::collision::CollisionWorld::new(&scene);
-            if self
-                .blockers
-                .grasp_options_of(&scene, &world, robot, self.target.name())
-                .is_some()
-            {
+            if self.blockers.fetchable(&scene, robot, self.target.name()) {
                 return Ok((scene, pose));
             }
         }
