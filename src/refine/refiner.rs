@@ -34,10 +34,14 @@ pub const MOTION_HOLDING_FLUENT: &str = "holding";
 /// How far into a skeleton refinement binds before execution starts.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RefineHorizon {
-    /// Up to and including the first action that senses or releases something: what comes
-    /// after depends on what it reveals, so the loop replans there (object search).
+    /// Up to and including the first action that senses something: what comes after
+    /// depends on what it reveals, so the loop replans there (object search, Sec. III).
     #[default]
     FirstObservation,
+    /// Up to and including the first action that senses or releases something: the
+    /// fallback when no skeleton binds up to its first observation, so that the loop makes
+    /// the progress it can (a removal) and replans from the changed scene.
+    FirstChange,
     /// The whole skeleton (a task whose outcome the plan fully determines).
     WholePlan,
 }
@@ -298,15 +302,16 @@ impl<'p, 'a> Refiner<'p, 'a> {
         let Some(action) = skeleton.actions.get(depth) else {
             return self.accepted(skeleton, walk, search);
         };
-        // Execution stops at the first observation or scene change and replans from what it
-        // learns; the actions after it are only estimated, not refined.
-        if self.config.horizon == RefineHorizon::FirstObservation
+        // Execution stops at the horizon and replans from what it learns there; the actions
+        // after it are only estimated, not refined.
+        if self.config.horizon != RefineHorizon::WholePlan
             && out_of_horizon(
                 depth,
                 skeleton,
                 self.problem.task,
                 walk,
                 &self.config.primitives,
+                self.config.horizon == RefineHorizon::FirstChange,
             )
         {
             return self.accepted(skeleton, walk, search);
@@ -425,13 +430,14 @@ impl<'p, 'a> Refiner<'p, 'a> {
 }
 
 /// Whether the action at `depth` lies beyond the refinement horizon: after the first action
-/// that senses or releases something.
+/// that senses something (or, with `releases`, that releases something).
 fn out_of_horizon(
     depth: usize,
     skeleton: &Skeleton,
     task: &crate::task::GroundTask,
     walk: &Walk,
     primitives: &ActionPrimitives,
+    releases: bool,
 ) -> bool {
     skeleton.actions.iter().take(depth).any(|a| {
         task.actions.get(a.id.index()).is_some_and(|g| {
@@ -440,10 +446,11 @@ fn out_of_horizon(
                 .iter()
                 .map(|n| walk.hypothesis.bindings.get(n).cloned())
                 .collect();
-            matches!(
-                primitives.of(task, g, &values),
-                ExecutionPrimitive::Sense { .. } | ExecutionPrimitive::Release { .. }
-            )
+            match primitives.of(task, g, &values) {
+                ExecutionPrimitive::Sense { .. } => true,
+                ExecutionPrimitive::Release { .. } => releases,
+                _ => false,
+            }
         })
     })
 }

@@ -186,6 +186,8 @@ struct Trial<'s> {
     detected_at: Option<usize>,
     /// Occluders moved by then.
     removals_at_detection: Option<usize>,
+    /// What the last removal of the plan under way did, for the iteration's outcome.
+    last_removal: Option<String>,
     iterations: Vec<IterationRecord>,
 }
 
@@ -243,6 +245,7 @@ pub fn run_trial(
         pending: None,
         detected_at: None,
         removals_at_detection: None,
+        last_removal: None,
         iterations: Vec::new(),
     };
     trial.run(exec)
@@ -680,6 +683,8 @@ impl ExecutionWatch for Trial<'_> {
         done: Done<'_>,
         exec: &mut dyn Executor,
     ) -> Result<Proceed, RunError> {
+        // Only the last action of the plan speaks for a plan that runs out of actions.
+        self.last_removal = None;
         match (done, &action.primitive) {
             (Done::Captured(observation), ExecutionPrimitive::Sense { viewpoint, .. }) => {
                 self.travel_to(Point3::from(viewpoint.viewpoint.eye.coords));
@@ -715,13 +720,12 @@ impl ExecutionWatch for Trial<'_> {
                     self.travel_to(Point3::from(p.translation.vector));
                 }
                 self.memory.moved(object, exec)?;
-                // The scene changed: every view shows something new again, and the plan
-                // is made again with the occluder out of the way.
+                // The scene changed: every view shows something new again. Only an
+                // observation brings news the plan has not already counted on (Sec. III),
+                // so the plan goes on, its next actions bound for this very removal.
                 self.stream_params.exhausted_views.clear();
-                Ok(Proceed::Replan(format!(
-                    "{}: {object} moved out of the way",
-                    action.pddl
-                )))
+                self.last_removal = Some(format!("{}: {object} moved out of the way", action.pddl));
+                Ok(Proceed::Next)
             }
             _ => Ok(Proceed::Next),
         }
@@ -867,6 +871,11 @@ impl Application for Trial<'_> {
                 .map(RefinedActionRecord::from)
                 .collect();
         }
-        self.finish_iteration(execution.outcome.clone())
+        // A plan whose refined prefix ended at a removal ends with that removal's news.
+        let outcome = match self.last_removal.take() {
+            Some(removal) if execution.completed == bound.plan.actions.len() => removal,
+            _ => execution.outcome.clone(),
+        };
+        self.finish_iteration(outcome)
     }
 }

@@ -21,7 +21,9 @@ use crate::evaluate::{
     EvaluationProblem, Skeleton, SkeletonEstimate, evaluator, infer_pose_fluent,
 };
 use crate::pddl::ast::{Domain, Problem, StreamFile};
-use crate::refine::{RefineError, RefinedPlan, RefinementReport, Refiner, RefinerConfig};
+use crate::refine::{
+    RefineError, RefineHorizon, RefinedPlan, RefinementReport, Refiner, RefinerConfig,
+};
 use crate::search::{SearchConfig, search};
 use crate::streams::{Value, ValueTable};
 use crate::task::optimistic::{OptimisticOptions, OptimisticProblem, instantiate_with};
@@ -388,7 +390,23 @@ pub fn plan(
         let binder = Refiner::new(&problem, input.world.params.clone(), refiner.clone())
             .map_err(|e| TampError::BadInput(e.to_string()))?
             .with_acceptance(&accept);
-        let (result, report) = binder.refine_first(&symbolic.skeletons, &order);
+        let (mut result, mut report) = binder.refine_first(&symbolic.skeletons, &order);
+        if result.is_err() && refiner.horizon == RefineHorizon::FirstObservation && !time_up() {
+            // None binds up to its observation: the progress that can be made now (up to a
+            // removal, say) is worth more than a larger K of the same.
+            let partial = RefinerConfig {
+                horizon: RefineHorizon::FirstChange,
+                ..refiner.clone()
+            };
+            let fallback = Refiner::new(&problem, input.world.params.clone(), partial)
+                .map_err(|e| TampError::BadInput(e.to_string()))?
+                .with_acceptance(&accept);
+            let (again, more) = fallback.refine_first(&symbolic.skeletons, &order);
+            let given_up = report.skeletons_tried.max(more.skeletons_tried);
+            report.add(&more);
+            report.skeletons_tried = given_up;
+            result = again;
+        }
         tried.extend(
             order
                 .iter()
