@@ -501,9 +501,10 @@ impl Trial<'_> {
 
     /// The ghost's pose: the most likely particle at which the target could be fetched at
     /// all, i.e. where the grasp and IK streams reach it once objects that can themselves
-    /// be picked are moved (see [`GraspBlockers::fetchable`]). A hypothesis the arm could never fetch from leads to no plan whatever is
-    /// moved; among the [`GHOST_MODES`] heaviest modes the first fetchable one is taken,
-    /// and the most likely particle when none is.
+    /// be picked are moved (see [`GraspBlockers::fetchable`]). A hypothesis the arm could
+    /// never fetch from leads to no plan whatever is moved; among the [`GHOST_MODES`]
+    /// heaviest modes the first fetchable one is taken, and the most likely particle when
+    /// none is.
     fn fetchable_ghost(&mut self, robot: &RobotContext) -> Result<(Scene, Pose), RunError> {
         let first = self
             .most_likely_pose()
@@ -570,10 +571,17 @@ impl Trial<'_> {
 
     /// Ends the iteration under way with `outcome`: narrated, logged and kept.
     fn finish_iteration(&mut self, outcome: String) -> Result<(), RunError> {
+        if self.pending.is_some() {
+            self.narrator.say(&format!("  -> {outcome}"));
+        }
+        self.keep_iteration(outcome)
+    }
+
+    /// Ends the iteration under way with `outcome`, logged and kept (already narrated).
+    fn keep_iteration(&mut self, outcome: String) -> Result<(), RunError> {
         let Some(mut record) = self.pending.take() else {
             return Ok(());
         };
-        self.narrator.say(&format!("  -> {outcome}"));
         record.outcome = outcome;
         self.log_event("iteration", &record)?;
         self.iterations.push(record);
@@ -724,7 +732,9 @@ impl ExecutionWatch for Trial<'_> {
                 // observation brings news the plan has not already counted on (Sec. III),
                 // so the plan goes on, its next actions bound for this very removal.
                 self.stream_params.exhausted_views.clear();
-                self.last_removal = Some(format!("{}: {object} moved out of the way", action.pddl));
+                let said = format!("{}: {object} moved out of the way", action.pddl);
+                self.narrator.say(&format!("  -> {said}"));
+                self.last_removal = Some(said);
                 Ok(Proceed::Next)
             }
             _ => Ok(Proceed::Next),
@@ -871,11 +881,13 @@ impl Application for Trial<'_> {
                 .map(RefinedActionRecord::from)
                 .collect();
         }
-        // A plan whose refined prefix ended at a removal ends with that removal's news.
-        let outcome = match self.last_removal.take() {
-            Some(removal) if execution.completed == bound.plan.actions.len() => removal,
-            _ => execution.outcome.clone(),
-        };
-        self.finish_iteration(outcome)
+        // A plan whose refined prefix ended at a removal ends with that removal's news,
+        // already told as it happened.
+        match self.last_removal.take() {
+            Some(removal) if execution.completed == bound.plan.actions.len() => {
+                self.keep_iteration(removal)
+            }
+            _ => self.finish_iteration(execution.outcome.clone()),
+        }
     }
 }

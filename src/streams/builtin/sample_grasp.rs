@@ -826,6 +826,8 @@ mod tests {
         let candidates = sampler.candidates(&shape, &mut rng());
         let top = candidates.iter().filter(|c| c.grasp.kind == GraspKind::Top);
         assert_eq!(top.count(), 4, "two lines, both finger orders");
+        // And four faces × (2 horizontal heights + 3 tilts) × both palm sides.
+        assert_eq!(candidates.len(), 4 + 40);
         assert!(
             candidates
                 .iter()
