@@ -165,6 +165,19 @@ impl ConvexMesh {
         self.data.local_aabb
     }
 
+    /// Distance between the hull's two supporting planes normal to the local unit vector
+    /// `dir` (its width across a gripper closing along `dir`).
+    pub fn extent_along(&self, dir: &Vector3<f64>) -> f64 {
+        let (lo, hi) = self
+            .vertices()
+            .iter()
+            .map(|v| v.coords.dot(dir))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
+                (lo.min(x), hi.max(x))
+            });
+        if hi >= lo { hi - lo } else { 0.0 }
+    }
+
     /// The file the mesh was read from, when it came from one.
     pub fn source(&self) -> Option<&Path> {
         self.data.source.as_deref()

@@ -102,16 +102,7 @@ pub(crate) fn width_along(shape: &Shape, pose: &Pose, axis: &Vector3<f64>) -> f6
             radius,
             half_height,
         } => 2.0 * (radius + half_height * d.z.abs()),
-        Shape::ConvexMesh(mesh) => {
-            let (lo, hi) = mesh
-                .vertices()
-                .iter()
-                .map(|v| v.coords.dot(&d))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-                    (lo.min(x), hi.max(x))
-                });
-            if hi >= lo { hi - lo } else { 0.0 }
-        }
+        Shape::ConvexMesh(mesh) => mesh.extent_along(&d),
     }
 }
 

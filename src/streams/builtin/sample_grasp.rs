@@ -267,12 +267,12 @@ impl SampleGrasp {
                 for line in lines {
                     for sign in [1.0, -1.0] {
                         let closing = line * sign;
-                        let width = extent_along(mesh, &closing);
+                        let width = mesh.extent_along(&closing);
                         self.top(shape, centre, closing, width, &mut fan.top);
                     }
                 }
                 for face in faces {
-                    let width = extent_along(mesh, &Vector3::z().cross(&face));
+                    let width = mesh.extent_along(&Vector3::z().cross(&face));
                     self.side_family(shape, centre, face, width, half_height, &mut fan.side);
                 }
             }
@@ -736,18 +736,6 @@ impl SampleGrasp {
         let order = self.by_score(candidates, object.pose(), &Point3::from(base));
         Ok(self.palm_free_first(order, &world, object.id(), object.pose(), wanted))
     }
-}
-
-/// Distance between a mesh's two supporting planes normal to the unit vector `dir`.
-fn extent_along(mesh: &ConvexMesh, dir: &Vector3<f64>) -> f64 {
-    let (lo, hi) = mesh
-        .vertices()
-        .iter()
-        .map(|v| v.coords.dot(dir))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
-            (lo.min(x), hi.max(x))
-        });
-    if hi >= lo { hi - lo } else { 0.0 }
 }
 
 /// Where the ray from `inside` along the unit `dir` leaves the mesh, the cosine between the
