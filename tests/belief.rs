@@ -956,6 +956,25 @@ fn regression_the_ghost_stood_inside_an_object_seen_later() {
         .collect();
     let overlapping = inside.iter().filter(|i| **i).count();
     assert!(overlapping > 0, "the box must cover some particles");
+    // A known scene that leaves no hypothesis at all is taken to be wrong, not the belief.
+    let mut buried = scene.clone();
+    buried
+        .insert(imagine_tamp::geometry::SceneObject::new(
+            "slab",
+            imagine_tamp::geometry::Shape::cuboid(0.4, 0.9, 0.1),
+            Pose::from_parts(
+                Translation3::new(0.7, 0.0, 0.56),
+                UnitQuaternion::identity(),
+            ),
+        ))
+        .unwrap();
+    let mut unchanged = belief.clone();
+    unchanged
+        .update_failed_detection(&front_view(&buried), 0.0)
+        .unwrap();
+    for (after, before) in unchanged.weights().iter().zip(belief.weights()) {
+        assert!((after - before).abs() < 1e-12, "{after} vs {before}");
+    }
     // A look that says nothing (p_det = 0) still rules out what the known scene rules out.
     let view = front_view(&grown);
     belief.update_failed_detection(&view, 0.0).unwrap();

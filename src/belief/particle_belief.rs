@@ -337,10 +337,15 @@ impl ParticleBelief {
         apply_failed_detection(&mut observed, &nu, p_det)?;
         // The known scene grows and sharpens with every capture: a hypothesis drawn where the
         // target fitted then, but that a known object now overlaps, is no longer possible.
-        for (w, free) in observed.iter_mut().zip(self.consistent_with(view)) {
-            if !free {
-                *w = 0.0;
-            }
+        // When the known scene leaves no hypothesis at all, it is the scene that is wrong
+        // (an imagined shape too large), and the observation alone counts.
+        let consistent: Vec<f64> = observed
+            .iter()
+            .zip(self.consistent_with(view))
+            .map(|(w, free)| if free { *w } else { 0.0 })
+            .collect();
+        if consistent.iter().sum::<f64>() > 0.0 {
+            observed = consistent;
         }
         let report = self.finish_update(observed, view, semantic, detection_probability, &nu)?;
         // A detection that fails no longer vouches for an earlier observed pose.
