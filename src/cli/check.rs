@@ -51,13 +51,7 @@ pub fn run(args: CheckArgs) -> anyhow::Result<ExitCode> {
         .map(|path| (path.display().to_string(), lower_file(path)))
         .collect();
     let mut implicit = declare_implicit(&mut lowered);
-    let domains: Vec<&Domain> = lowered
-        .iter()
-        .filter_map(|(_, l)| match l {
-            Lowered::Domain(d, _) => Some(d.as_ref()),
-            _ => None,
-        })
-        .collect();
+    let domains = domains_of(&lowered);
     let domain_files = lowered
         .iter()
         .filter(|(_, l)| matches!(l, Lowered::Domain(..)))
@@ -122,13 +116,7 @@ fn declare_implicit(
             let Lowered::Domain(domain, _) = &lowered[di].1 else {
                 continue;
             };
-            let all: Vec<&Domain> = lowered
-                .iter()
-                .filter_map(|(_, l)| match l {
-                    Lowered::Domain(d, _) => Some(d.as_ref()),
-                    _ => None,
-                })
-                .collect();
+            let all = domains_of(lowered);
             let bound_here = |name: &str| {
                 find_domain(name, &all, domain_files)
                     .is_some_and(|(d, _)| std::ptr::eq(d, domain.as_ref()))
@@ -343,4 +331,15 @@ fn report(
             }
         }
     }
+}
+
+/// The domains among the read files, in command-line order.
+fn domains_of(lowered: &[(String, Lowered)]) -> Vec<&Domain> {
+    lowered
+        .iter()
+        .filter_map(|(_, l)| match l {
+            Lowered::Domain(d, _) => Some(d.as_ref()),
+            _ => None,
+        })
+        .collect()
 }

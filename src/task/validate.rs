@@ -214,16 +214,10 @@ impl fmt::Display for FailureReason {
 
 /// Validates `plan` for `domain` bound to `problem` under the lifted semantics.
 pub fn validate(domain: &Domain, problem: &Problem, plan: &Plan) -> ValidationReport {
-    let world = match World::new(domain, problem) {
-        Ok(w) => w,
-        Err(predicate) => {
-            return ValidationReport::Invalid(PlanFailure {
-                step: None,
-                reason: FailureReason::Unstratifiable { predicate },
-            });
-        }
-    };
-    world.run(plan)
+    match World::checked(domain, problem) {
+        Ok(world) => world.run(plan),
+        Err(failure) => ValidationReport::Invalid(*failure),
+    }
 }
 
 /// The facts (derived ones left out) after `plan`'s steps from the initial state, as
@@ -233,17 +227,9 @@ pub fn simulate(
     problem: &Problem,
     plan: &Plan,
 ) -> Result<Vec<(String, Vec<String>)>, Box<PlanFailure>> {
-    let world = World::new(domain, problem).map_err(|predicate| {
-        Box::new(PlanFailure {
-            step: None,
-            reason: FailureReason::Unstratifiable { predicate },
-        })
-    })?;
+    let world = World::checked(domain, problem)?;
     let (state, _) = world.apply_steps(plan)?;
-    let mut facts: Vec<(String, Vec<String>)> =
-        state.facts.iter().filter_map(|f| world.named(f)).collect();
-    facts.sort();
-    Ok(facts)
+    Ok(world.named_sorted(state.facts.iter()))
 }
 
 /// The facts `plan`'s preconditions and the goal rest on, as `(predicate, args)` sorted:
@@ -259,19 +245,11 @@ pub fn supporting_facts(
     problem: &Problem,
     plan: &Plan,
 ) -> Result<Vec<(String, Vec<String>)>, Box<PlanFailure>> {
-    let world = World::new(domain, problem).map_err(|predicate| {
-        Box::new(PlanFailure {
-            step: None,
-            reason: FailureReason::Unstratifiable { predicate },
-        })
-    })?;
+    let world = World::checked(domain, problem)?;
     let mut support = HashSet::new();
     let (state, _) = world.apply_steps_with(plan, Some(&mut support))?;
     world.support(&problem.goal, &mut Vec::new(), &state, &mut support);
-    let mut facts: Vec<(String, Vec<String>)> =
-        support.iter().filter_map(|f| world.named(f)).collect();
-    facts.sort();
-    Ok(facts)
+    Ok(world.named_sorted(support.iter()))
 }
 
 /// Each conjunct of the goal (the goal itself when it is not a conjunction), as written in
@@ -553,6 +531,26 @@ impl<'a> World<'a> {
     }
 
     /// A fact as its predicate and argument names.
+    /// [`World::new`], its failure as the plan's (no step: the domain itself).
+    fn checked(domain: &'a Domain, problem: &'a Problem) -> Result<World<'a>, Box<PlanFailure>> {
+        World::new(domain, problem).map_err(|predicate| {
+            Box::new(PlanFailure {
+                step: None,
+                reason: FailureReason::Unstratifiable { predicate },
+            })
+        })
+    }
+
+    /// `facts` as `(predicate, args)`, sorted.
+    fn named_sorted<'f>(
+        &self,
+        facts: impl Iterator<Item = &'f Fact>,
+    ) -> Vec<(String, Vec<String>)> {
+        let mut named: Vec<(String, Vec<String>)> = facts.filter_map(|f| self.named(f)).collect();
+        named.sort();
+        named
+    }
+
     fn named(&self, fact: &Fact) -> Option<(String, Vec<String>)> {
         let (&p, args) = fact.split_first()?;
         let predicate = self
