@@ -139,6 +139,7 @@ pub fn run(args: PlanArgs) -> anyhow::Result<ExitCode> {
             ..SearchLimits::default()
         },
         heuristic,
+        ..SearchConfig::default()
     };
     let result = search(&loaded.task, &config)?;
     let total = start.elapsed();

@@ -11,7 +11,7 @@ pub mod task_files;
 
 pub use error::ConfigError;
 pub use executor_config::{ExecutorConfig, HardwareConfig, SimConfig};
-pub use planner_params::{Method, PlannerParams};
+pub use planner_params::{DistinctSkeletons, Method, PlannerParams};
 pub use run_config::{
     ActionBinding, ConfigOverride, MAX_TIME_LIMIT_S, PrimitiveKind, RunConfig, ValueBinding,
     ValueSpec,

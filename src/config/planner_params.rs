@@ -37,6 +37,41 @@ impl Method {
     }
 }
 
+/// When two skeletons of one decision count as the same (`planner.distinct_skeletons`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DistinctSkeletons {
+    /// Skeletons that only reorder the actions between two observations are one skeleton
+    /// (the first found): K then counts observation strategies, so "remove A, remove B, look"
+    /// is not crowded out by "remove B, remove A, look". Observations are the actions priced
+    /// by a visibility cost; a domain without them is enumerated by sequences.
+    Observations,
+    /// Every distinct action sequence is a skeleton of its own.
+    Sequences,
+}
+
+impl DistinctSkeletons {
+    /// The names configs use.
+    pub const NAMES: [&'static str; 2] = ["observations", "sequences"];
+
+    /// Parses `observations` or `sequences`.
+    pub fn parse(text: &str) -> Option<DistinctSkeletons> {
+        match text {
+            "observations" => Some(DistinctSkeletons::Observations),
+            "sequences" => Some(DistinctSkeletons::Sequences),
+            _ => None,
+        }
+    }
+
+    /// The name configs use.
+    pub fn name(self) -> &'static str {
+        match self {
+            DistinctSkeletons::Observations => "observations",
+            DistinctSkeletons::Sequences => "sequences",
+        }
+    }
+}
+
 /// Everything the loop's decisions depend on.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlannerParams {
@@ -49,6 +84,8 @@ pub struct PlannerParams {
     /// than A* under LM-cut (whose per-state cost the small state space does not repay);
     /// `auto` races the two, for larger domains.
     pub search_heuristic: HeuristicChoice,
+    /// When two of the K skeletons count as one.
+    pub distinct_skeletons: DistinctSkeletons,
     /// λ_vis: weight of visibility in c_view (the `effort` method forces 0).
     pub lambda_vis: f64,
     /// λ_effort: weight of reach effort in c_view.
@@ -87,6 +124,7 @@ impl Default for PlannerParams {
             method: Method::Mc,
             k: 10,
             search_heuristic: HeuristicChoice::Fixed(HeuristicKind::Blind),
+            distinct_skeletons: DistinctSkeletons::Observations,
             lambda_vis: 2.5,
             lambda_effort: 1.0,
             sigma_pix: 50.0,

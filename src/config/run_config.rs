@@ -11,7 +11,7 @@ use crate::toml_source::{Check, KeyPath, TomlDocument, TomlProblem, invalid};
 
 use super::error::ConfigError;
 use super::executor_config::{ExecutorConfig, HardwareConfig, SimConfig};
-use super::planner_params::{Method, PlannerParams};
+use super::planner_params::{DistinctSkeletons, Method, PlannerParams};
 use super::semantic_config::{ImaginationKind, SemanticConfig};
 use crate::search::HeuristicChoice;
 
@@ -270,6 +270,8 @@ struct RawPlanner {
     k: Option<i64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     search_heuristic: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    distinct_skeletons: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     lambda_vis: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -699,6 +701,17 @@ fn planner(path: &KeyPath, raw: &RawPlanner) -> Check<PlannerParams> {
                 format!(
                     "unknown heuristic `{h}`; expected {}",
                     HeuristicChoice::NAMES.join(", ")
+                ),
+            )
+        })?;
+    }
+    if let Some(d) = &raw.distinct_skeletons {
+        p.distinct_skeletons = DistinctSkeletons::parse(d).ok_or_else(|| {
+            invalid(
+                &path.key("distinct_skeletons"),
+                format!(
+                    "unknown value `{d}`; expected {}",
+                    DistinctSkeletons::NAMES.join(" or ")
                 ),
             )
         })?;

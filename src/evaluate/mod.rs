@@ -21,6 +21,6 @@ pub use evaluator::{
     EVALUATION_IK_ATTEMPTS, EVALUATION_IK_ITERATIONS, EVALUATION_IK_STALL, GeometricEvaluator,
     SkeletonEvaluator, UnitCostEvaluator, cheapest, evaluator, feasible_first,
 };
-pub use problem::{EvaluationProblem, infer_pose_fluent};
+pub use problem::{EvaluationProblem, infer_pose_fluent, observing_schemas};
 pub use propagation::parked;
 pub use skeleton::{Skeleton, SkeletonAction};

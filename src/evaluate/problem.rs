@@ -1,7 +1,9 @@
 //! Everything skeleton evaluation reads: the grounded task, its placeholders, the bound
 //! streams, the determinized scene and the robot.
 
-use hashbrown::HashMap;
+use hashbrown::{HashMap, HashSet};
+
+use super::estimate::CostTerm;
 
 use crate::geometry::Scene;
 use crate::pddl::ast::{CostExpr, Domain, EffectKind, Term};
@@ -63,6 +65,28 @@ pub fn infer_pose_fluent(task: &GroundTask, values: &ValueTable) -> Option<Strin
                 )
         })
         .map(|(atom, _)| atom.predicate.clone())
+}
+
+/// Which of the paper's terms the stream bound to cost function `function` computes.
+pub(crate) fn cost_kind(streams: &StreamSet, function: &str) -> CostTerm {
+    streams
+        .id(function)
+        .and_then(|id| streams.get(id))
+        .map_or(CostTerm::Constant, |b| match b.implementation.name() {
+            "effort-cost" => CostTerm::Effort,
+            "visibility-cost" => CostTerm::View,
+            _ => CostTerm::Other,
+        })
+}
+
+/// The action schemas that observe as far as pricing can tell: those whose cost is a
+/// visibility cost (a `detect` priced by how well its viewpoint shows the target).
+pub fn observing_schemas(domain: &Domain, streams: &StreamSet) -> HashSet<String> {
+    cost_terms(domain)
+        .into_iter()
+        .filter(|(_, (f, _))| cost_kind(streams, f) == CostTerm::View)
+        .map(|(schema, _)| schema)
+        .collect()
 }
 
 /// Where an action's cost function takes its arguments from.

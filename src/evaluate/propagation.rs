@@ -15,7 +15,7 @@ use crate::task::StateBits;
 use crate::task::optimistic::Placeholder;
 
 use super::estimate::{ActionEstimate, CostTerm};
-use super::problem::{CostArg, EvaluationProblem};
+use super::problem::{CostArg, EvaluationProblem, cost_kind};
 use super::skeleton::SkeletonAction;
 
 /// Where held objects wait in a hypothetical scene: far below the workspace, where they
@@ -340,13 +340,9 @@ impl<'p, 'a> Stepper<'p, 'a> {
         } else {
             self.candidates(&free, h, &ctx, self.problem.samples_per_action)
         };
-        let kind = cost_stream
-            .and_then(|id| self.problem.streams.get(id))
-            .map_or(CostTerm::Constant, |b| match b.implementation.name() {
-                "effort-cost" => CostTerm::Effort,
-                "visibility-cost" => CostTerm::View,
-                _ => CostTerm::Other,
-            });
+        let kind = term.map_or(CostTerm::Constant, |(f, _)| {
+            cost_kind(self.problem.streams, f)
+        });
         let constant = self
             .problem
             .task

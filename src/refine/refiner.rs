@@ -237,7 +237,7 @@ impl<'p, 'a> Refiner<'p, 'a> {
         let stepper = Stepper::new(self.problem, &self.params, &terms);
         let root = Walk {
             hypothesis: Hypothesis::initial(self.problem),
-            held: None,
+            held: initially_held(self.problem),
         };
         let mut search = Search {
             budget: self.config.motion_attempts,
@@ -427,6 +427,26 @@ impl<'p, 'a> Refiner<'p, 'a> {
                 _ => None,
             })
     }
+}
+
+/// What the hand holds when the plan starts, with its grasp: an initial fact whose first
+/// argument is a plain object and whose second stands for a grasp (`(holding box g-box)`
+/// after a carry that was refused), so the first motion carries it too.
+fn initially_held(problem: &EvaluationProblem<'_>) -> Option<(String, Value)> {
+    let task = problem.task;
+    task.init.iter().find_map(|i| {
+        let atom = task
+            .atoms
+            .get(i)
+            .filter(|a| !a.derived && a.args.len() == 2)?;
+        let (object, grasp) = (&atom.args[0], &atom.args[1]);
+        match (problem.values.get(object), problem.values.get(grasp)) {
+            (None | Some(Value::Symbol(_)), Some(Value::Grasp(g))) => {
+                Some((object.clone(), Value::Grasp(g.clone())))
+            }
+            _ => None,
+        }
+    })
 }
 
 /// Whether the action at `depth` lies beyond the refinement horizon: after the first action

@@ -705,12 +705,18 @@ impl ExecutionWatch for Trial<'_> {
                 let said = self.observe(&observation, Some(&commanded), exec)?;
                 Ok(Proceed::Replan(format!("{}: {said}", action.pddl)))
             }
-            (Done::Grasped { object }, ExecutionPrimitive::Grasp { grasp, .. }) => {
+            (Done::Grasped { object, in_hand }, ExecutionPrimitive::Grasp { grasp, .. }) => {
                 if let Some(c) = self.memory.scene().find(object).map(|o| o.aabb().center()) {
                     self.travel_to(c);
                 }
                 self.held = Some(object.to_string());
-                self.held_grasp = grasp.clone();
+                // Carries are planned with the object where the hand really holds it, which
+                // differs from the planned grasp by the IK tolerance (a degree turns the far
+                // end of a tall box by several millimetres).
+                self.held_grasp = grasp.clone().map(|g| crate::streams::Grasp {
+                    object_from_tcp: in_hand.inverse(),
+                    ..g
+                });
                 if object == self.target.name() {
                     return Ok(Proceed::Replan(format!("{}: target grasped", action.pddl)));
                 }

@@ -64,6 +64,9 @@ method = "{method}"
 k = {k}
 # Heuristic of the skeleton search: blind, lmcut, hmax, or auto (races lmcut against blind).
 search_heuristic = "{search_heuristic}"
+# Skeletons that only reorder the actions between two detects count once (observations),
+# or every action sequence is its own skeleton (sequences).
+distinct_skeletons = "{distinct_skeletons}"
 # c_view = (lambda_vis * c_vis + lambda_effort * c_effort) / (lambda_vis + lambda_effort)
 lambda_vis = {lambda_vis:?}
 lambda_effort = {lambda_effort:?}
@@ -98,6 +101,7 @@ kind = "known-geometry"
         method = p.method.name(),
         k = p.k,
         search_heuristic = p.search_heuristic.name(),
+        distinct_skeletons = p.distinct_skeletons.name(),
         lambda_vis = p.lambda_vis,
         lambda_effort = p.lambda_effort,
         sigma_pix = p.sigma_pix,

@@ -7,6 +7,7 @@ use super::error::SearchError;
 use super::heuristic::{Heuristic, HeuristicKind};
 use super::limits::{Budget, SearchLimits};
 use super::plan::{Plan, SearchResult, SearchStats, SearchStatus};
+use super::plan_identity::PlanIdentity;
 use super::prune::disable_idle_moves;
 use super::queue::within;
 use super::race::race;
@@ -69,6 +70,8 @@ pub struct SearchConfig {
     pub limits: SearchLimits,
     /// The heuristic.
     pub heuristic: HeuristicChoice,
+    /// When two of the K plans count as one.
+    pub identity: PlanIdentity,
 }
 
 impl Default for SearchConfig {
@@ -77,6 +80,7 @@ impl Default for SearchConfig {
             k: 1,
             limits: SearchLimits::default(),
             heuristic: HeuristicChoice::Auto,
+            identity: PlanIdentity::Sequence,
         }
     }
 }
@@ -185,7 +189,15 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
             }
         }
         let dist = goal_distances(&space);
-        let round = enumerate(&space, &dist, bound, config.k, labels.as_deref(), &budget);
+        let round = enumerate(
+            &space,
+            &dist,
+            bound,
+            config.k,
+            labels.as_deref(),
+            config.identity.observing(),
+            &budget,
+        );
         stats.prefixes = round.prefixes;
         if round.plans.len() >= best.len() {
             best = round

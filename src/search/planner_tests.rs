@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::search::heuristic::Heuristic;
 use crate::search::test_tasks::{TaskBuilder, pos};
 use crate::search::*;
-use crate::task::{CondEffect, Conjunction, GroundTask, StateBits};
+use crate::task::{ActionId, CondEffect, Conjunction, GroundTask, StateBits};
 
 fn solve(task: &GroundTask, k: usize) -> SearchResult {
     search(task, &SearchConfig::top_k(k)).expect("valid task")
@@ -449,4 +449,69 @@ fn random_tasks_match_brute_force_for_every_heuristic() {
         }
     }
     assert!(solved > 20, "too few solvable random tasks ({solved})");
+}
+
+/// Three removals, each needed at the end, and one look that may come before, between or
+/// after them: 24 sequences, 8 observation strategies (which removals precede the look).
+fn removals_and_a_look() -> (GroundTask, ActionId) {
+    let mut b = TaskBuilder::new();
+    let unseen = b.atom("unseen");
+    let seen = b.atom("seen");
+    let mut init = vec![unseen];
+    let mut goal = vec![seen];
+    for i in 0..3 {
+        let here = b.atom(&format!("at-shelf-{i}"));
+        let away = b.atom(&format!("moved-{i}"));
+        b.action(&format!("remove-{i}"), &[here], &[away], &[here], 1.0);
+        init.push(here);
+        goal.push(away);
+    }
+    let look = b.action("look", &[unseen], &[seen], &[unseen], 1.0);
+    b.init(&init).goal(pos(&goal));
+    (b.build(), look)
+}
+
+#[test]
+fn skeletons_that_only_reorder_between_observations_are_one_strategy() {
+    let (task, look) = removals_and_a_look();
+    let every = solve(&task, 100);
+    assert_eq!(every.plans.len(), 24);
+    let mut observing = vec![false; task.actions.len()];
+    observing[look.index()] = true;
+    let config = SearchConfig {
+        identity: PlanIdentity::BetweenObservations(observing.into()),
+        ..SearchConfig::top_k(100)
+    };
+    let strategies = search(&task, &config).expect("valid task");
+    check_plans(&task, &strategies.plans);
+    assert_eq!(strategies.status, SearchStatus::AllPlansFound);
+    // Each strategy is the set of removals before the look: all eight, once each.
+    let before = |plans: &[Plan]| -> std::collections::BTreeSet<Vec<usize>> {
+        plans
+            .iter()
+            .map(|p| {
+                let at = p.actions.iter().position(|&a| a == look).expect("a look");
+                let mut set: Vec<usize> = p.actions[..at].iter().map(|a| a.index()).collect();
+                set.sort_unstable();
+                set
+            })
+            .collect()
+    };
+    assert_eq!(strategies.plans.len(), 8);
+    assert_eq!(before(&strategies.plans).len(), 8);
+    // Asked for fewer, each is still a strategy of its own, not a reordering of another.
+    let config = SearchConfig { k: 4, ..config };
+    let four = search(&task, &config).expect("valid task");
+    assert_eq!(four.plans.len(), 4);
+    assert_eq!(before(&four.plans).len(), 4);
+}
+
+#[test]
+fn a_task_without_observations_is_enumerated_by_sequences() {
+    let (task, _) = removals_and_a_look();
+    let config = SearchConfig {
+        identity: PlanIdentity::BetweenObservations(vec![false; task.actions.len()].into()),
+        ..SearchConfig::top_k(100)
+    };
+    assert_eq!(search(&task, &config).expect("valid task").plans.len(), 24);
 }

@@ -11,6 +11,7 @@ use std::collections::BinaryHeap;
 use hashbrown::HashSet;
 
 use super::limits::{Budget, LimitReached};
+use super::plan_identity::SegmentKey;
 use super::queue::{NodeEntry, within};
 use super::registry::StateId;
 use super::state_space::StateSpace;
@@ -80,6 +81,8 @@ struct Prefix {
     action: ActionId,
     state: StateId,
     g: f64,
+    /// Its identity under `observing` (unused without).
+    key: SegmentKey,
 }
 
 /// What one enumeration round produced.
@@ -97,13 +100,16 @@ pub(crate) struct Enumeration {
 
 /// Enumerates up to `k` loop-free plans of cost ≤ `bound` in nondecreasing cost.
 /// `labels` (when given) identifies actions that print alike; plans equal under it are
-/// reported once.
+/// reported once. With `observing` (a flag per action), plans that differ only in the order
+/// of the actions between two observations are reported once, the first found
+/// ([`super::plan_identity::PlanIdentity::BetweenObservations`]).
 pub(crate) fn enumerate(
     space: &StateSpace<'_>,
     dist: &[f64],
     bound: f64,
     k: usize,
     labels: Option<&[u32]>,
+    observing: Option<&[bool]>,
     budget: &Budget,
 ) -> Enumeration {
     let mut out = Enumeration {
@@ -126,6 +132,7 @@ pub(crate) fn enumerate(
         action: ActionId(0),
         state: init,
         g: 0.0,
+        key: SegmentKey::default(),
     }];
     let mut heap = BinaryHeap::new();
     heap.push(NodeEntry {
@@ -134,6 +141,11 @@ pub(crate) fn enumerate(
         id: 0,
     });
     let mut seen_labels: HashSet<Vec<u32>> = HashSet::new();
+    let label = |a: ActionId| labels.map_or(a.0, |l| l[a.index()]);
+    // Under `observing`: (state, key) pairs some prefix already reached, and the keys of
+    // the plans reported.
+    let mut reached: HashSet<(StateId, SegmentKey)> = HashSet::new();
+    let mut reported: HashSet<SegmentKey> = HashSet::new();
     let mut pops = 0usize;
     while let Some(NodeEntry { id, .. }) = heap.pop() {
         pops += 1;
@@ -149,9 +161,12 @@ pub(crate) fn enumerate(
         let node = nodes[id as usize];
         if space.is_goal(node.state) {
             let actions = actions_of(&nodes, id);
-            let fresh = match labels {
-                Some(l) => seen_labels.insert(actions.iter().map(|a| l[a.index()]).collect()),
-                None => true,
+            let fresh = match (observing, labels) {
+                (Some(_), _) => reported.insert(node.key),
+                (None, Some(l)) => {
+                    seen_labels.insert(actions.iter().map(|a| l[a.index()]).collect())
+                }
+                (None, None) => true,
             };
             if fresh {
                 out.plans.push((actions, node.g));
@@ -174,12 +189,24 @@ pub(crate) fn enumerate(
             if on_prefix(&nodes, id, tr.target) {
                 continue;
             }
+            let key = match observing {
+                Some(flags) => {
+                    let observes = flags.get(tr.action.index()).copied().unwrap_or(false);
+                    let key = node.key.then(label(tr.action), observes);
+                    if !reached.insert((tr.target, key)) {
+                        continue;
+                    }
+                    key
+                }
+                None => SegmentKey::default(),
+            };
             let child = nodes.len() as u32;
             nodes.push(Prefix {
                 parent: id,
                 action: tr.action,
                 state: tr.target,
                 g,
+                key,
             });
             heap.push(NodeEntry { f, g, id: child });
         }

@@ -3,7 +3,7 @@
 //! deciding whether execution goes on or the loop replans from what was observed.
 
 use crate::exec::{CaptureSource, ExecError, Executor, Observation};
-use crate::geometry::ObjectId;
+use crate::geometry::{ObjectId, Pose};
 use crate::refine::{ExecutionPrimitive, RefinedAction, RefinedPlan};
 use crate::robot::JointTrajectory;
 
@@ -16,6 +16,9 @@ pub enum Done<'a> {
     Grasped {
         /// The object's name in the plan.
         object: &'a str,
+        /// Its pose in the tool-centre-point frame as the executor reports it: the planned
+        /// grasp up to the IK tolerance at the grasp configuration.
+        in_hand: Pose,
     },
     /// The gripper opened, leaving `object` where the motion put it.
     Released {
@@ -134,14 +137,17 @@ pub fn execute<W: ExecutionWatch + ?Sized>(
                         format!("{}: no object {name} to grasp", action.pddl),
                     ));
                 };
-                match exec.grasp(id) {
-                    Ok(_) => {}
+                let report = match exec.grasp(id) {
+                    Ok(report) => report,
                     Err(e @ ExecError::Link(_)) => return Ok(lost(i, action, e)),
                     Err(e) => {
                         return Ok(stopped(i, format!("{}: grasp failed: {e}", action.pddl)));
                     }
+                };
+                Done::Grasped {
+                    object: name,
+                    in_hand: report.object_in_tcp,
                 }
-                Done::Grasped { object: name }
             }
             ExecutionPrimitive::Release { object: name } => {
                 match exec.release() {

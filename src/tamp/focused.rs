@@ -16,19 +16,20 @@ use std::time::Instant;
 
 use hashbrown::HashSet;
 
-use crate::config::PlannerParams;
+use crate::config::{DistinctSkeletons, PlannerParams};
 use crate::evaluate::{
-    EvaluationProblem, Skeleton, SkeletonEstimate, evaluator, infer_pose_fluent,
+    EvaluationProblem, Skeleton, SkeletonEstimate, evaluator, infer_pose_fluent, observing_schemas,
 };
 use crate::pddl::ast::{Domain, Problem, StreamFile};
 use crate::refine::{
     RefineError, RefineHorizon, RefinedPlan, RefinementReport, Refiner, RefinerConfig,
 };
-use crate::search::{SearchConfig, search};
+use crate::search::{PlanIdentity, SearchConfig, search};
 use crate::streams::{Value, ValueTable};
 use crate::task::optimistic::{OptimisticOptions, OptimisticProblem, instantiate_with};
 use crate::task::{
-    GroundError, GroundLimits, Plan, PlanStep, ValidationReport, ground_within, simulate, validate,
+    GroundError, GroundLimits, GroundTask, Plan, PlanStep, ValidationReport, ground_within,
+    simulate, validate,
 };
 
 use super::answers::{BoundAnswers, EagerTests, TestEvaluator, is_placeholder, judging_tests};
@@ -140,6 +141,22 @@ pub struct PlanOutcome {
     pub failure: String,
 }
 
+/// How the round's search tells skeletons apart (`planner.distinct_skeletons`).
+fn plan_identity(input: &PlanningInput<'_>, task: &GroundTask) -> PlanIdentity {
+    match input.planner.distinct_skeletons {
+        DistinctSkeletons::Sequences => PlanIdentity::Sequence,
+        DistinctSkeletons::Observations => {
+            let observing = observing_schemas(input.domain, input.world.streams);
+            PlanIdentity::BetweenObservations(
+                task.actions
+                    .iter()
+                    .map(|a| observing.contains(&a.schema))
+                    .collect(),
+            )
+        }
+    }
+}
+
 /// Instantiation, grounding, top-K search and pricing of one round, with `blocked`
 /// instances failing; from `input.memo` where it holds the same problem with the same eager
 /// answers (and nothing is blocked).
@@ -200,6 +217,7 @@ pub fn price_round(
             let t = Instant::now();
             let mut config = SearchConfig {
                 heuristic: input.planner.search_heuristic,
+                identity: plan_identity(input, &task),
                 ..SearchConfig::top_k(k.max(1))
             };
             config.limits.time_limit = input

@@ -329,7 +329,7 @@ impl ExecutionWatch for ProblemFileTask<'_> {
         exec: &mut dyn Executor,
     ) -> Result<Proceed, TampError> {
         match done {
-            Done::Grasped { object } => {
+            Done::Grasped { object, .. } => {
                 if !self.acted_on.iter().any(|a| a == object) {
                     self.acted_on.push(object.to_string());
                 }
