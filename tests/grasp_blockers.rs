@@ -162,3 +162,33 @@ fn obstructions_can_be_cleared_in_order_and_respect_the_cap() {
         );
     }
 }
+
+#[test]
+fn regression_blockers_of_blockers_past_the_walk_depth_were_offered_as_free() {
+    // The walk follows blockers of blockers three deep; an object it reached at the last
+    // level was offered without its options, as if a grasp reached it as things stand, and
+    // every skeleton that picked it carried the infeasibility penalty.
+    let mut deep = 0;
+    for seed in [0, 1, 2, 3] {
+        let shelf = shelf(15, seed);
+        let params = stream_params(&shelf.setup.params);
+        let scene = &shelf.setup.scene;
+        let world = CollisionWorld::new(scene);
+        let target = scene.target().unwrap().name().to_string();
+        let mut blockers = GraspBlockers::new(&shelf.setup.streams, &params).unwrap();
+        let found = blockers.obstructions(scene, &shelf.robot, &target, &[], 20);
+        for o in &found.offered {
+            if found.options.iter().any(|(n, _)| n == o) {
+                continue;
+            }
+            deep += 1;
+            assert_eq!(
+                blockers.grasp_options_of(scene, &world, &shelf.robot, o),
+                Some(vec![vec![]]),
+                "seed {seed}: {o} is offered as free but no grasp reaches it: {}",
+                found.describe()
+            );
+        }
+    }
+    assert!(deep > 0, "no object was offered as free");
+}

@@ -270,15 +270,18 @@ impl<'s> GraspBlockers<'s> {
             return;
         }
         walk.visiting.push(object.to_string());
+        // Every offered object's options are known, even where the walk stops following
+        // blockers: one taken for free would make a pick that no grasp reaches look feasible
+        // to the search, and every skeleton through it would carry the penalty.
+        let options = match walk.known.get(object) {
+            Some(known) => known.clone(),
+            None => {
+                let found = self.grasp_options_of(walk.scene, walk.world, walk.robot, object);
+                walk.known.insert(object.to_string(), found.clone());
+                found
+            }
+        };
         if depth < MAX_DEPTH {
-            let options = match walk.known.get(object) {
-                Some(known) => known.clone(),
-                None => {
-                    let found = self.grasp_options_of(walk.scene, walk.world, walk.robot, object);
-                    walk.known.insert(object.to_string(), found.clone());
-                    found
-                }
-            };
             for b in options.iter().flatten().flatten() {
                 self.visit(walk, b, depth + 1);
             }
