@@ -44,7 +44,8 @@ pub enum DistinctSkeletons {
     /// Skeletons that only reorder the actions between two observations are one skeleton
     /// (the first found): K then counts observation strategies, so "remove A, remove B, look"
     /// is not crowded out by "remove B, remove A, look". Observations are the actions priced
-    /// by a visibility cost; a domain without them is enumerated by sequences.
+    /// by a visibility cost; skeletons that cannot observe (none can, once the target is
+    /// located) are told apart by their sequences.
     Observations,
     /// Every distinct action sequence is a skeleton of its own.
     Sequences,

@@ -9,7 +9,7 @@ use crate::geometry::{Pose, Scene};
 use crate::robot::derive_seed;
 use crate::streams::{
     RobotContext, StreamContext, StreamError, StreamId, StreamKind, StreamOutput, StreamParams,
-    Value, ValueTable,
+    Value, ValueTable, ViewpointOrder,
 };
 use crate::task::StateBits;
 use crate::task::optimistic::Placeholder;
@@ -393,8 +393,14 @@ impl<'p, 'a> Stepper<'p, 'a> {
         if first_is_cheapest && priced.is_empty() && sampled > 0 {
             return self.ranked_with(h, action, salt, Draw::All);
         }
-        // A stable sort keeps the streams' own best-first order among equal costs.
-        priced.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // A stable sort keeps the streams' own best-first order among equal costs. Viewpoints
+        // handed out in sampling order are tried in that order: ranking them by their price
+        // would bring back the nearest-first choice the baselines must not make.
+        let sampling_order = kind == CostTerm::View
+            && matches!(self.params.viewpoint_order, ViewpointOrder::Sampled { .. });
+        if !sampling_order {
+            priced.sort_by(|a, b| a.0.total_cmp(&b.0));
+        }
         RankedCandidates {
             term: kind,
             sampled,

@@ -19,8 +19,11 @@ pub enum PlanIdentity {
     #[default]
     Sequence,
     /// Plans that differ only in the order of the actions between two observations are one
-    /// plan; `observing[a]` says whether ground action `a` observes. A task none of whose
-    /// actions observes is enumerated by [`PlanIdentity::Sequence`].
+    /// plan; `observing[a]` says whether ground action `a` observes. Where no plan can
+    /// observe (no observing action lies on the bounded graph the plans are enumerated
+    /// from, say once the target is located), plans are told apart by
+    /// [`PlanIdentity::Sequence`]: their order is then all that differs, and refinement may
+    /// need another one.
     BetweenObservations(Arc<[bool]>),
 }
 

@@ -189,13 +189,19 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
             }
         }
         let dist = goal_distances(&space);
+        // Plans that observe nothing (no observing transition lies in the bounded graph) are
+        // told apart by their sequences, under either identity.
+        let observing = config
+            .identity
+            .observing()
+            .filter(|flags| observes_somewhere(&space, flags));
         let round = enumerate(
             &space,
             &dist,
             bound,
             config.k,
             labels.as_deref(),
-            config.identity.observing(),
+            observing,
             &budget,
         );
         stats.prefixes = round.prefixes;
@@ -238,6 +244,16 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
             return finish(&space, stats, best, SearchStatus::Cut(cut));
         }
     }
+}
+
+/// Whether some recorded transition of `space` is an observing action.
+fn observes_somewhere(space: &StateSpace<'_>, observing: &[bool]) -> bool {
+    (0..space.num_states()).any(|s| {
+        space
+            .transitions(crate::search::StateId(s as u32))
+            .iter()
+            .any(|tr| observing.get(tr.action.index()).copied().unwrap_or(false))
+    })
 }
 
 /// True when some action has an effect with a condition.

@@ -507,11 +507,41 @@ fn skeletons_that_only_reorder_between_observations_are_one_strategy() {
 }
 
 #[test]
-fn a_task_without_observations_is_enumerated_by_sequences() {
+fn plans_that_cannot_observe_are_enumerated_by_sequences() {
     let (task, _) = removals_and_a_look();
     let config = SearchConfig {
         identity: PlanIdentity::BetweenObservations(vec![false; task.actions.len()].into()),
         ..SearchConfig::top_k(100)
     };
     assert_eq!(search(&task, &config).expect("valid task").plans.len(), 24);
+    // An observing action no plan can take (the target is located already) leaves the
+    // reorderings of the removals distinct.
+    let (mut located, _) = removals_and_a_look();
+    let seen = located
+        .atoms
+        .iter()
+        .position(|a| a.predicate == "seen")
+        .expect("seen");
+    located.init.insert(seen);
+    let unseen = located
+        .atoms
+        .iter()
+        .position(|a| a.predicate == "unseen")
+        .expect("unseen");
+    located.init.remove(unseen);
+    let mut observing = vec![false; located.actions.len()];
+    let look = located
+        .actions
+        .iter()
+        .position(|a| a.schema == "look")
+        .expect("look");
+    observing[look] = true;
+    let config = SearchConfig {
+        identity: PlanIdentity::BetweenObservations(observing.into()),
+        ..SearchConfig::top_k(100)
+    };
+    assert_eq!(
+        search(&located, &config).expect("valid task").plans.len(),
+        6
+    );
 }

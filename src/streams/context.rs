@@ -78,6 +78,8 @@ pub struct StreamParams {
     pub render_size: u32,
     /// Viewpoint layouts (frontal grid for shelves, hemisphere otherwise).
     pub viewpoints: ViewpointOptions,
+    /// The order `sample-viewpoint` hands its candidates out in.
+    pub viewpoint_order: ViewpointOrder,
     /// How many candidates a sampler draws per call before giving up.
     pub samples_per_call: usize,
     /// Cost of an action with no IK-feasible parameter (the paper's "high penalty").
@@ -92,6 +94,23 @@ pub struct StreamParams {
     /// unobserved space): `plan-motion` treats each box as an obstacle unless the arm or
     /// the held object is inside it at either end of the motion.
     pub keep_out: std::sync::Arc<[crate::geometry::KeepOutBox]>,
+}
+
+/// The order `sample-viewpoint` hands out its candidates in, and in which a detect's
+/// viewpoints are tried.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ViewpointOrder {
+    /// Best c_view first (visibility and reach effort): the paper's Imagine-TAMP, whose
+    /// evaluator "provides candidate viewpoints in best-first order".
+    #[default]
+    BestFirst,
+    /// The layout shuffled by `seed`: a sampler's order with neither a visibility ranking nor
+    /// a bias towards the nearest view, as the paper's baselines choose viewpoints. A detect
+    /// takes the first reachable one; its price (for `effort`) is that viewpoint's c_view.
+    Sampled {
+        /// Seed of the shuffle, mixed with the object and pose of each call.
+        seed: u64,
+    },
 }
 
 /// Viewpoints closer than this to an exhausted camera pose count as the same view, metres.
@@ -119,6 +138,7 @@ impl Default for StreamParams {
             d_max: 1.5,
             render_size: 64,
             viewpoints: ViewpointOptions::default(),
+            viewpoint_order: ViewpointOrder::BestFirst,
             samples_per_call: 16,
             infeasible_penalty: 10.0,
             collision_resolution: 0.005,

@@ -22,7 +22,7 @@ pub mod stream;
 pub mod value;
 
 pub use binding::{BindError, Binding, BindingTable, BuiltinResolver, StreamResolver};
-pub use context::{FluentFact, RobotContext, StreamContext, StreamParams};
+pub use context::{FluentFact, RobotContext, StreamContext, StreamParams, ViewpointOrder};
 pub use declaration::{StreamDeclaration, declarations};
 pub use error::StreamError;
 pub use kind::{StreamArity, StreamKind};

@@ -13,7 +13,7 @@ use crate::pddl::{
 use crate::refine::{ActionPrimitives, RefineHorizon, RefinerConfig};
 use crate::robot::RobotModel;
 use crate::robot::panda::PANDA_TCP_LINK;
-use crate::streams::{RobotContext, StreamParams, StreamResolver, StreamSet};
+use crate::streams::{RobotContext, StreamParams, StreamResolver, StreamSet, ViewpointOrder};
 
 use super::error::TampError;
 
@@ -49,23 +49,30 @@ pub fn panda_context(model: &RobotModel, state: &RobotState) -> Result<RobotCont
         .map_err(|e| e.to_string())
 }
 
-/// The stream parameters of `params`; the `effort` method prices viewpoints with λ_vis = 0
-/// (the paper's effort-only baseline), and so does `uc`, in evaluation and refinement alike.
+/// The stream parameters of `params`. Only `mc` has the visibility evaluator: the unit-cost
+/// and effort-only baselines do not reason about imagined geometry (the paper's Fig. 1), so
+/// they price viewpoints with λ_vis = 0 and take them in the viewpoint stream's sampling
+/// order ([`ViewpointOrder::Sampled`]), not ranked by visibility or by nearness.
 pub fn stream_params(params: &PlannerParams) -> StreamParams {
+    let mc = params.method == crate::config::Method::Mc;
     StreamParams {
-        // Only `mc` has the visibility evaluator: the unit-cost baseline does not reason about
-        // imagined geometry (the paper's Fig. 1), so neither ranks viewpoints by it.
-        lambda_vis: if params.method == crate::config::Method::Mc {
-            params.lambda_vis
-        } else {
-            0.0
-        },
+        lambda_vis: if mc { params.lambda_vis } else { 0.0 },
         lambda_effort: params.lambda_effort,
         sigma_pix: params.sigma_pix,
         d_max: params.d_max,
+        viewpoint_order: if mc {
+            ViewpointOrder::BestFirst
+        } else {
+            ViewpointOrder::Sampled {
+                seed: crate::robot::derive_seed(params.seed, VIEWPOINT_ORDER_STREAM),
+            }
+        },
         ..StreamParams::default()
     }
 }
+
+/// Stream index of the baselines' viewpoint shuffle (mixed into the planner seed).
+const VIEWPOINT_ORDER_STREAM: u64 = 0x5a3b_1e77;
 
 impl TampSetup {
     /// Loads `config` (which names `task.problem`), binding its streams through `resolver`.

@@ -7,7 +7,8 @@
 //! batch as `render_size`² (64 × 64) target-pixel counts of the context's scene with `o`
 //! moved to `p`, scored by c_view (visibility and reach effort from the camera's current
 //! position, exactly as `visibility-cost` scores them) and sorted, best first (ties keep the
-//! layout's order). They are then handed out lazily: each `next` solves IK for the camera's
+//! layout's order); with [`ViewpointOrder::Sampled`] (the baselines') they are shuffled by its
+//! seed instead. They are then handed out lazily: each `next` solves IK for the camera's
 //! link (the tool link carrying [`RobotContext::camera_mount`]) of the next candidate,
 //! starting from the current configuration, and skips candidates the arm cannot reach
 //! without colliding with the scene (with `o` at `p`) or itself. Every output carries its
@@ -20,6 +21,7 @@
 //! [`RobotContext::camera_mount`]: crate::streams::RobotContext::camera_mount
 
 use rand::SeedableRng;
+use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
@@ -34,7 +36,7 @@ use crate::evaluate::ViewCostTerms;
 use crate::geometry::collision::{CollisionWorld, RobotCollisionChecker};
 use crate::render::viewpoints::{Viewpoint, ViewpointLayout, scene_viewpoints};
 use crate::robot::derive_seed;
-use crate::streams::context::{RobotContext, StreamContext};
+use crate::streams::context::{RobotContext, StreamContext, ViewpointOrder};
 use crate::streams::error::StreamError;
 use crate::streams::kind::{StreamArity, StreamKind};
 use crate::streams::output::StreamOutput;
@@ -95,8 +97,9 @@ impl SampleViewpoint {
             .collect())
     }
 
-    /// Every candidate viewpoint on `(object, pose)` with its cost terms, best c_view first,
-    /// and the layout used. Nothing is checked for reachability.
+    /// Every candidate viewpoint on `(object, pose)` with its cost terms, best c_view first
+    /// (or shuffled, with [`ViewpointOrder::Sampled`]), and the layout used. Nothing is
+    /// checked for reachability.
     pub fn ranked(
         &self,
         inputs: &[Value],
@@ -150,12 +153,18 @@ impl SampleViewpoint {
                 terms,
             })
             .collect();
-        scored.sort_by(|a, b| {
-            a.terms
-                .c_view
-                .total_cmp(&b.terms.c_view)
-                .then(a.layout_index.cmp(&b.layout_index))
-        });
+        match ctx.params.viewpoint_order {
+            ViewpointOrder::BestFirst => scored.sort_by(|a, b| {
+                a.terms
+                    .c_view
+                    .total_cmp(&b.terms.c_view)
+                    .then(a.layout_index.cmp(&b.layout_index))
+            }),
+            ViewpointOrder::Sampled { seed } => {
+                let mut rng = ChaCha8Rng::seed_from_u64(call_seed(seed, NAME, inputs));
+                scored.shuffle(&mut rng);
+            }
+        }
         Ok((layout, scored))
     }
 }
