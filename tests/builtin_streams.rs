@@ -23,8 +23,8 @@ use imagine_tamp::streams::builtin::{
 };
 use imagine_tamp::streams::{
     BindingTable, BuiltinResolver, FluentFact, Grasp, GraspKind, RobotContext, Stream,
-    StreamContext, StreamError, StreamOutput, StreamParams, StreamSet, Value, ViewpointValue,
-    builtin, declarations,
+    StreamContext, StreamError, StreamOutput, StreamParams, StreamSet, Value, ViewpointOrder,
+    ViewpointValue, builtin, declarations,
 };
 use nalgebra::{Point3, Translation3, Vector3};
 
@@ -570,6 +570,44 @@ fn viewpoints_are_reachable_and_sorted_by_view_cost() {
         position += found + 1;
     }
     assert_eq!(views, viewpoints(&f, 2, 5), "deterministic per seed");
+}
+
+#[test]
+fn sampled_viewpoints_come_shuffled_by_their_seed_not_ranked() {
+    // The baselines' order: every candidate once, in a seeded shuffle of the layout, so
+    // neither the most visible nor the nearest view comes first by design.
+    let f = Fixture::new();
+    let inputs = [sym("soup_can"), Value::Pose(f.pose_of("soup_can"))];
+    let with_order = |order: ViewpointOrder| StreamParams {
+        viewpoint_order: order,
+        ..StreamParams::default()
+    };
+    let ranked_by = |params: &StreamParams| {
+        let ctx = StreamContext::symbolic(params, 2)
+            .with_scene(&f.scene, &f.world)
+            .with_robot(&f.robot);
+        SampleViewpoint::default()
+            .ranked(&inputs, &ctx)
+            .unwrap()
+            .1
+            .into_iter()
+            .map(|v| v.layout_index)
+            .collect::<Vec<usize>>()
+    };
+    let best_first = ranked_by(&with_order(ViewpointOrder::BestFirst));
+    let sampled = ranked_by(&with_order(ViewpointOrder::Sampled { seed: 7 }));
+    let mut same_views = sampled.clone();
+    same_views.sort_unstable();
+    assert_eq!(same_views, (0..best_first.len()).collect::<Vec<_>>());
+    assert_ne!(sampled, best_first);
+    assert_eq!(
+        sampled,
+        ranked_by(&with_order(ViewpointOrder::Sampled { seed: 7 }))
+    );
+    assert_ne!(
+        sampled,
+        ranked_by(&with_order(ViewpointOrder::Sampled { seed: 8 }))
+    );
 }
 
 #[test]

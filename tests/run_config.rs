@@ -5,7 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use imagine_tamp::config::{ConfigOverride, ExecutorConfig, Method, RunConfig, SemanticConfig};
+use imagine_tamp::config::{
+    ConfigOverride, DistinctSkeletons, ExecutorConfig, Method, RunConfig, SemanticConfig,
+};
 use imagine_tamp::search::HeuristicChoice;
 use imagine_tamp::streams::Binding;
 
@@ -40,6 +42,7 @@ fn overrides_replace_file_values_and_are_validated() {
         ConfigOverride::parse("planner.method=uc").unwrap(),
         ConfigOverride::parse("planner.seed=7").unwrap(),
         ConfigOverride::parse("planner.search_heuristic=auto").unwrap(),
+        ConfigOverride::parse("planner.distinct_skeletons=sequences").unwrap(),
         ConfigOverride::parse("semantic.scorer=simulated").unwrap(),
         ConfigOverride::parse("semantic.accuracy=0.8").unwrap(),
     ];
@@ -47,6 +50,10 @@ fn overrides_replace_file_values_and_are_validated() {
     assert_eq!(config.planner.method, Method::Uc);
     assert_eq!(config.planner.seed, 7);
     assert_eq!(config.planner.search_heuristic, HeuristicChoice::Auto);
+    assert_eq!(
+        config.planner.distinct_skeletons,
+        DistinctSkeletons::Sequences
+    );
     assert_eq!(config.semantic, SemanticConfig::Simulated { accuracy: 0.8 });
 
     let err =
@@ -120,6 +127,10 @@ const BAD: &[(&str, &str)] = &[
     (
         "[task]\ndomain = \"d\"\n[planner]\nsearch_heuristic = \"greedy\"\n",
         "run.toml:4:20: `planner.search_heuristic`: unknown heuristic `greedy`; expected auto, lmcut, hmax, blind",
+    ),
+    (
+        "[task]\ndomain = \"d\"\n[planner]\ndistinct_skeletons = \"orders\"\n",
+        "run.toml:4:22: `planner.distinct_skeletons`: unknown value `orders`; expected observations or sequences",
     ),
     (
         "[task]\ndomain = \"d\"\n[planner]\nk = -2\n",

@@ -52,15 +52,17 @@ pub fn panda_context(model: &RobotModel, state: &RobotState) -> Result<RobotCont
 /// The stream parameters of `params`. Only `mc` has the visibility evaluator: the unit-cost
 /// and effort-only baselines do not reason about imagined geometry (the paper's Fig. 1), so
 /// they price viewpoints with λ_vis = 0 and take them in the viewpoint stream's sampling
-/// order ([`ViewpointOrder::Sampled`]), not ranked by visibility or by nearness.
+/// order ([`ViewpointOrder::Sampled`]), not ranked by visibility or by nearness. So does `mc`
+/// with λ_vis = 0, which is effort-only (the paper's Table III).
 pub fn stream_params(params: &PlannerParams) -> StreamParams {
     let mc = params.method == crate::config::Method::Mc;
+    let ranks_views = mc && params.lambda_vis > 0.0;
     StreamParams {
         lambda_vis: if mc { params.lambda_vis } else { 0.0 },
         lambda_effort: params.lambda_effort,
         sigma_pix: params.sigma_pix,
         d_max: params.d_max,
-        viewpoint_order: if mc {
+        viewpoint_order: if ranks_views {
             ViewpointOrder::BestFirst
         } else {
             ViewpointOrder::Sampled {
@@ -152,4 +154,41 @@ pub fn merge_stream_files(files: &[StreamFile]) -> Option<StreamFile> {
         merged.rules.extend(f.rules.iter().cloned());
     }
     Some(merged)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::Method;
+
+    fn order(method: Method, lambda_vis: f64) -> ViewpointOrder {
+        stream_params(&PlannerParams {
+            method,
+            lambda_vis,
+            ..PlannerParams::default()
+        })
+        .viewpoint_order
+    }
+
+    #[test]
+    fn only_a_visibility_weight_ranks_viewpoints() {
+        assert_eq!(order(Method::Mc, 2.5), ViewpointOrder::BestFirst);
+        for (method, lambda_vis) in [(Method::Uc, 2.5), (Method::Effort, 2.5), (Method::Mc, 0.0)] {
+            assert!(
+                matches!(order(method, lambda_vis), ViewpointOrder::Sampled { .. }),
+                "{method:?} with lambda_vis = {lambda_vis}"
+            );
+        }
+        // The shuffle follows the planner's seed.
+        let seeded = |seed| {
+            stream_params(&PlannerParams {
+                method: Method::Uc,
+                seed,
+                ..PlannerParams::default()
+            })
+            .viewpoint_order
+        };
+        assert_eq!(seeded(4), seeded(4));
+        assert_ne!(seeded(4), seeded(5));
+    }
 }
