@@ -414,9 +414,6 @@ fn default_solve_finds_the_soup_can_and_clears_its_grasp_first() {
 }
 
 #[test]
-#[ignore = "issue 21: carries of fitted primitives are refused by the simulator (the held \
-            object's fit is a few mm short of the true object) and the loop retries them \
-            until the budget is spent"]
 fn primitive_completion_plans_over_boxes_and_cylinders_fitted_to_the_depth_image() {
     let out = Command::new(BIN)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
