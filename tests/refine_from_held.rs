@@ -33,14 +33,15 @@ fn path(rel: &str) -> std::path::PathBuf {
 /// chips can, which the README's run moves first, the one occluder; with `holding`, the hand
 /// holds it with grasp `g-chips` (it was picked and its carry refused).
 fn problem_text(holding: bool) -> String {
-    let (chips, hand) = if holding {
-        (
-            "(grasp chips_can g-chips) (holding chips_can g-chips) (held chips_can)",
-            "",
-        )
+    problem_with(if holding {
+        "(grasp chips_can g-chips) (holding chips_can g-chips) (held chips_can)"
     } else {
-        ("(at-pose chips_can p-chips_can)", "(hand-empty)")
-    };
+        "(at-pose chips_can p-chips_can) (hand-empty)"
+    })
+}
+
+/// The same shelf with `chips` the chips can's and the hand's facts.
+fn problem_with(chips: &str) -> String {
     format!(
         "(define (problem shelf-12)
   (:domain object-search)
@@ -48,7 +49,7 @@ fn problem_text(holding: bool) -> String {
   (:init (target soup_can) (pickable soup_can) (region side_table)
     (pose soup_can p-soup_can) (at-pose soup_can p-soup_can)
     (pickable chips_can) (occluder chips_can) (located chips_can) (pose chips_can p-chips_can)
-    {chips} {hand}
+    {chips}
     (= (total-cost) 0))
   (:goal (held soup_can))
   (:metric minimize (total-cost)))"
@@ -228,6 +229,7 @@ fn regression_a_refused_carry_was_replanned_for_an_empty_hand() {
     );
     let robot = RobotContext::new(model, tcp, *holding.scene.robot_base(), conf).unwrap();
     let mut values = poses(&holding.scene, &["soup_can"]);
+    let holding_grasp = grasp.clone();
     values.insert("g-chips".to_string(), grasp);
     let evaluation = EvaluationProblem {
         domain: &holding.domain,
@@ -251,5 +253,39 @@ fn regression_a_refused_carry_was_replanned_for_an_empty_hand() {
         first,
         &vec!["chips_can".to_string()],
         "the first motion must carry the held chips can (all calls: {calls:?})"
+    );
+
+    // A known grasp is not a held object: with the hand empty and `(grasp chips_can g-chips)`
+    // a static fact of the problem, the first motion carries nothing.
+    let recorded = Arc::new(Mutex::new(Vec::new()));
+    let empty_hand = shelf(
+        SourceFile::new(
+            "shelf-12-known-grasp.pddl",
+            problem_with("(at-pose chips_can p-chips_can) (hand-empty) (grasp chips_can g-chips)"),
+        ),
+        &Recording(Arc::clone(&recorded)),
+    );
+    let mut values = poses(&empty_hand.scene, &["soup_can", "chips_can"]);
+    values.insert("g-chips".to_string(), holding_grasp);
+    let evaluation = EvaluationProblem {
+        domain: &empty_hand.domain,
+        task: &empty_hand.task,
+        placeholders: &empty_hand.optimistic.placeholders,
+        streams: &empty_hand.set,
+        values: &values,
+        scene: &empty_hand.scene,
+        robot: &at_ready,
+        params: &params,
+        pose_fluent: "at-pose",
+        samples_per_action: 4,
+        seed: 1,
+    };
+    let refiner = Refiner::new(&evaluation, params.clone(), RefinerConfig::default()).unwrap();
+    let _ = refiner.refine_first(&empty_hand.skeletons, &[0]);
+    let calls = recorded.lock().unwrap().clone();
+    assert!(!calls.is_empty(), "refinement planned no motion");
+    assert!(
+        calls.iter().all(|held| held.is_empty()),
+        "nothing is held before a pick: {calls:?}"
     );
 }

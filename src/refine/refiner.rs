@@ -429,16 +429,25 @@ impl<'p, 'a> Refiner<'p, 'a> {
     }
 }
 
-/// What the hand holds when the plan starts, with its grasp: an initial fact whose first
-/// argument is a plain object and whose second stands for a grasp (`(holding box g-box)`
-/// after a carry that was refused), so the first motion carries it too.
+/// What the hand holds when the plan starts, with its grasp: an initial fluent (a fact some
+/// action deletes, unlike a static `(grasp box g-box)`) whose first argument is a plain object
+/// and whose second stands for a grasp (`(holding box g-box)` after a carry that was
+/// refused), so the first motion carries it too.
 fn initially_held(problem: &EvaluationProblem<'_>) -> Option<(String, Value)> {
     let task = problem.task;
+    let mut deleted = vec![false; task.atoms.len()];
+    for effect in task.actions.iter().flat_map(|a| &a.effects) {
+        for d in &effect.del {
+            if let Some(slot) = deleted.get_mut(d.index()) {
+                *slot = true;
+            }
+        }
+    }
     task.init.iter().find_map(|i| {
         let atom = task
             .atoms
             .get(i)
-            .filter(|a| !a.derived && a.args.len() == 2)?;
+            .filter(|a| !a.derived && a.args.len() == 2 && deleted.get(i) == Some(&true))?;
         let (object, grasp) = (&atom.args[0], &atom.args[1]);
         match (problem.values.get(object), problem.values.get(grasp)) {
             (None | Some(Value::Symbol(_)), Some(Value::Grasp(g))) => {
