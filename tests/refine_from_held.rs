@@ -125,6 +125,30 @@ struct Shelf {
     scene: Scene,
 }
 
+impl Shelf {
+    /// The problem refinement works on, with `values` bound and the arm as in `robot`.
+    fn evaluation<'a>(
+        &'a self,
+        values: &'a ValueTable,
+        robot: &'a RobotContext,
+        params: &'a StreamParams,
+    ) -> EvaluationProblem<'a> {
+        EvaluationProblem {
+            domain: &self.domain,
+            task: &self.task,
+            placeholders: &self.optimistic.placeholders,
+            streams: &self.set,
+            values,
+            scene: &self.scene,
+            robot,
+            params,
+            pose_fluent: "at-pose",
+            samples_per_action: 4,
+            seed: 1,
+        }
+    }
+}
+
 fn shelf(problem: Arc<SourceFile>, resolver: &dyn StreamResolver) -> Shelf {
     let (domain, _) =
         lower_domain(&read_source(&path("domains/object-search/domain.pddl")).unwrap()).unwrap();
@@ -178,19 +202,7 @@ fn regression_a_refused_carry_was_replanned_for_an_empty_hand() {
     ready.push(0.04);
     let at_ready = RobotContext::new(model.clone(), tcp, *start.scene.robot_base(), ready).unwrap();
     let values = poses(&start.scene, &["soup_can", "chips_can"]);
-    let evaluation = EvaluationProblem {
-        domain: &start.domain,
-        task: &start.task,
-        placeholders: &start.optimistic.placeholders,
-        streams: &start.set,
-        values: &values,
-        scene: &start.scene,
-        robot: &at_ready,
-        params: &params,
-        pose_fluent: "at-pose",
-        samples_per_action: 4,
-        seed: 1,
-    };
+    let evaluation = start.evaluation(&values, &at_ready, &params);
     let picks_first: Vec<usize> = (0..start.skeletons.len())
         .filter(|&i| start.skeletons[i].outline().starts_with("pick"))
         .collect();
@@ -231,19 +243,7 @@ fn regression_a_refused_carry_was_replanned_for_an_empty_hand() {
     let mut values = poses(&holding.scene, &["soup_can"]);
     let holding_grasp = grasp.clone();
     values.insert("g-chips".to_string(), grasp);
-    let evaluation = EvaluationProblem {
-        domain: &holding.domain,
-        task: &holding.task,
-        placeholders: &holding.optimistic.placeholders,
-        streams: &holding.set,
-        values: &values,
-        scene: &holding.scene,
-        robot: &robot,
-        params: &params,
-        pose_fluent: "at-pose",
-        samples_per_action: 4,
-        seed: 1,
-    };
+    let evaluation = holding.evaluation(&values, &robot, &params);
     let refiner = Refiner::new(&evaluation, params.clone(), RefinerConfig::default()).unwrap();
     let _ = refiner.refine_first(&holding.skeletons, &[0]);
 
@@ -267,19 +267,7 @@ fn regression_a_refused_carry_was_replanned_for_an_empty_hand() {
     );
     let mut values = poses(&empty_hand.scene, &["soup_can", "chips_can"]);
     values.insert("g-chips".to_string(), holding_grasp);
-    let evaluation = EvaluationProblem {
-        domain: &empty_hand.domain,
-        task: &empty_hand.task,
-        placeholders: &empty_hand.optimistic.placeholders,
-        streams: &empty_hand.set,
-        values: &values,
-        scene: &empty_hand.scene,
-        robot: &at_ready,
-        params: &params,
-        pose_fluent: "at-pose",
-        samples_per_action: 4,
-        seed: 1,
-    };
+    let evaluation = empty_hand.evaluation(&values, &at_ready, &params);
     let refiner = Refiner::new(&evaluation, params.clone(), RefinerConfig::default()).unwrap();
     let _ = refiner.refine_first(&empty_hand.skeletons, &[0]);
     let calls = recorded.lock().unwrap().clone();
