@@ -45,7 +45,11 @@ impl Fixture {
 
     /// The generated shelf the decision bench uses (seed 0, 15 occluders).
     fn generated_shelf() -> Self {
-        let spec = ScenarioSpec::new(ScenarioKind::Shelf, 15, 0).unwrap();
+        Self::generated_shelf_of_seed(0)
+    }
+
+    fn generated_shelf_of_seed(seed: u64) -> Self {
+        let spec = ScenarioSpec::new(ScenarioKind::Shelf, 15, seed).unwrap();
         Fixture::of(generate(&spec).unwrap().scene)
     }
 
@@ -495,13 +499,15 @@ fn the_hand_check_before_viewpoint_ik_changes_no_outcome() {
     let mut fired = 0;
     let shipped = Fixture::new();
     let generated = Fixture::generated_shelf();
-    let cases = [
+    let other: Vec<Fixture> = (1..4).map(Fixture::generated_shelf_of_seed).collect();
+    let mut cases = vec![
         (&shipped, "soup_can", 0),
         (&shipped, "tea_box", 1),
         (&shipped, "cereal_box", 2),
         (&generated, "soup_can", 0),
         (&generated, "soup_can", 5),
     ];
+    cases.extend(other.iter().map(|f| (f, "soup_can", 0)));
     for (f, object, seed) in cases {
         let inputs = [sym(object), Value::Pose(f.pose_of(object))];
         let ctx = f.ctx(seed);

@@ -645,3 +645,88 @@ fn unknown_id() -> ObjectId {
     }
     scene.find("o99").unwrap().id()
 }
+
+/// The block scene plus a lower 5 × 5 × 8 cm block `neighbour` (the hand passes above it,
+/// the fingertips beside it) standing `gap` metres (centre to centre, across the fingers)
+/// beyond where the first is put down.
+fn scene_with_neighbour(gap: f64) -> (Scene, ObjectId, ObjectId) {
+    const HEIGHT: f64 = 0.08;
+    let (mut scene, block) = block_scene();
+    let neighbour = scene
+        .insert(SceneObject::new(
+            "neighbour",
+            Shape::cuboid(BLOCK[0], BLOCK[1], HEIGHT),
+            pose_from_position_yaw([0.45, -0.12 - gap, TIER + HEIGHT / 2.0], 0.0),
+        ))
+        .unwrap();
+    (scene, block, neighbour)
+}
+
+/// Carries the block next to the neighbour and releases it there; `Some(sim)` when every
+/// motion was accepted and the opened fingers ended pressed against the neighbour.
+fn released_against_neighbour(gap: f64) -> Option<(SimExecutor, ObjectId)> {
+    let (scene, block, neighbour) = scene_with_neighbour(gap);
+    let mut sim = SimExecutor::panda(scene, SimConfig::default()).ok()?;
+    let model = sim.model().clone();
+    let grip = TIER + BLOCK[2] - 0.03;
+    let tcp = sim.tcp_pose().unwrap().translation.vector;
+    let steps = [
+        (top_down(tcp.x, tcp.y, 0.7), vec![]),
+        (top_down(0.45, 0.12, 0.7), vec![]),
+        (top_down(0.45, 0.12, grip), vec![block]),
+    ];
+    for (goal, allowed) in &steps {
+        let start = sim.configuration().to_vec();
+        sim.execute_trajectory(&cartesian_path(&model, &start, goal, 20), allowed)
+            .ok()?;
+    }
+    sim.grasp(block).ok()?;
+    for goal in [
+        top_down(0.45, 0.12, 0.7),
+        top_down(0.45, -0.12, 0.7),
+        top_down(0.45, -0.12, grip + 0.005),
+    ] {
+        let start = sim.configuration().to_vec();
+        sim.execute_trajectory(&cartesian_path(&model, &start, &goal, 20), &[])
+            .ok()?;
+    }
+    sim.release().ok()?;
+    let touching = sim
+        .contacts()
+        .unwrap()
+        .iter()
+        .any(|c| matches!(c, Contact::ArmScene { object, .. } if *object == neighbour));
+    touching.then_some((sim, neighbour))
+}
+
+#[test]
+fn fingers_opened_against_a_neighbour_may_withdraw_but_not_press_on() {
+    // Opening the fingers at a release is not a checked motion: they can end pressed a
+    // fraction of a millimetre into a neighbour. Every later motion used to be refused at
+    // its first waypoint, so the robot was stuck for the rest of the run.
+    let found = (0..60)
+        .map(|i| 0.05 + 0.001 * f64::from(i))
+        .find_map(|gap| released_against_neighbour(gap).map(|r| (gap, r)));
+    let Some((gap, (mut sim, neighbour))) = found else {
+        panic!("no gap left the opened fingers pressed against the neighbour");
+    };
+    let model = sim.model().clone();
+    let start = sim.configuration().to_vec();
+    let grip = TIER + BLOCK[2] - 0.03 + 0.005;
+    // Pressing on towards the neighbour is still refused, naming it.
+    let on = cartesian_path(&model, &start, &top_down(0.45, -0.12 - 0.01, grip), 10);
+    match sim.execute_trajectory(&on, &[]) {
+        Err(ExecError::Collision { contacts, .. }) => assert!(
+            contacts
+                .iter()
+                .any(|c| matches!(c, Contact::ArmScene { object, .. } if *object == neighbour)),
+            "gap {gap}: {contacts:?}"
+        ),
+        other => panic!("gap {gap}: pressing on was not refused: {other:?}"),
+    }
+    // Withdrawing straight up leaves the contact and is accepted.
+    let up = cartesian_path(&model, &start, &top_down(0.45, -0.12, 0.7), 20);
+    sim.execute_trajectory(&up, &[])
+        .unwrap_or_else(|e| panic!("gap {gap}: withdrawing was refused: {e}"));
+    assert!(sim.contacts().unwrap().is_empty(), "gap {gap}");
+}

@@ -130,7 +130,7 @@ const BAD: &[(&str, &str)] = &[
     ),
     (
         "[task]\ndomain = \"d\"\n[planner]\ndistinct_skeletons = \"orders\"\n",
-        "run.toml:4:22: `planner.distinct_skeletons`: unknown value `orders`; expected observations or sequences",
+        "run.toml:4:22: `planner.distinct_skeletons`: unknown value `orders`; expected first-observation or observations or sequences",
     ),
     (
         "[task]\ndomain = \"d\"\n[planner]\nk = -2\n",

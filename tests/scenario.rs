@@ -107,7 +107,10 @@ fn check_written(scenario: &GeneratedScenario, dir: &Path) -> (Scene, ScenarioTr
             .any(|o| o.name() == truth.hiding_occluder && o.id() != target.id()),
         "{label}: the hiding occluder is one of the occluders"
     );
-    assert!(scene.region(&truth.place_region).is_some());
+    assert!(!truth.place_regions.is_empty());
+    for region in &truth.place_regions {
+        assert!(scene.region(region).is_some(), "{label}: region {region}");
+    }
 
     // No interpenetration: each object lifted 1 mm off its support touches nothing (parry).
     let world = CollisionWorld::new(&scene);
@@ -357,15 +360,17 @@ fn check_clusters(scene: &Scene, truth: &ScenarioTruth, label: &str) {
 fn removed_occluders_have_a_reachable_place() {
     for kind in ScenarioKind::ALL {
         let layout = imagine_tamp::scenario::Layout::of(kind).unwrap();
-        let region = layout.scene.region("side_table").unwrap();
         let reach = ReachChecker::panda(&layout.scene).unwrap();
-        let shape = Shape::cylinder(0.066, 0.1);
-        let mut pose = region.pose;
-        pose.translation.vector.z += 0.05;
-        assert!(
-            reach.grasp_shape(&shape, &pose, 1).is_some(),
-            "{kind}: side table"
-        );
+        for name in ["side_table", "left_table"] {
+            let region = layout.scene.region(name).unwrap();
+            let shape = Shape::cylinder(0.066, 0.1);
+            let mut pose = region.pose;
+            pose.translation.vector.z += 0.05;
+            assert!(
+                reach.grasp_shape(&shape, &pose, 1).is_some(),
+                "{kind}: {name}"
+            );
+        }
     }
 }
 
@@ -516,4 +521,61 @@ fn a_target_hidden_from_every_view_shows_once_the_clutter_is_gone() {
         hidden > 0,
         "some crowded shelf hides its target from every view"
     );
+}
+
+/// Seeds `0..n` of `kind` with `occluders`: how many hide the target from every view.
+fn hidden_from_every_view_count(kind: ScenarioKind, occluders: usize, n: u64) -> usize {
+    use imagine_tamp::render::viewpoints::ViewpointOptions;
+    use imagine_tamp::scenario::visibility::hidden_from_every_view;
+    let options = ViewpointOptions::default();
+    (0..n)
+        .filter(|&seed| {
+            let spec = ScenarioSpec::new(kind, occluders, seed).unwrap();
+            let generated = generate(&spec).unwrap();
+            hidden_from_every_view(
+                &generated.scene,
+                &generated.truth.initial_view,
+                &options,
+                20,
+            )
+            .unwrap()
+        })
+        .count()
+}
+
+#[test]
+fn shelf_scenes_are_viewpoint_constrained_and_tabletop_scenes_are_not() {
+    // The paper's shelf benchmark: a frontal grid of views often cannot see past the
+    // clutter, and more clutter makes that more likely; the tabletop's hemisphere can.
+    let crowded = hidden_from_every_view_count(ScenarioKind::Shelf, 15, 24);
+    let sparse = hidden_from_every_view_count(ScenarioKind::Shelf, 5, 24);
+    assert!(
+        crowded >= 6,
+        "{crowded} of 24 crowded shelves hide the target from every frontal view"
+    );
+    assert!(sparse < crowded, "sparse {sparse} vs crowded {crowded}");
+    assert_eq!(
+        hidden_from_every_view_count(ScenarioKind::Tabletop, 15, 8),
+        0
+    );
+}
+
+#[test]
+fn shelf_clutter_crowds_around_the_target() {
+    use imagine_tamp::scenario::SHELF_CLUTTER_HALF_WIDTH;
+    for seed in 0..6 {
+        let spec = ScenarioSpec::new(ScenarioKind::Shelf, 12, seed).unwrap();
+        let generated = generate(&spec).unwrap();
+        let scene = &generated.scene;
+        let target_y = scene.target().unwrap().pose().translation.y;
+        for o in scene.movable_objects() {
+            // The shelf faces the robot: across it is world y.
+            let off = (o.pose().translation.y - target_y).abs();
+            assert!(
+                off <= SHELF_CLUTTER_HALF_WIDTH + 0.1 + 1e-9,
+                "seed {seed}: {} stands {off:.3} m across from the target",
+                o.name()
+            );
+        }
+    }
 }

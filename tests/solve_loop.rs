@@ -195,27 +195,37 @@ fn one_seeded_trial_per_method_is_reproducible_and_within_its_budget() {
         if first.success {
             assert!(first.detected && first.grasped, "{method}");
         }
-        // Every executed placement of an occluder is counted; a plan runs its removals up
-        // to its look, so an iteration may hold several.
+        // Every completed placement of an occluder is counted; a plan runs its removals up
+        // to its look, so an iteration may hold several. The last action of an iteration
+        // is listed even when the executor refused its motion; that one moved nothing.
+        let refused = |i: &imagine_tamp::runner::IterationRecord| {
+            i.outcome.starts_with("motion of") && i.outcome.contains("refused")
+        };
         let moved: usize = first
             .iterations
             .iter()
             .map(|i| {
-                i.executed
+                let places = i
+                    .executed
                     .iter()
                     .filter(|a| a.action.starts_with("(place "))
-                    .count()
+                    .count();
+                let last_refused = refused(i)
+                    && i.executed
+                        .last()
+                        .is_some_and(|a| a.action.starts_with("(place "));
+                places - usize::from(last_refused)
             })
             .sum();
         assert_eq!(moved, first.occluders_removed, "{method}");
-        // An iteration that ends at a removal says so.
+        // An iteration that ends at a removal says so (or that its motion was refused).
         for i in &first.iterations {
             if i.executed
                 .last()
                 .is_some_and(|a| a.action.starts_with("(place "))
             {
                 assert!(
-                    i.outcome.contains("moved out of the way"),
+                    i.outcome.contains("moved out of the way") || refused(i),
                     "{method}: {i:?}"
                 );
             }

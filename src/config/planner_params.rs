@@ -41,6 +41,14 @@ impl Method {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum DistinctSkeletons {
+    /// Skeletons that do the same actions (in any order) before their first observation and
+    /// make the same first observation are one skeleton (the first found): what a loop that
+    /// replans at every observation executes of it is all that tells two apart. K then
+    /// counts what to do before the next look — "look now", "remove A, then look", "remove A
+    /// and B, then look" — however many removals the grasp needs afterwards. Skeletons that
+    /// cannot observe are told apart by their sequences.
+    #[serde(rename = "first-observation")]
+    FirstObservation,
     /// Skeletons that only reorder the actions between two observations are one skeleton
     /// (the first found): K then counts observation strategies, so "remove A, remove B, look"
     /// is not crowded out by "remove B, remove A, look". Observations are the actions priced
@@ -53,11 +61,12 @@ pub enum DistinctSkeletons {
 
 impl DistinctSkeletons {
     /// The names configs use.
-    pub const NAMES: [&'static str; 2] = ["observations", "sequences"];
+    pub const NAMES: [&'static str; 3] = ["first-observation", "observations", "sequences"];
 
-    /// Parses `observations` or `sequences`.
+    /// Parses `first-observation`, `observations` or `sequences`.
     pub fn parse(text: &str) -> Option<DistinctSkeletons> {
         match text {
+            "first-observation" => Some(DistinctSkeletons::FirstObservation),
             "observations" => Some(DistinctSkeletons::Observations),
             "sequences" => Some(DistinctSkeletons::Sequences),
             _ => None,
@@ -67,6 +76,7 @@ impl DistinctSkeletons {
     /// The name configs use.
     pub fn name(self) -> &'static str {
         match self {
+            DistinctSkeletons::FirstObservation => "first-observation",
             DistinctSkeletons::Observations => "observations",
             DistinctSkeletons::Sequences => "sequences",
         }
@@ -125,7 +135,7 @@ impl Default for PlannerParams {
             method: Method::Mc,
             k: 10,
             search_heuristic: HeuristicChoice::Fixed(HeuristicKind::Blind),
-            distinct_skeletons: DistinctSkeletons::Observations,
+            distinct_skeletons: DistinctSkeletons::FirstObservation,
             lambda_vis: 2.5,
             lambda_effort: 1.0,
             sigma_pix: 50.0,

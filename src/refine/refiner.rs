@@ -188,6 +188,33 @@ impl<'p, 'a> Refiner<'p, 'a> {
         self
     }
 
+    /// How many of `skeleton`'s leading actions this refiner binds: up to and including the
+    /// first that ends its horizon ([`RefineHorizon`]), or all of them.
+    pub fn horizon_len(&self, skeleton: &Skeleton) -> usize {
+        if self.config.horizon == RefineHorizon::WholePlan {
+            return skeleton.len();
+        }
+        let releases = self.config.horizon == RefineHorizon::FirstChange;
+        skeleton
+            .actions
+            .iter()
+            .position(|a| {
+                let values: Vec<Option<Value>> = a
+                    .args
+                    .iter()
+                    .map(|n| self.problem.values.get(n).cloned())
+                    .collect();
+                ends_horizon(
+                    a,
+                    &values,
+                    self.problem.task,
+                    &self.config.primitives,
+                    releases,
+                )
+            })
+            .map_or(skeleton.len(), |i| i + 1)
+    }
+
     /// Refines the first of `order` (indices into `skeletons`) that can be refined.
     pub fn refine_first(
         &self,
@@ -469,17 +496,29 @@ fn out_of_horizon(
     releases: bool,
 ) -> bool {
     skeleton.actions.iter().take(depth).any(|a| {
-        task.actions.get(a.id.index()).is_some_and(|g| {
-            let values: Vec<Option<Value>> = a
-                .args
-                .iter()
-                .map(|n| walk.hypothesis.bindings.get(n).cloned())
-                .collect();
-            match primitives.of(task, g, &values) {
-                ExecutionPrimitive::Sense { .. } => true,
-                ExecutionPrimitive::Release { .. } => releases,
-                _ => false,
-            }
-        })
+        let values: Vec<Option<Value>> = a
+            .args
+            .iter()
+            .map(|n| walk.hypothesis.bindings.get(n).cloned())
+            .collect();
+        ends_horizon(a, &values, task, primitives, releases)
     })
+}
+
+/// Whether refinement stops after `action` (bound to `values`): it senses, or it releases
+/// and `releases` counts releases too.
+fn ends_horizon(
+    action: &SkeletonAction,
+    values: &[Option<Value>],
+    task: &crate::task::GroundTask,
+    primitives: &ActionPrimitives,
+    releases: bool,
+) -> bool {
+    task.actions
+        .get(action.id.index())
+        .is_some_and(|g| match primitives.of(task, g, values) {
+            ExecutionPrimitive::Sense { .. } => true,
+            ExecutionPrimitive::Release { .. } => releases,
+            _ => false,
+        })
 }

@@ -12,6 +12,18 @@ use super::reach::ReachChecker;
 use super::visibility::{HIDDEN_CHECK_SCALE, target_pixels};
 use crate::geometry::pose::pose_from_position_yaw;
 use crate::geometry::{Colour, Pose, Scene, SceneObject, Shape};
+use crate::render::PreparedScene;
+use crate::render::viewpoints::{Viewpoint, scene_viewpoints};
+
+/// Which views [`Arrangement::hide`] hides the target from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HideFrom {
+    /// The initial view only.
+    InitialView,
+    /// The initial view, then as far as the hider budget allows the candidate sensing views
+    /// the planner lays out around the target: a viewpoint-constrained scene.
+    SensingViews,
+}
 
 /// Free space kept between any two objects' footprints, metres.
 pub const MIN_GAP: f64 = 0.01;
@@ -162,42 +174,110 @@ impl<'a> Arrangement<'a> {
         )?)
     }
 
-    /// Places occluders from `pool` in front of `target` (between it and the initial view)
-    /// until the view shows none of it, using at most `max_hiders` of them. Each accepted
-    /// occluder is the best of up to `proposals` random poses in the target's shadow and
-    /// must hide at least a quarter of what was still visible. `keep` restricts where an
-    /// occluder may stand (e.g. inside a cluster). Returns whether the target ended hidden;
-    /// used items leave `pool`.
+    /// Target pixels of the sensing views (64 × 64, summed) with the placed items plus
+    /// `extra` around `target`; zero when `views` is empty.
+    fn sensing_pixels(
+        &self,
+        target: &PlacedItem,
+        extra: Option<&PlacedItem>,
+        views: &[Viewpoint],
+    ) -> Result<usize, super::ScenarioError> {
+        if views.is_empty() {
+            return Ok(0);
+        }
+        let mut scene = self.scene(Some(target))?;
+        if let Some(e) = extra {
+            scene.insert(e.object())?;
+        }
+        let prepared = PreparedScene::new(&scene)?;
+        let size = scene.camera().width.max(1);
+        let mut pixels = 0;
+        for view in views {
+            pixels += prepared.count_target_pixels(&view.camera(size, size)?);
+        }
+        Ok(pixels)
+    }
+
+    /// The candidate sensing views the planner lays out around `target` (default stream
+    /// parameters): a frontal grid on a shelf tier, a hemisphere elsewhere.
+    pub fn sensing_views(
+        &self,
+        target: &PlacedItem,
+    ) -> Result<Vec<Viewpoint>, super::ScenarioError> {
+        let scene = self.scene(Some(target))?;
+        let centre = target.object().aabb().center();
+        let options = crate::streams::StreamParams::default().viewpoints;
+        Ok(scene_viewpoints(&scene, &centre, &options)
+            .map(|(_, views)| views)
+            .unwrap_or_default())
+    }
+
+    /// Places occluders from `pool` in front of `target` until the initial view shows none
+    /// of it, using at most `max_hiders` of them; with [`HideFrom::SensingViews`] it goes on,
+    /// within the same budget, to hide the target from the candidate sensing views too.
+    ///
+    /// Each accepted occluder is the best of up to `proposals` random poses in the target's
+    /// shadow (from the initial view's eye or a sensing view's) and must hide at least a
+    /// quarter of what the view set being worked on still showed: first the initial view,
+    /// then the sensing views. `keep` restricts where an occluder may stand (e.g. inside a
+    /// cluster). Returns whether the initial view ended with none of the target; used items
+    /// leave `pool`.
     pub fn hide(
         &mut self,
         target: &PlacedItem,
         pool: &mut Vec<Item>,
         max_hiders: usize,
+        from: HideFrom,
         keep: &dyn Fn(&PlacedItem) -> bool,
         rng: &mut impl Rng,
     ) -> Result<bool, super::ScenarioError> {
         const PROPOSALS: usize = 16;
-        let mut visible = self.visible_pixels(target, None)?;
+        let views = match from {
+            HideFrom::InitialView => Vec::new(),
+            HideFrom::SensingViews => self.sensing_views(target)?,
+        };
+        let mut eyes = vec![self.eye_on_support()];
+        let from_support = self.layout.support.pose.inverse();
+        eyes.extend(views.iter().map(|v| {
+            let e = from_support * Point3::from(v.pose.translation.vector);
+            Vector2::new(e.x, e.y)
+        }));
+        let mut visible = (
+            self.visible_pixels(target, None)?,
+            self.sensing_pixels(target, None, &views)?,
+        );
         let mut used = 0;
         let mut index = 0;
         let mut stale = 0;
-        while visible > 0 && used < max_hiders && !pool.is_empty() && stale < pool.len() {
+        while visible != (0, 0) && used < max_hiders && !pool.is_empty() && stale < pool.len() {
             index %= pool.len();
             let Some(item) = pool.get(index).cloned() else {
                 break;
             };
-            let mut best: Vec<(usize, PlacedItem)> = Vec::new();
+            let mut best: Vec<((usize, usize), PlacedItem)> = Vec::new();
             for _ in 0..PROPOSALS {
-                let candidate = self.shadow_proposal(&item, target, rng);
+                let eye = eyes[rng.random_range(0..eyes.len())];
+                let candidate = self.shadow_proposal(&item, target, eye, rng);
                 if keep(&candidate) && self.fits(&candidate, &[target]) {
-                    let left = self.visible_pixels(target, Some(&candidate))?;
+                    let left = (
+                        self.visible_pixels(target, Some(&candidate))?,
+                        self.sensing_pixels(target, Some(&candidate), &views)?,
+                    );
                     best.push((left, candidate));
                 }
             }
             best.sort_by_key(|(left, _)| *left);
+            // Work on the initial view until it shows nothing, then on the sensing views.
+            let enough = |left: &(usize, usize)| {
+                if visible.0 > 0 {
+                    4 * left.0 <= 3 * visible.0
+                } else {
+                    4 * left.1 <= 3 * visible.1
+                }
+            };
             let chosen = best
                 .into_iter()
-                .take_while(|(left, _)| 4 * left <= 3 * visible)
+                .take_while(|(left, _)| enough(left))
                 .find(|(_, c)| self.reachable(c));
             match chosen {
                 Some((left, candidate)) => {
@@ -213,16 +293,22 @@ impl<'a> Arrangement<'a> {
                 }
             }
         }
-        Ok(visible == 0)
+        Ok(visible.0 == 0)
     }
 
-    /// A pose for `item` in front of `target` as seen from the initial view, turned roughly
-    /// to face the camera.
-    fn shadow_proposal(&self, item: &Item, target: &PlacedItem, rng: &mut impl Rng) -> PlacedItem {
+    /// A pose for `item` in front of `target` as seen from `eye` (support-local x, y),
+    /// turned roughly to face it.
+    fn shadow_proposal(
+        &self,
+        item: &Item,
+        target: &PlacedItem,
+        eye: Vector2<f64>,
+        rng: &mut impl Rng,
+    ) -> PlacedItem {
         let support = &self.layout.support;
         let t = support.pose.inverse() * Point3::from(target.pose.translation.vector);
         let t = Vector2::new(t.x, t.y);
-        let toward_eye = (self.eye_on_support() - t)
+        let toward_eye = (eye - t)
             .try_normalize(1e-9)
             .unwrap_or_else(|| Vector2::new(1.0, 0.0));
         let across = Vector2::new(-toward_eye.y, toward_eye.x);
@@ -239,8 +325,39 @@ impl<'a> Arrangement<'a> {
     /// A uniformly random pose for `item` on the support (yaw uniform).
     pub fn random_pose(&self, item: &Item, rng: &mut impl Rng) -> PlacedItem {
         let h = self.layout.usable_half_extents();
+        self.random_pose_across(item, -h.y, h.y, rng)
+    }
+
+    /// A uniformly random pose for `item` on the support within `half_width` across the
+    /// support (local y) of `near`'s position (yaw uniform).
+    pub fn random_pose_near(
+        &self,
+        item: &Item,
+        near: &PlacedItem,
+        half_width: f64,
+        rng: &mut impl Rng,
+    ) -> PlacedItem {
+        let h = self.layout.usable_half_extents();
+        let centre =
+            (self.layout.support.pose.inverse() * Point3::from(near.pose.translation.vector)).y;
+        let low = (centre - half_width).max(-h.y);
+        let high = (centre + half_width).min(h.y);
+        if low >= high {
+            return self.random_pose(item, rng);
+        }
+        self.random_pose_across(item, low, high, rng)
+    }
+
+    fn random_pose_across(
+        &self,
+        item: &Item,
+        low_y: f64,
+        high_y: f64,
+        rng: &mut impl Rng,
+    ) -> PlacedItem {
+        let h = self.layout.usable_half_extents();
         let x = rng.random_range(-h.x..=h.x);
-        let y = rng.random_range(-h.y..=h.y);
+        let y = rng.random_range(low_y..=high_y);
         let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
         self.standing(item, Vector2::new(x, y), yaw)
     }

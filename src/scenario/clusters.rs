@@ -20,10 +20,10 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 use super::GeneratedScenario;
-use super::arrangement::{Arrangement, Item, PlacedItem};
+use super::arrangement::{Arrangement, HideFrom, Item, PlacedItem};
 use super::clutter::{most_common, strongest_occluder};
 use super::error::ScenarioError;
-use super::layout::{Layout, PLACE_REGION};
+use super::layout::{Layout, PLACE_REGIONS};
 use super::pyramid::pyramid_shape;
 use super::quantize::quantize_size;
 use super::reach::ReachChecker;
@@ -160,7 +160,7 @@ pub(crate) fn generate(
                         .map(|t| t.name().to_owned())
                         .unwrap_or_default(),
                     support: layout.support.name.clone(),
-                    place_region: PLACE_REGION.into(),
+                    place_regions: PLACE_REGIONS.map(String::from).to_vec(),
                     hiding_occluder,
                     true_cluster: Some(true_cluster),
                     initial_view: layout.initial_view,
@@ -306,7 +306,14 @@ fn build_cluster(
         let mut pool = slot.members.clone();
         pool.shuffle(rng);
         let max_hiders = pool.len();
-        if !arrangement.hide(&hidden, &mut pool, max_hiders, &keep, rng)? {
+        if !arrangement.hide(
+            &hidden,
+            &mut pool,
+            max_hiders,
+            HideFrom::InitialView,
+            &keep,
+            rng,
+        )? {
             continue;
         }
         let mut reserved: Vec<&PlacedItem> = others.to_vec();

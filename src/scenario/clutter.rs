@@ -4,11 +4,22 @@
 //! One attempt: draw the occluders (distinct groceries, sizes within their ranges), stand
 //! the soup can at a uniformly random reachable spot whose whole box the initial view frames
 //! and which no fixture hides, then place occluders in its shadow (between it and the
-//! camera) until the view shows none of it, and scatter the rest uniformly over the support.
-//! Every placement keeps 1 cm from every other object and from the support's edges and is
+//! camera) until the view shows none of it, and scatter the rest over the support. Every
+//! placement keeps 1 cm from every other object and from the support's edges and is
 //! reachable by the Panda. An attempt that cannot hide the can or find room for an occluder
 //! is discarded and the next one starts from the same random stream, so a seed always gives
 //! the same scene.
+//!
+//! The two kinds differ as the paper's two benchmarks do ([`ClutterStyle`]):
+//! - **Shelf scenes are viewpoint-constrained.** The hiders stand in the can's shadow from
+//!   the initial view and then, within the same budget of [`MAX_HIDERS`], from the frontal
+//!   grid of sensing views the planner will use; the rest of the clutter crowds within
+//!   [`SHELF_CLUTTER_HALF_WIDTH`] of the can across the shelf. Whether some view still shows
+//!   the can is left to the draw: the share of scenes that no view shows before a removal
+//!   grows with the clutter (measured in `docs/results.md`), as the paper's Unit-Cost
+//!   success falls with it.
+//! - **Tabletop scenes** hide the can from the initial view only and scatter the rest
+//!   uniformly: the hemisphere of views around it usually finds a way past the clutter.
 
 use std::collections::BTreeMap;
 
@@ -16,12 +27,13 @@ use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
 use super::GeneratedScenario;
-use super::arrangement::{Arrangement, Item, PlacedItem};
+use super::arrangement::{Arrangement, HideFrom, Item, PlacedItem};
 use super::catalogue::{
     GROCERIES, SOUP_CAN_COLOUR, SOUP_CAN_DIAMETER, SOUP_CAN_HEIGHT, SOUP_CAN_LABEL, SOUP_CAN_NAME,
 };
 use super::error::ScenarioError;
-use super::layout::{Layout, PLACE_REGION};
+use super::kind::ScenarioKind;
+use super::layout::{Layout, PLACE_REGIONS};
 use super::reach::ReachChecker;
 use super::spec::ScenarioSpec;
 use super::truth::ScenarioTruth;
@@ -39,6 +51,34 @@ const MAX_HIDERS: usize = 4;
 const TARGET_TRIES: usize = 40;
 /// Poses tried for each scattered occluder.
 const SCATTER_TRIES: usize = 150;
+/// How far across the shelf from the target the non-hiding clutter stands, metres.
+pub const SHELF_CLUTTER_HALF_WIDTH: f64 = 0.25;
+
+/// How one kind's clutter is arranged around its target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClutterStyle {
+    /// The views the hiders hide the target from.
+    pub hide_from: HideFrom,
+    /// How far across the support from the target the other occluders stand (`None`: the
+    /// whole support).
+    pub crowd_half_width: Option<f64>,
+}
+
+impl ClutterStyle {
+    /// The style of `kind`'s scenes.
+    pub fn of(kind: ScenarioKind) -> Self {
+        match kind {
+            ScenarioKind::Shelf => Self {
+                hide_from: HideFrom::SensingViews,
+                crowd_half_width: Some(SHELF_CLUTTER_HALF_WIDTH),
+            },
+            ScenarioKind::Tabletop | ScenarioKind::Clusters => Self {
+                hide_from: HideFrom::InitialView,
+                crowd_half_width: None,
+            },
+        }
+    }
+}
 
 /// Generates a shelf or tabletop scene.
 pub fn generate(
@@ -104,13 +144,24 @@ fn attempt(
     let Some(target) = place_target(&arrangement, &soup_can(), rng)? else {
         return Ok(Err("no visible, reachable spot for the target"));
     };
+    let style = ClutterStyle::of(spec.kind);
     let keep_all = |_: &PlacedItem| true;
-    if !arrangement.hide(&target, &mut pool, MAX_HIDERS, &keep_all, rng)? {
+    if !arrangement.hide(
+        &target,
+        &mut pool,
+        MAX_HIDERS,
+        style.hide_from,
+        &keep_all,
+        rng,
+    )? {
         return Ok(Err("the target stayed visible"));
     }
     for item in pool {
-        let placed = arrangement.place_somewhere(SCATTER_TRIES, &[&target], &mut |a| {
-            a.random_pose(&item, rng)
+        let placed = arrangement.place_somewhere(SCATTER_TRIES, &[&target], &mut |a| match style
+            .crowd_half_width
+        {
+            Some(w) => a.random_pose_near(&item, &target, w, rng),
+            None => a.random_pose(&item, rng),
         });
         if !placed {
             return Ok(Err("no room for an occluder"));
@@ -162,7 +213,7 @@ fn finish(
             .map(|t| t.name().to_owned())
             .unwrap_or_default(),
         support: layout.support.name.clone(),
-        place_region: PLACE_REGION.into(),
+        place_regions: PLACE_REGIONS.map(String::from).to_vec(),
         hiding_occluder,
         true_cluster: None,
         initial_view: layout.initial_view,

@@ -2,9 +2,12 @@
 //! occluders go, and the initial view.
 //!
 //! The Panda's root frame stands at the world origin facing `+x` (as in the shipped
-//! `problems/shelf/scene.toml`). Every kind has a side table on the robot's right
-//! (`side_table`, top 0.4 m high, 0.3 m × 0.3 m around (0.15, −0.6)), the only placement
-//! region, so a removed occluder never lands back in the clutter.
+//! `problems/shelf/scene.toml`). Every kind has two side tables, one on each side of the
+//! robot (`side_table` on its right around (0.15, −0.6), `left_table` on its left around
+//! (0.15, 0.6), each top 0.4 m high and 0.3 m × 0.3 m): the only placement regions, so a
+//! removed occluder never lands back in the clutter. Together they hold about ten groceries,
+//! enough for the removals a crowded shelf needs (the paper's Motion-Cost removes two to four
+//! occluders per trial on average; clearing a grasp after detection can take as many again).
 //!
 //! - **Shelf**: a 0.8 m wide, 0.35 m deep shelf whose front faces the robot, the tier at
 //!   0.5 m under a second board at 0.88 m (viewpoints can only come from the front), the
@@ -26,8 +29,10 @@ use crate::geometry::{
     SupportSurface, Table,
 };
 
-/// Name of the placement region for removed occluders.
-pub const PLACE_REGION: &str = "side_table";
+/// Names of the placement regions for removed occluders, the robot's right one first.
+pub const PLACE_REGIONS: [&str; 2] = ["side_table", "left_table"];
+/// Centres (world x, y) of the side tables under [`PLACE_REGIONS`].
+const SIDE_TABLE_CENTRES: [[f64; 2]; 2] = [[0.15, -0.6], [0.15, 0.6]];
 /// Distance every object keeps from the edges of its support (and the shelf's walls), m.
 pub const EDGE_MARGIN: f64 = 0.01;
 /// Initial view: distance in front of the support's front edge, metres.
@@ -93,17 +98,19 @@ impl Layout {
             ScenarioError::Layout(format!("fixture `{}` has no surface", main.name))
         })?;
         scene.insert_fixture(main)?;
-        let side = table("side_table", [0.15, -0.6], 0.3, 0.3, 0.4);
-        let side_surface = side.surfaces().into_iter().next();
-        scene.insert_fixture(side)?;
-        if let Some(surface) = side_surface {
-            scene.insert_region(PlacementRegion {
-                name: PLACE_REGION.into(),
-                surface: surface.name.clone(),
-                pose: surface.pose,
-                half_extents: surface.half_extents,
-                height_range: [0.0, 0.3],
-            })?;
+        for (name, centre) in PLACE_REGIONS.iter().zip(SIDE_TABLE_CENTRES) {
+            let side = table(name, centre, 0.3, 0.3, 0.4);
+            let side_surface = side.surfaces().into_iter().next();
+            scene.insert_fixture(side)?;
+            if let Some(surface) = side_surface {
+                scene.insert_region(PlacementRegion {
+                    name: (*name).into(),
+                    surface: surface.name.clone(),
+                    pose: surface.pose,
+                    half_extents: surface.half_extents,
+                    height_range: [0.0, 0.3],
+                })?;
+            }
         }
         // The view faces the support from the robot: the support's local +x must point at
         // the robot for the shelf (its open front) and for the tables (turned below).
@@ -186,7 +193,9 @@ mod tests {
                 ex < lx && ez > lz,
                 "{kind}: the camera looks forward and down"
             );
-            assert!(layout.scene.region(PLACE_REGION).is_some());
+            for region in PLACE_REGIONS {
+                assert!(layout.scene.region(region).is_some(), "{kind}: {region}");
+            }
         }
         let shelf = Layout::of(ScenarioKind::Shelf).unwrap();
         assert_eq!(shelf.support.name, "shelf.tier0");

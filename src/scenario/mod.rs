@@ -46,6 +46,8 @@ use std::path::{Path, PathBuf};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+pub use arrangement::HideFrom;
+pub use clutter::{ClutterStyle, SHELF_CLUTTER_HALF_WIDTH};
 pub use error::ScenarioError;
 pub use initial_view::InitialView;
 pub use kind::ScenarioKind;

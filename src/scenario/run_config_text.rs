@@ -64,8 +64,9 @@ method = "{method}"
 k = {k}
 # Heuristic of the skeleton search: blind, lmcut, hmax, or auto (races lmcut against blind).
 search_heuristic = "{search_heuristic}"
-# Skeletons that only reorder the actions between two detects count once (observations),
-# or every action sequence is its own skeleton (sequences).
+# Skeletons count once per what they do before their first detect (first-observation), per
+# observation strategy with the actions between two detects in any order (observations), or
+# every action sequence is its own skeleton (sequences).
 distinct_skeletons = "{distinct_skeletons}"
 # c_view = (lambda_vis * c_vis + lambda_effort * c_effort) / (lambda_vis + lambda_effort)
 lambda_vis = {lambda_vis:?}

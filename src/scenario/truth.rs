@@ -7,7 +7,7 @@
 //! occluders = 9
 //! target = "red_cube"
 //! support = "table.top"
-//! place_region = "side_table"
+//! place_regions = ["side_table", "left_table"]
 //! hiding_occluder = "cube_2"   # hides most of the target from the initial view
 //! true_cluster = "left"        # clusters only
 //!
@@ -54,8 +54,10 @@ pub struct ScenarioTruth {
     pub target: String,
     /// The surface the clutter and the target stand on.
     pub support: String,
-    /// The placement region for removed occluders.
-    pub place_region: String,
+    /// The placement regions for removed occluders (`place_region = "…"`, one name, as
+    /// older generators wrote it, is read too).
+    #[serde(alias = "place_region", deserialize_with = "one_or_many")]
+    pub place_regions: Vec<String>,
     /// The occluder that on its own hides the most target pixels from the initial view (the
     /// right answer of a ranked semantic query).
     pub hiding_occluder: String,
@@ -67,6 +69,20 @@ pub struct ScenarioTruth {
     /// The clusters, left to right (cluster scenes).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub clusters: Vec<ClusterTruth>,
+}
+
+/// A list of names, or one name on its own.
+fn one_or_many<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<Vec<String>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany {
+        One(String),
+        Many(Vec<String>),
+    }
+    Ok(match OneOrMany::deserialize(deserializer)? {
+        OneOrMany::One(name) => vec![name],
+        OneOrMany::Many(names) => names,
+    })
 }
 
 impl ScenarioTruth {
@@ -118,7 +134,7 @@ mod tests {
             occluders: 6,
             target: "red_cube".into(),
             support: "table.top".into(),
-            place_region: "side_table".into(),
+            place_regions: vec!["side_table".into(), "left_table".into()],
             hiding_occluder: "cube_1".into(),
             true_cluster: Some("left".into()),
             initial_view: InitialView {
@@ -134,6 +150,17 @@ mod tests {
         let text = truth.to_toml_string();
         assert_eq!(ScenarioTruth::from_toml_str(&text, "t").unwrap(), truth);
         assert_eq!(truth.true_cluster().unwrap().shape, "cube");
+        let old = text.replace(
+            "place_regions = [\"side_table\", \"left_table\"]",
+            "place_region = \"side_table\"",
+        );
+        assert_ne!(old, text);
+        assert_eq!(
+            ScenarioTruth::from_toml_str(&old, "t")
+                .unwrap()
+                .place_regions,
+            ["side_table"]
+        );
         let bad = format!("{text}\nsurprise = 1\n");
         let err = ScenarioTruth::from_toml_str(&bad, "truth.toml")
             .unwrap_err()

@@ -9,6 +9,13 @@
 //! such plans once: two plans are the same when they observe the same things in the same
 //! order, each observation preceded by the same actions (in any order), and end with the same
 //! actions after the last one. The first plan found stands for the others.
+//!
+//! [`PlanIdentity::BeforeFirstObservation`] goes further, to what a replanning loop that
+//! stops at the first observation executes: two plans are the same when they do the same
+//! actions (in any order) before their first observation and make the same one; what they
+//! would do after it is replanned from what it reveals. Where the target's grasp needs five
+//! removals, "look, then remove A, B, C, D, E" and "look, then remove A, B, C, D, F" are one
+//! strategy, which leaves room among K for "remove A, then look".
 
 use std::sync::Arc;
 
@@ -25,17 +32,35 @@ pub enum PlanIdentity {
     /// [`PlanIdentity::Sequence`]: their order is then all that differs, and refinement may
     /// need another one.
     BetweenObservations(Arc<[bool]>),
+    /// Plans that do the same actions (in any order) before their first observation and make
+    /// the same first observation are one plan; `observing` as for
+    /// [`PlanIdentity::BetweenObservations`], and like it, plans are told apart by their
+    /// sequences where none can observe.
+    BeforeFirstObservation(Arc<[bool]>),
+}
+
+/// The observation flags an enumeration keys plans by, and whether only the first
+/// observation's segment counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Observing<'a> {
+    /// Per ground action: whether it observes.
+    pub(crate) flags: &'a [bool],
+    /// Whether the key stops changing after the first observation.
+    pub(crate) first_only: bool,
 }
 
 impl PlanIdentity {
     /// The observation flags when they change anything: some action observes.
-    pub(crate) fn observing(&self) -> Option<&[bool]> {
-        match self {
-            PlanIdentity::Sequence => None,
-            PlanIdentity::BetweenObservations(flags) => {
-                flags.iter().any(|&o| o).then_some(&flags[..])
-            }
-        }
+    pub(crate) fn observing(&self) -> Option<Observing<'_>> {
+        let (flags, first_only) = match self {
+            PlanIdentity::Sequence => return None,
+            PlanIdentity::BetweenObservations(flags) => (flags, false),
+            PlanIdentity::BeforeFirstObservation(flags) => (flags, true),
+        };
+        flags.iter().any(|&o| o).then_some(Observing {
+            flags: &flags[..],
+            first_only,
+        })
     }
 }
 
@@ -51,11 +76,17 @@ impl PlanIdentity {
 pub(crate) struct SegmentKey {
     closed: u64,
     open: u64,
+    /// Set once an observation closed a segment under `first_only`: nothing after it counts.
+    frozen: bool,
 }
 
 impl SegmentKey {
-    /// The key after appending action `label`, an observation when `observes`.
-    pub(crate) fn then(self, label: u32, observes: bool) -> SegmentKey {
+    /// The key after appending action `label`, an observation when `observes`; with
+    /// `first_only`, the key after the first observation stays as it is.
+    pub(crate) fn then(self, label: u32, observes: bool, first_only: bool) -> SegmentKey {
+        if self.frozen {
+            return self;
+        }
         let h = mix(u64::from(label) ^ 0x9e37_79b9_7f4a_7c15);
         if observes {
             SegmentKey {
@@ -63,12 +94,14 @@ impl SegmentKey {
                     ^ mix(self.open ^ 0x51af_d7ed_558c_cd1f)
                     ^ h),
                 open: 0,
+                frozen: first_only,
             }
         } else {
             // A sum is the same whatever the order of its terms.
             SegmentKey {
                 closed: self.closed,
                 open: self.open.wrapping_add(h),
+                frozen: false,
             }
         }
     }
@@ -88,7 +121,32 @@ mod tests {
     fn key(actions: &[(u32, bool)]) -> SegmentKey {
         actions
             .iter()
-            .fold(SegmentKey::default(), |k, &(a, o)| k.then(a, o))
+            .fold(SegmentKey::default(), |k, &(a, o)| k.then(a, o, false))
+    }
+
+    fn first_key(actions: &[(u32, bool)]) -> SegmentKey {
+        actions
+            .iter()
+            .fold(SegmentKey::default(), |k, &(a, o)| k.then(a, o, true))
+    }
+
+    #[test]
+    fn only_what_comes_before_the_first_observation_counts_under_first_only() {
+        let look = (9, true);
+        assert_eq!(
+            first_key(&[(1, false), (2, false), look, (3, false), (4, false)]),
+            first_key(&[(2, false), (1, false), look, (5, false), (8, true)])
+        );
+        assert_ne!(
+            first_key(&[(1, false), look, (2, false)]),
+            first_key(&[look, (1, false), (2, false)])
+        );
+        assert_ne!(first_key(&[(7, true)]), first_key(&[(8, true)]));
+        // Without first_only the tail still counts.
+        assert_ne!(
+            key(&[(1, false), look, (3, false)]),
+            key(&[(1, false), look, (5, false)])
+        );
     }
 
     #[test]
@@ -128,6 +186,16 @@ mod tests {
         let none = PlanIdentity::BetweenObservations(Arc::from(vec![false, false]));
         assert!(none.observing().is_none());
         let some = PlanIdentity::BetweenObservations(Arc::from(vec![false, true]));
-        assert_eq!(some.observing(), Some(&[false, true][..]));
+        assert_eq!(
+            some.observing(),
+            Some(Observing {
+                flags: &[false, true],
+                first_only: false
+            })
+        );
+        let first = PlanIdentity::BeforeFirstObservation(Arc::from(vec![true]));
+        assert!(first.observing().is_some_and(|o| o.first_only));
+        let none = PlanIdentity::BeforeFirstObservation(Arc::from(vec![false]));
+        assert!(none.observing().is_none());
     }
 }

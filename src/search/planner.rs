@@ -194,7 +194,7 @@ pub fn search(task: &GroundTask, config: &SearchConfig) -> Result<SearchResult, 
         let observing = config
             .identity
             .observing()
-            .filter(|flags| observes_somewhere(&space, flags));
+            .filter(|o| observes_somewhere(&space, o.flags));
         let round = enumerate(
             &space,
             &dist,

@@ -11,7 +11,7 @@ use std::collections::BinaryHeap;
 use hashbrown::HashSet;
 
 use super::limits::{Budget, LimitReached};
-use super::plan_identity::SegmentKey;
+use super::plan_identity::{Observing, SegmentKey};
 use super::queue::{NodeEntry, within};
 use super::registry::StateId;
 use super::state_space::StateSpace;
@@ -101,15 +101,16 @@ pub(crate) struct Enumeration {
 /// Enumerates up to `k` loop-free plans of cost ≤ `bound` in nondecreasing cost.
 /// `labels` (when given) identifies actions that print alike; plans equal under it are
 /// reported once. With `observing` (a flag per action), plans that differ only in the order
-/// of the actions between two observations are reported once, the first found
-/// ([`super::plan_identity::PlanIdentity::BetweenObservations`]).
+/// of the actions between two observations (or, with `first_only`, that do the same before
+/// the first one) are reported once, the first found
+/// ([`super::plan_identity::PlanIdentity`]).
 pub(crate) fn enumerate(
     space: &StateSpace<'_>,
     dist: &[f64],
     bound: f64,
     k: usize,
     labels: Option<&[u32]>,
-    observing: Option<&[bool]>,
+    observing: Option<Observing<'_>>,
     budget: &Budget,
 ) -> Enumeration {
     let mut out = Enumeration {
@@ -190,9 +191,9 @@ pub(crate) fn enumerate(
                 continue;
             }
             let key = match observing {
-                Some(flags) => {
-                    let observes = flags.get(tr.action.index()).copied().unwrap_or(false);
-                    let key = node.key.then(label(tr.action), observes);
+                Some(o) => {
+                    let observes = o.flags.get(tr.action.index()).copied().unwrap_or(false);
+                    let key = node.key.then(label(tr.action), observes, o.first_only);
                     if !reached.insert((tr.target, key)) {
                         continue;
                     }

@@ -466,7 +466,7 @@ mod tests {
             occluders: 6,
             target: "red_cube".into(),
             support: "table.top".into(),
-            place_region: "side_table".into(),
+            place_regions: vec!["side_table".into()],
             hiding_occluder: "cube_1".into(),
             true_cluster: Some("left".into()),
             initial_view: InitialView {

@@ -145,14 +145,18 @@ pub struct PlanOutcome {
 fn plan_identity(input: &PlanningInput<'_>, task: &GroundTask) -> PlanIdentity {
     match input.planner.distinct_skeletons {
         DistinctSkeletons::Sequences => PlanIdentity::Sequence,
-        DistinctSkeletons::Observations => {
+        DistinctSkeletons::Observations | DistinctSkeletons::FirstObservation => {
             let observing = observing_schemas(input.domain, input.world.streams);
-            PlanIdentity::BetweenObservations(
-                task.actions
-                    .iter()
-                    .map(|a| observing.contains(&a.schema))
-                    .collect(),
-            )
+            let flags: std::sync::Arc<[bool]> = task
+                .actions
+                .iter()
+                .map(|a| observing.contains(&a.schema))
+                .collect();
+            if input.planner.distinct_skeletons == DistinctSkeletons::FirstObservation {
+                PlanIdentity::BeforeFirstObservation(flags)
+            } else {
+                PlanIdentity::BetweenObservations(flags)
+            }
         }
     }
 }
@@ -408,7 +412,26 @@ pub fn plan(
         let binder = Refiner::new(&problem, input.world.params.clone(), refiner.clone())
             .map_err(|e| TampError::BadInput(e.to_string()))?
             .with_acceptance(&accept);
-        let (mut result, mut report) = binder.refine_first(&symbolic.skeletons, &order);
+        // The whole horizon is bound only on skeletons the evaluation found feasible that
+        // far: binding seven actions to learn that the fifth has no placement left costs
+        // seconds, and the estimate already said so.
+        let first_pass: Vec<usize> = if refiner.horizon == RefineHorizon::FirstObservation {
+            order
+                .iter()
+                .copied()
+                .filter(|&i| {
+                    let within = binder.horizon_len(&symbolic.skeletons[i]);
+                    priced
+                        .estimates
+                        .get(i)
+                        .is_some_and(|e| e.actions.iter().take(within).all(|a| a.feasible))
+                })
+                .collect()
+        } else {
+            order.clone()
+        };
+        let (mut result, mut report) = binder.refine_first(&symbolic.skeletons, &first_pass);
+        let mut tried_in: &[usize] = &first_pass;
         if result.is_err() && refiner.horizon == RefineHorizon::FirstObservation && !time_up() {
             // None binds up to its observation: the progress that can be made now (up to a
             // removal, say) is worth more than a larger K of the same.
@@ -424,9 +447,10 @@ pub fn plan(
             report.add(&more);
             report.skeletons_tried = given_up;
             result = again;
+            tried_in = &order;
         }
         tried.extend(
-            order
+            tried_in
                 .iter()
                 .take(report.skeletons_tried)
                 .map(|&i| keys[i].clone()),

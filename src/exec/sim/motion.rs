@@ -18,6 +18,20 @@ use super::primitives::ScenePrimitives;
 /// user's trajectory can cause).
 const MAX_STEPS_PER_SEGMENT: usize = 1 << 16;
 
+/// How much deeper than at a motion's start the arm may press into an object it starts in
+/// contact with while it withdraws, metres: the interpolation between checked states.
+pub(crate) const WITHDRAW_TOLERANCE: f64 = 1e-3;
+
+/// An object the arm touches at a motion's start and may keep touching, without a break and
+/// no deeper than `limit`, while it moves away: the motion leaves a contact it did not make.
+#[derive(Clone, Copy, Debug)]
+struct Withdrawing {
+    object: ObjectId,
+    /// Deepest penetration allowed, metres (unbounded for the object just released, which
+    /// the opened fingers still surround).
+    limit: f64,
+}
+
 /// An object between the fingers.
 #[derive(Clone, Debug)]
 pub(crate) struct HeldObject {
@@ -55,9 +69,12 @@ pub(crate) struct CheckedMotion {
 
 impl MotionScene<'_> {
     /// Checks `trajectory` from the configuration `current`. `allowed` may be touched by arm
-    /// and held object; `released` (the object just let go of) may be touched by the arm as
-    /// long as it is touched without interruption from the first configuration on, so the
-    /// fingers can withdraw from around it.
+    /// and held object. An object the arm already touches at the first configuration may be
+    /// touched as long as it is touched without interruption from there on: the arm
+    /// withdraws from a contact it starts in (fingers opened against a neighbour, say) but
+    /// may not press more than [`WITHDRAW_TOLERANCE`] deeper into it; `released` (the object
+    /// just let go of) may be touched at any depth, so the fingers can withdraw from around
+    /// it.
     pub(crate) fn check(
         &self,
         trajectory: &JointTrajectory,
@@ -182,18 +199,24 @@ impl MotionScene<'_> {
     ) -> Result<CheckedMotion, ExecError> {
         let checker = RobotCollisionChecker::new(self.model, self.world, self.base);
         let mut scratch = Scratch::default();
-        let mut released_active = released;
+        let Some(first) = states.first() else {
+            return Err(ExecError::InvalidTrajectory {
+                reason: "a trajectory needs at least one waypoint".into(),
+            });
+        };
+        let mut withdrawing =
+            self.start_contacts(&checker, first, allowed, released, &mut scratch)?;
         let mut checked_states = 0;
         let mut tcp_path_length = 0.0;
         let mut last_tcp: Option<Pose> = None;
         let mut visit = |q: &[f64],
                          waypoint: usize,
                          fraction: f64,
-                         released_active: &mut Option<ObjectId>|
+                         withdrawing: &mut Vec<Withdrawing>|
          -> Result<(), ExecError> {
             checked_states += 1;
             let (contacts, tcp) =
-                self.contacts_at(&checker, q, allowed, released_active, &mut scratch)?;
+                self.contacts_at(&checker, q, allowed, withdrawing, &mut scratch)?;
             if !contacts.is_empty() {
                 return Err(ExecError::Collision {
                     waypoint,
@@ -207,12 +230,7 @@ impl MotionScene<'_> {
             last_tcp = Some(tcp);
             Ok(())
         };
-        let Some(first) = states.first() else {
-            return Err(ExecError::InvalidTrajectory {
-                reason: "a trajectory needs at least one waypoint".into(),
-            });
-        };
-        visit(first, 0, 1.0, &mut released_active)?;
+        visit(first, 0, 1.0, &mut withdrawing)?;
         let mut joint_path_length = 0.0;
         let mut q = first.clone();
         for (segment, pair) in states.windows(2).enumerate() {
@@ -239,7 +257,7 @@ impl MotionScene<'_> {
                 for ((v, x), y) in q.iter_mut().zip(a).zip(b) {
                     *v = x + s * (y - x);
                 }
-                visit(&q, segment + 1, s, &mut released_active)?;
+                visit(&q, segment + 1, s, &mut withdrawing)?;
             }
         }
         let final_q = states.last().cloned().unwrap_or_else(|| first.clone());
@@ -248,17 +266,56 @@ impl MotionScene<'_> {
             checked_states,
             joint_path_length,
             tcp_path_length,
-            still_touching_released: released_active.is_some(),
+            still_touching_released: released
+                .is_some_and(|id| withdrawing.iter().any(|w| w.object == id)),
         })
     }
 
-    /// Everything in collision at `q`, and the TCP's world pose there.
+    /// The objects the arm touches at `first` (besides `allowed` and the held object), each
+    /// allowed its depth there plus [`WITHDRAW_TOLERANCE`]; `released` at any depth.
+    fn start_contacts(
+        &self,
+        checker: &RobotCollisionChecker<'_>,
+        first: &[f64],
+        allowed: &[ObjectId],
+        released: Option<ObjectId>,
+        scratch: &mut Scratch,
+    ) -> Result<Vec<Withdrawing>, ExecError> {
+        let (spheres, _) = checker.spheres_at(first)?;
+        scratch.ignore.clear();
+        scratch.ignore.extend_from_slice(allowed);
+        scratch.ignore.extend(self.held.map(|h| h.id));
+        self.world
+            .colliding_pairs(&spheres, &scratch.ignore, &mut scratch.pairs);
+        let mut withdrawing: Vec<Withdrawing> = released
+            .map(|object| Withdrawing {
+                object,
+                limit: f64::INFINITY,
+            })
+            .into_iter()
+            .collect();
+        for pair in &scratch.pairs {
+            let depth = -pair.distance + WITHDRAW_TOLERANCE;
+            match withdrawing.iter_mut().find(|w| w.object == pair.object) {
+                Some(w) => w.limit = w.limit.max(depth),
+                None => withdrawing.push(Withdrawing {
+                    object: pair.object,
+                    limit: depth,
+                }),
+            }
+        }
+        Ok(withdrawing)
+    }
+
+    /// Everything in collision at `q`, and the TCP's world pose there. An object in
+    /// `withdrawing` that the arm no longer touches leaves it for good; one it touches within
+    /// its limit is no contact.
     fn contacts_at(
         &self,
         checker: &RobotCollisionChecker<'_>,
         q: &[f64],
         allowed: &[ObjectId],
-        released: &mut Option<ObjectId>,
+        withdrawing: &mut Vec<Withdrawing>,
         scratch: &mut Scratch,
     ) -> Result<(Vec<Contact>, Pose), ExecError> {
         let (spheres, poses) = checker.spheres_at(q)?;
@@ -266,20 +323,22 @@ impl MotionScene<'_> {
             .get(self.gripper.tcp.0)
             .map(|p| self.base * p)
             .unwrap_or(self.base);
-        if let Some(id) = *released {
-            let touching = spheres.iter().any(|s| {
-                self.world
-                    .sphere_distance(&s.center, s.radius, id)
-                    .is_some_and(|(d, _)| d < 0.0)
-            });
-            if !touching {
-                *released = None;
-            }
-        }
+        let margin = self.world.margin();
         scratch.ignore.clear();
         scratch.ignore.extend_from_slice(allowed);
         scratch.ignore.extend(self.held.map(|h| h.id));
-        scratch.ignore.extend(*released);
+        withdrawing.retain(|w| {
+            let depth = spheres
+                .iter()
+                .filter_map(|s| self.world.sphere_distance(&s.center, s.radius, w.object))
+                .map(|(d, _)| -d)
+                .fold(f64::NEG_INFINITY, f64::max);
+            let touching = -depth < margin;
+            if touching && depth <= w.limit {
+                scratch.ignore.push(w.object);
+            }
+            touching
+        });
         let mut contacts = Vec::new();
         self.world
             .colliding_pairs(&spheres, &scratch.ignore, &mut scratch.pairs);
@@ -297,9 +356,8 @@ impl MotionScene<'_> {
     /// The robot's contacts at one configuration (for the initial-state check).
     pub(crate) fn contacts(&self, q: &[f64]) -> Result<Vec<Contact>, ExecError> {
         let checker = RobotCollisionChecker::new(self.model, self.world, self.base);
-        let mut released = None;
         let (contacts, _) =
-            self.contacts_at(&checker, q, &[], &mut released, &mut Scratch::default())?;
+            self.contacts_at(&checker, q, &[], &mut Vec::new(), &mut Scratch::default())?;
         Ok(contacts)
     }
 

@@ -11,8 +11,8 @@ use super::motion::{HeldObject, MotionScene};
 use super::primitives::ScenePrimitives;
 use super::settle::settle;
 use crate::exec::{
-    CaptureSource, ExecError, Executor, GraspReport, GripperState, MotionReport, Observation,
-    ReleaseReport, RobotState,
+    CaptureSource, Contact, ExecError, Executor, GraspReport, GripperState, MotionReport,
+    Observation, ReleaseReport, RobotState,
 };
 use crate::geometry::collision::CollisionWorld;
 use crate::geometry::convert;
@@ -155,6 +155,13 @@ impl SimExecutor {
     /// World pose of the tool centre point.
     pub fn tcp_pose(&self) -> Result<Pose, ExecError> {
         Ok(self.scene.robot_base() * self.model.link_pose(&self.q, self.gripper.tcp)?)
+    }
+
+    /// Everything the robot touches where it stands (arm against the scene, itself, and
+    /// the held object against the scene); empty after any accepted motion except where
+    /// opening the fingers at a release pressed them against a neighbour.
+    pub fn contacts(&self) -> Result<Vec<Contact>, ExecError> {
+        self.motion_scene().contacts(&self.q)
     }
 
     fn motion_scene(&self) -> MotionScene<'_> {
