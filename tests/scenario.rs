@@ -579,3 +579,40 @@ fn shelf_clutter_crowds_around_the_target() {
         }
     }
 }
+
+#[test]
+fn generated_targets_are_pickable_by_the_engine_once_the_clutter_is_gone() {
+    // The generator's reach check is the fixtures' question only; the planner picks with its
+    // own grasp and IK streams, which refused some targets the check let through (session
+    // 20: detected, never grasped).
+    use imagine_tamp::scenario::pick_check::PickCheck;
+    // The first three shelves put the target where the streams found no grasp before.
+    for (kind, occluders, seed) in [
+        (ScenarioKind::Shelf, 14, 1_581_361_928),
+        (ScenarioKind::Shelf, 12, 1_728_446_335),
+        (ScenarioKind::Shelf, 9, 3_715_281_652),
+        (ScenarioKind::Shelf, 12, 0),
+        (ScenarioKind::Tabletop, 12, 2),
+    ] {
+        let spec = ScenarioSpec::new(kind, occluders, seed).unwrap();
+        let generated = generate(&spec).unwrap();
+        let mut bare = generated.scene.clone();
+        let target = bare.target().unwrap().id();
+        let others: Vec<_> = bare
+            .movable_objects()
+            .map(|o| o.id())
+            .filter(|&id| id != target)
+            .collect();
+        for id in others {
+            bare.remove(id);
+        }
+        let picker = PickCheck::panda(&bare).unwrap();
+        assert!(
+            picker
+                .pickable(&bare, &generated.truth.target, spec.seed)
+                .unwrap(),
+            "{}",
+            spec.command_line()
+        );
+    }
+}

@@ -7,9 +7,9 @@
 use nalgebra::Point3;
 
 use crate::belief::{
-    BeliefConfig, ClusterOption, NoSemantics, OpenAiConfig, OpenAiScorer, ParticleBelief,
-    SemanticAnswer, SemanticQuery, SemanticScorer, SemanticShaping, SensingView, SimulatedScorer,
-    SimulatedTruth, SupportSelection, TargetModel, VisibilityModel,
+    BeliefConfig, BeliefMode, ClusterOption, NoSemantics, OpenAiConfig, OpenAiScorer,
+    ParticleBelief, SemanticAnswer, SemanticQuery, SemanticScorer, SemanticShaping, SensingView,
+    SimulatedScorer, SimulatedTruth, SupportSelection, TargetModel, VisibilityModel,
 };
 use crate::config::{ImaginationKind, PlannerParams, SemanticConfig};
 use crate::exec::{CaptureSource, Executor, Observation, RobotState};
@@ -42,6 +42,9 @@ pub const MAX_OCCLUDERS: usize = 4;
 pub const MAX_OFFERED: usize = 6;
 /// Modes of the belief tried, heaviest first, for a ghost the arm could fetch.
 const GHOST_MODES: usize = 8;
+/// A lighter mode stands in for the heaviest one because the arm could fetch from it only
+/// while it holds at least this share of the heaviest mode's mass.
+const FETCHABLE_MASS_SHARE: f64 = 0.25;
 
 /// Everything a trial needs, loaded and checked.
 pub struct TrialSetup {
@@ -503,19 +506,19 @@ impl Trial<'_> {
     /// all, i.e. where the grasp and IK streams reach it once objects that can themselves
     /// be picked are moved (see [`GraspBlockers::fetchable`]). A hypothesis the arm could
     /// never fetch from leads to no plan whatever is moved; among the [`GHOST_MODES`]
-    /// heaviest modes the first fetchable one is taken, and the most likely particle when
-    /// none is.
+    /// heaviest modes the first fetchable one is taken, as long as it holds at least
+    /// [`FETCHABLE_MASS_SHARE`] of the heaviest mode's mass, and the most likely particle
+    /// otherwise: looking where the target almost surely is not, because it could be fetched
+    /// from there, only burns the replans (failed looks there leave the heavy mode as it is).
     fn fetchable_ghost(&mut self, robot: &RobotContext) -> Result<(Scene, Pose), RunError> {
         let first = self
             .most_likely_pose()
             .ok_or_else(|| RunError::NoGhost(self.target.name().into()))?;
+        let modes = self.belief.modes();
         let mut candidates = vec![first];
         candidates.extend(
-            self.belief
-                .modes()
-                .iter()
-                .skip(1)
-                .take(GHOST_MODES - 1)
+            stand_in_modes(&modes)
+                .into_iter()
                 .filter_map(|m| self.heaviest_near(&m.position)),
         );
         for pose in candidates {
@@ -895,5 +898,45 @@ impl Application for Trial<'_> {
             }
             _ => self.finish_iteration(execution.outcome.clone()),
         }
+    }
+}
+
+/// The modes (of `modes`, heaviest first) that may stand in for the heaviest as the ghost
+/// when the arm could not fetch from it: the next [`GHOST_MODES`] − 1, those holding at
+/// least [`FETCHABLE_MASS_SHARE`] of its mass.
+fn stand_in_modes(modes: &[BeliefMode]) -> Vec<&BeliefMode> {
+    let floor = modes.first().map_or(0.0, |m| m.mass) * FETCHABLE_MASS_SHARE;
+    modes
+        .iter()
+        .skip(1)
+        .take(GHOST_MODES - 1)
+        .filter(|m| m.mass >= floor)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn mode(mass: f64) -> BeliefMode {
+        BeliefMode {
+            position: Point3::origin(),
+            mass,
+            particles: 1,
+            support: None,
+        }
+    }
+
+    #[test]
+    fn a_far_lighter_mode_does_not_stand_in_for_the_heaviest() {
+        // Session 20, shelf seed 0 scene 1: the heaviest mode (70 %) sat on the target, its
+        // particle judged out of reach; the ghost went to 1 % modes in front, where every
+        // look showed nothing, until the budget ran out.
+        let modes = [mode(0.70), mode(0.01), mode(0.20), mode(0.05)];
+        let masses: Vec<f64> = stand_in_modes(&modes).iter().map(|m| m.mass).collect();
+        assert_eq!(masses, [0.20]);
+        let many: Vec<BeliefMode> = (0..20).map(|_| mode(0.05)).collect();
+        assert_eq!(stand_in_modes(&many).len(), GHOST_MODES - 1);
+        assert!(stand_in_modes(&[]).is_empty());
     }
 }

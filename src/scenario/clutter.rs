@@ -2,8 +2,8 @@
 //! it from the initial view.
 //!
 //! One attempt: draw the occluders (distinct groceries, sizes within their ranges), stand
-//! the soup can at a uniformly random reachable spot whose whole box the initial view frames
-//! and which no fixture hides, then place occluders in its shadow (between it and the
+//! the soup can at a uniformly random spot whose whole box the initial view frames, which no
+//! fixture hides and where the engine's grasp and IK streams pick it once the clutter is gone, then place occluders in its shadow (between it and the
 //! camera) until the view shows none of it, and scatter the rest over the support. Every
 //! placement keeps 1 cm from every other object and from the support's edges and is
 //! reachable by the Panda. An attempt that cannot hide the can or find room for an occluder
@@ -34,6 +34,7 @@ use super::catalogue::{
 use super::error::ScenarioError;
 use super::kind::ScenarioKind;
 use super::layout::{Layout, PLACE_REGIONS};
+use super::pick_check::PickCheck;
 use super::reach::ReachChecker;
 use super::spec::ScenarioSpec;
 use super::truth::ScenarioTruth;
@@ -87,9 +88,10 @@ pub fn generate(
 ) -> Result<GeneratedScenario, ScenarioError> {
     let layout = Layout::of(spec.kind)?;
     let reach = ReachChecker::panda(&layout.scene)?;
+    let picker = PickCheck::panda(&layout.scene)?;
     let mut failures: BTreeMap<&'static str, usize> = BTreeMap::new();
     for _ in 0..MAX_ATTEMPTS {
-        match attempt(spec, &layout, &reach, rng)? {
+        match attempt(spec, &layout, &reach, &picker, rng)? {
             Ok(scene) => return finish(spec, &layout, scene),
             Err(reason) => *failures.entry(reason).or_default() += 1,
         }
@@ -126,6 +128,7 @@ fn attempt(
     spec: &ScenarioSpec,
     layout: &Layout,
     reach: &ReachChecker,
+    picker: &PickCheck,
     rng: &mut ChaCha8Rng,
 ) -> Result<Result<Scene, &'static str>, ScenarioError> {
     let mut groceries = GROCERIES.to_vec();
@@ -141,7 +144,7 @@ fn attempt(
         })
         .collect();
     let mut arrangement = Arrangement::new(layout, reach);
-    let Some(target) = place_target(&arrangement, &soup_can(), rng)? else {
+    let Some(target) = place_target(&arrangement, &soup_can(), picker, spec.seed, rng)? else {
         return Ok(Err("no visible, reachable spot for the target"));
     };
     let style = ClutterStyle::of(spec.kind);
@@ -174,10 +177,15 @@ fn attempt(
     Ok(Ok(scene))
 }
 
-/// A reachable target pose whose box the initial view frames and no fixture hides.
+/// A reachable target pose whose box the initial view frames and no fixture hides, and where
+/// the engine's own grasp and IK streams pick the target once the clutter is gone (`picker`,
+/// deterministic for `seed`): a trial then fails for its method, never because the robot
+/// could not have fetched the target from anywhere.
 pub fn place_target(
     arrangement: &Arrangement<'_>,
     item: &Item,
+    picker: &PickCheck,
+    seed: u64,
     rng: &mut ChaCha8Rng,
 ) -> Result<Option<PlacedItem>, ScenarioError> {
     for _ in 0..TARGET_TRIES {
@@ -190,6 +198,7 @@ pub fn place_target(
         if target_in_frame(&alone, view)?
             && unoccluded_target_pixels(&alone, view, 1)? > 0
             && arrangement.reachable(&candidate)
+            && picker.pickable(&alone, &item.name, seed)?
         {
             return Ok(Some(candidate));
         }
