@@ -617,6 +617,55 @@ fn sampled_viewpoints_come_shuffled_by_their_seed_not_ranked() {
 }
 
 #[test]
+fn best_first_viewpoints_that_cannot_see_the_target_are_not_offered() {
+    // Session 20: Motion-Cost chose a look from which the ghost showed 0 of 60 pixels, ten
+    // times in a row, because a blind look was only dearer, never infeasible.
+    let f = Fixture::new();
+    let hidden = [sym("soup_can"), Value::Pose(f.pose_of("soup_can"))];
+    let exposed = [
+        sym("soup_can"),
+        Value::Pose(Pose::translation(0.565, -0.18, 0.55)),
+    ];
+    let ranked = |min: usize, order: ViewpointOrder, inputs: &[Value]| {
+        let params = StreamParams {
+            min_view_pixels: min,
+            viewpoint_order: order,
+            ..StreamParams::default()
+        };
+        let ctx = StreamContext::symbolic(&params, 2)
+            .with_scene(&f.scene, &f.world)
+            .with_robot(&f.robot);
+        SampleViewpoint::default()
+            .ranked(inputs, &ctx)
+            .map(|(_, r)| r.iter().map(|v| v.terms.n_vis).collect::<Vec<usize>>())
+    };
+    let all = ranked(0, ViewpointOrder::BestFirst, &exposed).unwrap();
+    let mut sorted = all.clone();
+    sorted.sort_unstable();
+    let (fewest, threshold) = (sorted[0], sorted[sorted.len() / 2]);
+    assert!(
+        fewest < threshold,
+        "the views differ in what they show: {all:?}"
+    );
+    let visible = all.iter().filter(|&&n| n >= threshold).count();
+    let kept = ranked(threshold, ViewpointOrder::BestFirst, &exposed).unwrap();
+    assert_eq!(kept.len(), visible);
+    assert!(kept.len() < all.len());
+    assert!(kept.iter().all(|&n| n >= threshold), "{kept:?}");
+    // A target no view shows: the stream fails, saying why.
+    let most = ranked(0, ViewpointOrder::BestFirst, &hidden)
+        .unwrap()
+        .into_iter()
+        .max()
+        .unwrap();
+    let err = ranked(most + 1, ViewpointOrder::BestFirst, &hidden).unwrap_err();
+    assert!(err.to_string().contains("none of the"), "{err}");
+    // The baselines' sampled order does not know visibility and keeps every view.
+    let sampled = ranked(most + 1, ViewpointOrder::Sampled { seed: 3 }, &hidden).unwrap();
+    assert_eq!(sampled.len(), all.len());
+}
+
+#[test]
 fn exposure_lowers_the_visibility_cost() {
     let f = Fixture::new();
     let hidden = f.pose_of("soup_can");

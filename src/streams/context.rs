@@ -80,6 +80,11 @@ pub struct StreamParams {
     pub viewpoints: ViewpointOptions,
     /// The order `sample-viewpoint` hands its candidates out in.
     pub viewpoint_order: ViewpointOrder,
+    /// With [`ViewpointOrder::BestFirst`], viewpoints whose render shows fewer target pixels
+    /// than this are not offered: in the determinized scene a detection from them fails, so
+    /// a look that cannot see the hypothesised target is infeasible, not merely expensive,
+    /// and a skeleton whose removals expose it ranks first (0: every viewpoint is offered).
+    pub min_view_pixels: usize,
     /// How many candidates a sampler draws per call before giving up.
     pub samples_per_call: usize,
     /// Cost of an action with no IK-feasible parameter (the paper's "high penalty").
@@ -144,6 +149,7 @@ impl Default for StreamParams {
             collision_resolution: 0.005,
             exhausted_views: Vec::new(),
             keep_out: std::sync::Arc::from(Vec::new()),
+            min_view_pixels: 0,
         }
     }
 }

@@ -69,6 +69,12 @@ pub fn stream_params(params: &PlannerParams) -> StreamParams {
                 seed: crate::robot::derive_seed(params.seed, VIEWPOINT_ORDER_STREAM),
             }
         },
+        // Only a method that predicts visibility can tell that a look would see nothing.
+        min_view_pixels: if ranks_views {
+            params.min_target_pixels
+        } else {
+            0
+        },
         ..StreamParams::default()
     }
 }

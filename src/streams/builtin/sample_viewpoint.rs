@@ -154,12 +154,26 @@ impl SampleViewpoint {
             })
             .collect();
         match ctx.params.viewpoint_order {
-            ViewpointOrder::BestFirst => scored.sort_by(|a, b| {
-                a.terms
-                    .c_view
-                    .total_cmp(&b.terms.c_view)
-                    .then(a.layout_index.cmp(&b.layout_index))
-            }),
+            ViewpointOrder::BestFirst => {
+                let min = ctx.params.min_view_pixels;
+                let scored_count = scored.len();
+                scored.retain(|s| s.terms.n_vis >= min);
+                if scored.is_empty() && scored_count > 0 {
+                    return Err(StreamError::failed(
+                        NAME,
+                        format!(
+                            "none of the {scored_count} viewpoints shows `{}` at the queried pose (a detection needs {min} pixels)",
+                            object.name()
+                        ),
+                    ));
+                }
+                scored.sort_by(|a, b| {
+                    a.terms
+                        .c_view
+                        .total_cmp(&b.terms.c_view)
+                        .then(a.layout_index.cmp(&b.layout_index))
+                });
+            }
             ViewpointOrder::Sampled { seed } => {
                 let mut rng = ChaCha8Rng::seed_from_u64(call_seed(seed, NAME, inputs));
                 scored.shuffle(&mut rng);
