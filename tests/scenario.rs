@@ -488,6 +488,21 @@ fn cli_rejects_bad_occluder_counts_with_exit_2() {
     assert_eq!(run.status.code(), Some(2));
 }
 
+/// `scene` with every movable object but the target removed.
+fn without_clutter(scene: &Scene) -> Scene {
+    let mut bare = scene.clone();
+    let target = bare.target().unwrap().id();
+    let others: Vec<_> = bare
+        .movable_objects()
+        .map(|o| o.id())
+        .filter(|&id| id != target)
+        .collect();
+    for id in others {
+        bare.remove(id);
+    }
+    bare
+}
+
 #[test]
 fn a_target_hidden_from_every_view_shows_once_the_clutter_is_gone() {
     use imagine_tamp::render::viewpoints::ViewpointOptions;
@@ -502,16 +517,7 @@ fn a_target_hidden_from_every_view_shows_once_the_clutter_is_gone() {
             continue;
         }
         hidden += 1;
-        let mut bare = generated.scene.clone();
-        let target = bare.target().unwrap().id();
-        let others: Vec<_> = bare
-            .movable_objects()
-            .map(|o| o.id())
-            .filter(|&id| id != target)
-            .collect();
-        for id in others {
-            bare.remove(id);
-        }
+        let bare = without_clutter(&generated.scene);
         assert!(
             !hidden_from_every_view(&bare, view, &options, 20).unwrap(),
             "seed {seed}: only the clutter hides it"
@@ -596,16 +602,7 @@ fn generated_targets_are_pickable_by_the_engine_once_the_clutter_is_gone() {
     ] {
         let spec = ScenarioSpec::new(kind, occluders, seed).unwrap();
         let generated = generate(&spec).unwrap();
-        let mut bare = generated.scene.clone();
-        let target = bare.target().unwrap().id();
-        let others: Vec<_> = bare
-            .movable_objects()
-            .map(|o| o.id())
-            .filter(|&id| id != target)
-            .collect();
-        for id in others {
-            bare.remove(id);
-        }
+        let bare = without_clutter(&generated.scene);
         let picker = PickCheck::panda(&bare).unwrap();
         assert!(
             picker
